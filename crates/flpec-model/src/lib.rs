@@ -1,0 +1,2 @@
+//! flpec-model: the FLPEC plant (placeholder; see issue 3).
+#![warn(missing_docs)]

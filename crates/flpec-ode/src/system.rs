@@ -1,0 +1,73 @@
+//! The trait a dynamical system implements so that the integrators can advance it.
+
+/// Direction of a zero crossing that an event function must make to be reported.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Direction {
+    /// `g` goes from negative to non-negative.
+    Rising,
+    /// `g` goes from positive to non-positive.
+    Falling,
+    /// Either of the above.
+    Either,
+}
+
+/// A recoverable failure of the right-hand side: the trial state is outside the domain where
+/// the equations hold (a negative mass, a non-finite intermediate). The integrator rejects the
+/// step and retries with a smaller one, as CVODE does with a recoverable RHS error.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NonPhysical {
+    /// What was wrong, e.g. `"combustion chamber mass <= 0"`.
+    pub what: &'static str,
+    /// The offending value.
+    pub value: f64,
+}
+
+impl core::fmt::Display for NonPhysical {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{} (value {:e})", self.what, self.value)
+    }
+}
+
+/// A system of ordinary differential equations `dy/dt = f(t, y)` with event functions
+/// `g_i(t, y)`.
+///
+/// The integrator only consumes this trait; it never mutates the system. Discrete state (modes,
+/// actuator inputs) lives in the implementing type and is changed by the caller between
+/// integration segments, after which the caller calls [`crate::Solver::reset`].
+pub trait System {
+    /// Number of continuous states.
+    fn dimension(&self) -> usize;
+
+    /// A readable name of state `i` (with its unit, e.g. `"pc_pa"`).
+    fn state_name(&self, i: usize) -> &str;
+
+    /// Write `dy/dt` at `(t, y)` into `dydt` (length [`System::dimension`]).
+    ///
+    /// Return [`NonPhysical`] for a trial state outside the model's domain: the step is
+    /// rejected and shrunk.
+    fn derivatives(&self, t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), NonPhysical>;
+
+    /// Number of event functions (constant for the life of a solver).
+    fn event_count(&self) -> usize {
+        0
+    }
+
+    /// A readable name of event function `i`.
+    fn event_name(&self, _i: usize) -> &str {
+        "event"
+    }
+
+    /// The crossing direction that event function `i` reports.
+    fn event_direction(&self, _i: usize) -> Direction {
+        Direction::Either
+    }
+
+    /// Write `g_i(t, y)` for every event function into `g` (length [`System::event_count`]).
+    fn events(&self, _t: f64, _y: &[f64], _g: &mut [f64]) {}
+
+    /// Optional analytic Jacobian `df/dy`, row-major (`jac[i * n + j] = df_i/dy_j`).
+    /// Return `None` (the default) to let the stiff method use finite differences.
+    fn jacobian(&self, _t: f64, _y: &[f64], _jac: &mut [f64]) -> Option<Result<(), NonPhysical>> {
+        None
+    }
+}

@@ -1,0 +1,2 @@
+//! flpec-sim: scenarios, the run loop, sensors and recorders (placeholder; see issue 5).
+#![warn(missing_docs)]
