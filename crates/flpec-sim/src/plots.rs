@@ -1,0 +1,1 @@
+//! Figures of the paper drawn from a finished run (placeholder).
