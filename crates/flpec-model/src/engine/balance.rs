@@ -1,0 +1,126 @@
+//! Mass and first-law balances of the whole device over a run.
+
+use serde::Serialize;
+
+use super::layout::acc;
+use super::Engine;
+
+/// Mass balance [kg]: `held(t) - held(0) - (in - out)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MassBalance {
+    /// Mass held in the gas volumes at the start [kg].
+    pub held_initial_kg: f64,
+    /// Mass held at the end [kg].
+    pub held_final_kg: f64,
+    /// In from the supply [kg].
+    pub supply_in_kg: f64,
+    /// Net in from the atmosphere [kg] (negative: net exhausted).
+    pub atmosphere_in_kg: f64,
+    /// Out to the reservoir [kg].
+    pub reservoir_out_kg: f64,
+    /// The residual [kg].
+    pub residual_kg: f64,
+    /// `|residual|` over the largest term.
+    pub relative: f64,
+}
+
+/// First-law balance [J] of the whole device (gases, piston, valves):
+/// `stored(t) - stored(0) = H_supply + H_atmosphere - H_reservoir + Q - D - L + W`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct EnergyBalance {
+    /// `sum E_c` of the sparks so far [J] (the fuel's energy; not a term of the balance).
+    pub fuel_energy_j: f64,
+    /// Heat released by combustion [J].
+    pub heat_released_j: f64,
+    /// Enthalpy in from the supply [J].
+    pub supply_enthalpy_in_j: f64,
+    /// Net enthalpy in from the atmosphere [J].
+    pub atmosphere_enthalpy_in_j: f64,
+    /// Enthalpy out to the reservoir [J].
+    pub reservoir_enthalpy_out_j: f64,
+    /// Dissipated by the piston's damping [J].
+    pub piston_damping_j: f64,
+    /// Dissipated by the exhaust valve's friction [J].
+    pub exhaust_valve_damping_j: f64,
+    /// Kinetic energy lost in inelastic impacts (piston end stops, valve seats and stops) [J].
+    pub impact_losses_j: f64,
+    /// Work of the gas pressures on the valves [J] (the model neglects their swept volume).
+    pub valve_pressure_work_j: f64,
+    /// Work of the solenoid and the electromagnet [J].
+    pub actuator_work_j: f64,
+    /// Stored energy at the start [J].
+    pub stored_initial_j: f64,
+    /// Stored energy at the end [J].
+    pub stored_final_j: f64,
+    /// The residual [J].
+    pub residual_j: f64,
+    /// `|residual|` over the largest term.
+    pub relative: f64,
+}
+
+/// Both balances.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Balance {
+    /// Mass.
+    pub mass: MassBalance,
+    /// Energy.
+    pub energy: EnergyBalance,
+}
+
+fn relative(residual: f64, terms: &[f64]) -> f64 {
+    let largest = terms.iter().fold(0.0f64, |m, t| m.max(t.abs()));
+    if largest > 0.0 {
+        residual.abs() / largest
+    } else {
+        residual.abs()
+    }
+}
+
+impl Engine {
+    /// The balances between the initial state `y0` and the state `y`; `fuel_energy_j` is the
+    /// sum of `E_c` over the sparks (kept by the caller).
+    pub fn balance(&self, y0: &[f64], y: &[f64], fuel_energy_j: f64) -> Balance {
+        let a = self.layout.accumulators;
+        let d = |k: usize| y[a + k] - y0[a + k];
+        let (held0, held1) = (self.mass_held_kg(y0), self.mass_held_kg(y));
+        let (sup, atm, res) = (d(acc::SUPPLY_MASS), d(acc::ATMOSPHERE_MASS), d(acc::RESERVOIR_MASS));
+        let residual_kg = (held1 - held0) - (sup + atm - res);
+        let mass = MassBalance {
+            held_initial_kg: held0,
+            held_final_kg: held1,
+            supply_in_kg: sup,
+            atmosphere_in_kg: atm,
+            reservoir_out_kg: res,
+            residual_kg,
+            relative: relative(residual_kg, &[held0, held1, sup, atm, res]),
+        };
+        let (e0, e1) = (self.stored_energy_j(y0), self.stored_energy_j(y));
+        let hs = d(acc::SUPPLY_ENTHALPY);
+        let ha = d(acc::ATMOSPHERE_ENTHALPY);
+        let hr = d(acc::RESERVOIR_ENTHALPY);
+        let q = d(acc::HEAT_RELEASED);
+        let dp = d(acc::PISTON_DAMPING);
+        let dv = d(acc::EXHAUST_VALVE_DAMPING);
+        let wv = d(acc::VALVE_PRESSURE_WORK);
+        let wa = d(acc::ACTUATOR_WORK);
+        let loss = self.impact_losses_j;
+        let residual_j = (e1 - e0) - (hs + ha - hr + q - dp - dv - loss + wv + wa);
+        let energy = EnergyBalance {
+            fuel_energy_j,
+            heat_released_j: q,
+            supply_enthalpy_in_j: hs,
+            atmosphere_enthalpy_in_j: ha,
+            reservoir_enthalpy_out_j: hr,
+            piston_damping_j: dp,
+            exhaust_valve_damping_j: dv,
+            impact_losses_j: loss,
+            valve_pressure_work_j: wv,
+            actuator_work_j: wa,
+            stored_initial_j: e0,
+            stored_final_j: e1,
+            residual_j,
+            relative: relative(residual_j, &[e0, e1, hs, ha, hr, q, dp, dv, loss, wv, wa]),
+        };
+        Balance { mass, energy }
+    }
+}

@@ -1,0 +1,105 @@
+//! Where each quantity sits in the state vector of each configuration.
+
+use super::Configuration;
+
+/// Offsets of the bookkeeping integrals after [`Layout::accumulators`]. Each is the integral
+/// since `t = 0` of the rate named, in SI units.
+pub mod acc {
+    /// Mass in from the supply through the injector [kg].
+    pub const SUPPLY_MASS: usize = 0;
+    /// Enthalpy in from the supply [J].
+    pub const SUPPLY_ENTHALPY: usize = 1;
+    /// Net mass in from the atmosphere (breathe-in, pump inlet, exhaust backflow minus exhaust;
+    /// in the open-chamber test also the combustion valve) [kg].
+    pub const ATMOSPHERE_MASS: usize = 2;
+    /// Net enthalpy in from the atmosphere [J].
+    pub const ATMOSPHERE_ENTHALPY: usize = 3;
+    /// Mass delivered to the reservoir through the outlet check valve [kg].
+    pub const RESERVOIR_MASS: usize = 4;
+    /// Enthalpy delivered to the reservoir [J].
+    pub const RESERVOIR_ENTHALPY: usize = 5;
+    /// Heat released by combustion into chamber c, `int Qdot_c` [J].
+    pub const HEAT_RELEASED: usize = 6;
+    /// Energy dissipated by the piston's damping [J].
+    pub const PISTON_DAMPING: usize = 7;
+    /// Energy dissipated by the exhaust valve's friction [J].
+    pub const EXHAUST_VALVE_DAMPING: usize = 8;
+    /// Work of the gas pressures on both valves [J] (their swept volumes are neglected, so
+    /// this work enters the valves without leaving the gas: a modelling idealisation).
+    pub const VALVE_PRESSURE_WORK: usize = 9;
+    /// Work of the solenoid and the electromagnet on the valves [J].
+    pub const ACTUATOR_WORK: usize = 10;
+    /// Number of accumulators.
+    pub const COUNT: usize = 11;
+    /// Their state names.
+    pub const NAMES: [&str; COUNT] = [
+        "supply_mass_in_kg",
+        "supply_enthalpy_in_j",
+        "atmosphere_mass_in_kg",
+        "atmosphere_enthalpy_in_j",
+        "reservoir_mass_out_kg",
+        "reservoir_enthalpy_out_j",
+        "heat_released_j",
+        "piston_damping_j",
+        "exhaust_valve_damping_j",
+        "valve_pressure_work_j",
+        "actuator_work_j",
+    ];
+}
+
+/// Index of every state of one configuration. A part that the configuration lacks is `None`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    /// Number of states.
+    pub dimension: usize,
+    /// Chamber c: mass [kg] at `c`, internal energy [J] at `c + 1`.
+    pub c: usize,
+    /// Heat potential `q` [J] at `q`, `q'` [W] at `q + 1`.
+    pub q: usize,
+    /// Combustion valve: lift [m], velocity [m/s].
+    pub combustion_valve: Option<usize>,
+    /// Chamber e: mass [kg], internal energy [J].
+    pub e: Option<usize>,
+    /// Chamber p: mass [kg], internal energy [J].
+    pub p: Option<usize>,
+    /// Piston: `V_e` [m^3], `V_e'` [m^3/s].
+    pub piston: Option<usize>,
+    /// Exhaust valve: lift [m], velocity [m/s].
+    pub exhaust_valve: Option<usize>,
+    /// First of the [`acc`] bookkeeping integrals.
+    pub accumulators: usize,
+    /// State names with units.
+    pub names: Vec<&'static str>,
+}
+
+impl Layout {
+    /// The layout of a configuration.
+    pub fn new(configuration: Configuration) -> Self {
+        let mut names: Vec<&'static str> = vec!["mc_kg", "uc_j", "q_j", "q_dot_w"];
+        let mut take = |n: &[&'static str]| {
+            let i = names.len();
+            names.extend_from_slice(n);
+            i
+        };
+        let has_valve = configuration != Configuration::Chamber;
+        let device = configuration == Configuration::Device;
+        let combustion_valve = has_valve.then(|| take(&["xv_m", "xv_dot_m_per_s"]));
+        let e = device.then(|| take(&["me_kg", "ue_j"]));
+        let p = device.then(|| take(&["mp_kg", "up_j"]));
+        let piston = device.then(|| take(&["ve_m3", "ve_dot_m3_per_s"]));
+        let exhaust_valve = device.then(|| take(&["xev_m", "xev_dot_m_per_s"]));
+        let accumulators = take(&acc::NAMES);
+        Layout {
+            dimension: names.len(),
+            c: 0,
+            q: 2,
+            combustion_valve,
+            e,
+            p,
+            piston,
+            exhaust_valve,
+            accumulators,
+            names,
+        }
+    }
+}

@@ -1,0 +1,483 @@
+//! Plant parameters: the keys and defaults of MODEL.md section 10, validated once.
+//!
+//! Every struct is a section of a scenario file (`[piston]`, `[combustion_valve]`, ...), every
+//! field carries its SI unit in its name, unknown keys are errors, and [`PlantParams::validate`]
+//! names the dotted key, the value and the allowed range of the first value that is out of range.
+
+use serde::{Deserialize, Serialize};
+
+use crate::ModelError;
+
+/// The surrounding atmosphere: a boundary that holds no state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Ambient {
+    /// `P_atm` [Pa], absolute. Default 101325.
+    pub pressure_pa: f64,
+    /// `T_atm` [K]. Default 298.
+    pub temperature_k: f64,
+}
+impl Default for Ambient {
+    fn default() -> Self {
+        Self { pressure_pa: 101_325.0, temperature_k: 298.0 }
+    }
+}
+
+/// The air/fuel supply, which is also the reservoir the pump delivers into (MODEL.md 1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Supply {
+    /// `P_s` [Pa], absolute. Default 653000 (80 psig).
+    pub pressure_pa: f64,
+    /// `T_s` [K]. Default 298.
+    pub temperature_k: f64,
+}
+impl Default for Supply {
+    fn default() -> Self {
+        Self { pressure_pa: 653_000.0, temperature_k: 298.0 }
+    }
+}
+
+/// Ideal-gas properties of each gas (MODEL.md 2 and 7).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GasSection {
+    /// `gamma_c` [-] of the combustion chamber's gas. Default 1.30.
+    pub gamma_c: f64,
+    /// `gamma_e` [-] of the expansion chamber's gas. Default 1.30.
+    pub gamma_e: f64,
+    /// `gamma_p` [-] of the pump chamber's gas (air). Default 1.40.
+    pub gamma_p: f64,
+    /// `gamma` [-] of the atmosphere (air). Default 1.40.
+    pub gamma_atmosphere: f64,
+    /// `gamma` [-] of the air/fuel mixture from the supply. Default 1.30.
+    pub gamma_supply: f64,
+    /// `r` [J/(kg K)], the specific gas constant of every gas. Default 287.
+    pub r_j_per_kg_k: f64,
+}
+impl Default for GasSection {
+    fn default() -> Self {
+        Self {
+            gamma_c: 1.30,
+            gamma_e: 1.30,
+            gamma_p: 1.40,
+            gamma_atmosphere: 1.40,
+            gamma_supply: 1.30,
+            r_j_per_kg_k: 287.0,
+        }
+    }
+}
+
+/// The constant-volume combustion chamber.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CombustionChamber {
+    /// `V_c` [m^3]. Default 8.5e-6.
+    pub volume_m3: f64,
+}
+impl Default for CombustionChamber {
+    fn default() -> Self {
+        Self { volume_m3: 8.5e-6 }
+    }
+}
+
+/// A fixed orifice given by its effective area `Cd a`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FixedOrifice {
+    /// `Cd a` [m^2], discharge coefficient times geometric area.
+    pub cd_area_m2: f64,
+}
+
+/// The on/off injector from the supply into the combustion chamber (`m_inj`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Injector {
+    /// `Cd a_inj` [m^2]. Default 6.5e-7 (fitted in the paper's figure 5).
+    pub cd_area_m2: f64,
+}
+impl Default for Injector {
+    fn default() -> Self {
+        Self { cd_area_m2: 6.5e-7 }
+    }
+}
+
+/// The breathe-in check valve from the atmosphere into the combustion chamber (`m_1`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BreatheIn {
+    /// `Cd a_1` [m^2]. Default 1.0e-5.
+    pub cd_area_m2: f64,
+}
+impl Default for BreatheIn {
+    fn default() -> Self {
+        Self { cd_area_m2: 1.0e-5 }
+    }
+}
+
+/// What the combustion energy `E_c` is computed from at a spark (MODEL.md 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChargeBasis {
+    /// `m_charge = m_c(t_s)`: all gas in the chamber (the paper's choice).
+    ChamberMass,
+    /// `m_charge` = mixture injected since the previous spark (honest in closed loop).
+    InjectedMass,
+}
+
+/// Combustion heat release, (11)-(18).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Combustion {
+    /// `dH_r` [J/kg of stoichiometric mixture], (11). Default 2.787e6.
+    pub heating_value_j_per_kg: f64,
+    /// `K` [1/s], the pre-exponential factor of the rate (18). Default 2.14e4.
+    pub k_per_s: f64,
+    /// `A` [K], the activation temperature of the rate (18). Default 2200.
+    pub a_k: f64,
+    /// `xi` [-], the damping ratio of the second-order law (17); `>= 1`. Default 1.0.
+    pub damping_ratio: f64,
+    /// Charge basis of `E_c`. Default `injected_mass`.
+    pub charge_basis: ChargeBasis,
+}
+impl Default for Combustion {
+    fn default() -> Self {
+        Self {
+            heating_value_j_per_kg: 2.787e6,
+            k_per_s: 2.14e4,
+            a_k: 2200.0,
+            damping_ratio: 1.0,
+            charge_basis: ChargeBasis::InjectedMass,
+        }
+    }
+}
+
+/// The magnetically latched combustion valve, (19)-(20) and MODEL.md 4.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CombustionValveParams {
+    /// `r_v` [m], head radius. Default 6.35e-3.
+    pub head_radius_m: f64,
+    /// `r_v,stem` [m], stem radius. Default 2.0e-3.
+    pub stem_radius_m: f64,
+    /// `x_v,max` [m], lift stop. Default 3.0e-3.
+    pub max_lift_m: f64,
+    /// `m_cv` [kg]. Default 0.015.
+    pub mass_kg: f64,
+    /// `F_M0` [N], the latch force on the seat. Default 120.
+    pub latch_force_n: f64,
+    /// `delta_M` [m], the gap over which the latch force falls to a quarter. Default 0.5e-3.
+    pub latch_decay_m: f64,
+    /// `F_EM` [N], the electromagnet's closing force. Default 0.
+    pub em_force_n: f64,
+    /// `Cd_2` [-]. Default 0.7.
+    pub cd: f64,
+}
+impl Default for CombustionValveParams {
+    fn default() -> Self {
+        Self {
+            head_radius_m: 6.35e-3,
+            stem_radius_m: 2.0e-3,
+            max_lift_m: 3.0e-3,
+            mass_kg: 0.015,
+            latch_force_n: 120.0,
+            latch_decay_m: 0.5e-3,
+            em_force_n: 0.0,
+            cd: 0.7,
+        }
+    }
+}
+
+/// The solenoid exhaust valve, (21)-(22) as corrected in MODEL.md 5.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExhaustValveParams {
+    /// `r_ex` [m], head radius. Default 5.0e-3.
+    pub head_radius_m: f64,
+    /// `r_ex,stem` [m], stem radius. Default 1.5e-3.
+    pub stem_radius_m: f64,
+    /// `x_ev,max` [m], lift stop. Default 3.0e-3.
+    pub max_lift_m: f64,
+    /// `m_ev` [kg]. Default 0.010.
+    pub mass_kg: f64,
+    /// `k_ev` [N/m], return spring. Default 2000.
+    pub spring_n_per_m: f64,
+    /// `x_ev0` [m], spring pre-compression. Default 5.0e-3.
+    pub preload_m: f64,
+    /// `b_ev` [N s/m], viscous friction. Default 2.0.
+    pub damping_n_s_per_m: f64,
+    /// `F_sol,on` [N], the solenoid's opening force while commanded on. Default 40.
+    pub solenoid_force_n: f64,
+    /// `Cd_3` [-]. Default 0.7.
+    pub cd: f64,
+}
+impl Default for ExhaustValveParams {
+    fn default() -> Self {
+        Self {
+            head_radius_m: 5.0e-3,
+            stem_radius_m: 1.5e-3,
+            max_lift_m: 3.0e-3,
+            mass_kg: 0.010,
+            spring_n_per_m: 2000.0,
+            preload_m: 5.0e-3,
+            damping_n_s_per_m: 2.0,
+            solenoid_force_n: 40.0,
+            cd: 0.7,
+        }
+    }
+}
+
+/// The liquid piston, (23).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PistonParams {
+    /// `A` [m^2], the piston's cross-section. Default 2.5e-3.
+    pub area_m2: f64,
+    /// `M` [kg], the liquid slug's mass. Default 0.5.
+    pub mass_kg: f64,
+    /// `k` [N/m], the diaphragms' stiffness. Default 8000.
+    pub stiffness_n_per_m: f64,
+    /// `zeta` [-], damping ratio; `b = 2 zeta sqrt(k M)`. Default 0.2155 (50 % overshoot).
+    pub damping_ratio: f64,
+    /// `V_e,rlx` [m^3], expansion volume with the diaphragms unstretched. Default 5e-6.
+    pub relaxed_volume_m3: f64,
+    /// `V_e,min` [m^3], end stop. Default 1e-6.
+    pub min_volume_m3: f64,
+    /// `V_e,max` [m^3], end stop. Default 135e-6.
+    pub max_volume_m3: f64,
+}
+impl Default for PistonParams {
+    fn default() -> Self {
+        Self {
+            area_m2: 2.5e-3,
+            mass_kg: 0.5,
+            stiffness_n_per_m: 8000.0,
+            damping_ratio: 0.2155,
+            relaxed_volume_m3: 5e-6,
+            min_volume_m3: 1e-6,
+            max_volume_m3: 135e-6,
+        }
+    }
+}
+
+/// The pump chamber and its check valves (`m_4` in, `m_5` out).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PumpParams {
+    /// `V_p,dead` [m^3]: `V_p = V_p,dead + V_e,max - V_e`. Default 1.1e-5.
+    pub dead_volume_m3: f64,
+    /// `Cd a_4` [m^2] of the inlet check valve. Default 1.0e-4.
+    pub inlet_cd_area_m2: f64,
+    /// `Cd a_5` [m^2] of the outlet check valve. Default 6.0e-5.
+    pub outlet_cd_area_m2: f64,
+    /// Cracking pressure [Pa] of both check valves. Default 0.
+    pub cracking_pa: f64,
+}
+impl Default for PumpParams {
+    fn default() -> Self {
+        Self {
+            dead_volume_m3: 1.1e-5,
+            inlet_cd_area_m2: 1.0e-4,
+            outlet_cd_area_m2: 6.0e-5,
+            cracking_pa: 0.0,
+        }
+    }
+}
+
+/// Numerical choices of the plant that are not physics parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FlowParams {
+    /// Width of the laminar band of the orifice law, as a fraction of the upstream pressure
+    /// (MODEL.md 7): inside `1 - P_d/P_u < band` the flow is a quadratic in the pressure
+    /// difference, matching (7) in value and slope at the band's edge. Default 0.005.
+    pub regularisation_band: f64,
+}
+impl Default for FlowParams {
+    fn default() -> Self {
+        Self { regularisation_band: 0.005 }
+    }
+}
+
+/// Every parameter of the plant (MODEL.md section 10).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantParams {
+    /// `[ambient]`
+    pub ambient: Ambient,
+    /// `[supply]`
+    pub supply: Supply,
+    /// `[gas]`
+    pub gas: GasSection,
+    /// `[combustion_chamber]`
+    pub combustion_chamber: CombustionChamber,
+    /// `[injector]`
+    pub injector: Injector,
+    /// `[breathe_in]`
+    pub breathe_in: BreatheIn,
+    /// `[combustion]`
+    pub combustion: Combustion,
+    /// `[combustion_valve]`
+    pub combustion_valve: CombustionValveParams,
+    /// `[exhaust_valve]`
+    pub exhaust_valve: ExhaustValveParams,
+    /// `[piston]`
+    pub piston: PistonParams,
+    /// `[pump]`
+    pub pump: PumpParams,
+    /// `[flow]`
+    pub flow: FlowParams,
+}
+
+/// Checks one value against a range and names the key when it is outside.
+struct Check<'a> {
+    first: Option<ModelError>,
+    _p: core::marker::PhantomData<&'a ()>,
+}
+
+impl Check<'_> {
+    fn new() -> Self {
+        Self { first: None, _p: core::marker::PhantomData }
+    }
+    fn fail(&mut self, key: &str, value: f64, allowed: String) {
+        if self.first.is_none() {
+            self.first =
+                Some(ModelError::InvalidParameter { key: key.to_string(), value, allowed });
+        }
+    }
+    fn positive(&mut self, key: &str, v: f64) {
+        if !(v.is_finite() && v > 0.0) {
+            self.fail(key, v, "> 0 and finite".into());
+        }
+    }
+    fn non_negative(&mut self, key: &str, v: f64) {
+        if !(v.is_finite() && v >= 0.0) {
+            self.fail(key, v, ">= 0 and finite".into());
+        }
+    }
+    fn within(&mut self, key: &str, v: f64, lo: f64, lo_inclusive: bool, hi: f64, hi_inclusive: bool) {
+        let lo_ok = if lo_inclusive { v >= lo } else { v > lo };
+        let hi_ok = if hi_inclusive { v <= hi } else { v < hi };
+        if !(v.is_finite() && lo_ok && hi_ok) {
+            let l = if lo_inclusive { '[' } else { '(' };
+            let h = if hi_inclusive { ']' } else { ')' };
+            self.fail(key, v, format!("{l}{lo}, {hi}{h}"));
+        }
+    }
+    fn gamma(&mut self, key: &str, v: f64) {
+        if !(v.is_finite() && v > 1.0 && v <= 5.0 / 3.0 + 1e-12) {
+            self.fail(key, v, "(1, 5/3]".into());
+        }
+    }
+    fn less(&mut self, key: &str, v: f64, other_key: &str, other: f64) {
+        if v.is_finite() && other.is_finite() && v >= other {
+            self.fail(key, v, format!("< {other_key} = {other}"));
+        }
+    }
+}
+
+impl PlantParams {
+    /// Validate every value; the error names the first offending dotted key, its value and
+    /// the allowed range.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let mut c = Check::new();
+        c.positive("ambient.pressure_pa", self.ambient.pressure_pa);
+        c.positive("ambient.temperature_k", self.ambient.temperature_k);
+        c.positive("supply.pressure_pa", self.supply.pressure_pa);
+        c.positive("supply.temperature_k", self.supply.temperature_k);
+        let g = &self.gas;
+        c.gamma("gas.gamma_c", g.gamma_c);
+        c.gamma("gas.gamma_e", g.gamma_e);
+        c.gamma("gas.gamma_p", g.gamma_p);
+        c.gamma("gas.gamma_atmosphere", g.gamma_atmosphere);
+        c.gamma("gas.gamma_supply", g.gamma_supply);
+        c.positive("gas.r_j_per_kg_k", g.r_j_per_kg_k);
+        c.positive("combustion_chamber.volume_m3", self.combustion_chamber.volume_m3);
+        c.non_negative("injector.cd_area_m2", self.injector.cd_area_m2);
+        c.non_negative("breathe_in.cd_area_m2", self.breathe_in.cd_area_m2);
+        let b = &self.combustion;
+        c.non_negative("combustion.heating_value_j_per_kg", b.heating_value_j_per_kg);
+        c.positive("combustion.k_per_s", b.k_per_s);
+        c.non_negative("combustion.a_k", b.a_k);
+        if !(b.damping_ratio.is_finite() && b.damping_ratio >= 1.0) {
+            c.fail(
+                "combustion.damping_ratio",
+                b.damping_ratio,
+                ">= 1 (the reaction is irreversible, paper after (17))".into(),
+            );
+        }
+        let v = &self.combustion_valve;
+        c.positive("combustion_valve.head_radius_m", v.head_radius_m);
+        c.positive("combustion_valve.stem_radius_m", v.stem_radius_m);
+        c.less("combustion_valve.stem_radius_m", v.stem_radius_m, "combustion_valve.head_radius_m", v.head_radius_m);
+        c.positive("combustion_valve.max_lift_m", v.max_lift_m);
+        c.positive("combustion_valve.mass_kg", v.mass_kg);
+        c.non_negative("combustion_valve.latch_force_n", v.latch_force_n);
+        c.positive("combustion_valve.latch_decay_m", v.latch_decay_m);
+        c.non_negative("combustion_valve.em_force_n", v.em_force_n);
+        c.within("combustion_valve.cd", v.cd, 0.0, false, 1.0, true);
+        let e = &self.exhaust_valve;
+        c.positive("exhaust_valve.head_radius_m", e.head_radius_m);
+        c.positive("exhaust_valve.stem_radius_m", e.stem_radius_m);
+        c.less("exhaust_valve.stem_radius_m", e.stem_radius_m, "exhaust_valve.head_radius_m", e.head_radius_m);
+        c.positive("exhaust_valve.max_lift_m", e.max_lift_m);
+        c.positive("exhaust_valve.mass_kg", e.mass_kg);
+        c.non_negative("exhaust_valve.spring_n_per_m", e.spring_n_per_m);
+        c.non_negative("exhaust_valve.preload_m", e.preload_m);
+        c.non_negative("exhaust_valve.damping_n_s_per_m", e.damping_n_s_per_m);
+        c.non_negative("exhaust_valve.solenoid_force_n", e.solenoid_force_n);
+        c.within("exhaust_valve.cd", e.cd, 0.0, false, 1.0, true);
+        let p = &self.piston;
+        c.positive("piston.area_m2", p.area_m2);
+        c.positive("piston.mass_kg", p.mass_kg);
+        c.positive("piston.stiffness_n_per_m", p.stiffness_n_per_m);
+        c.within("piston.damping_ratio", p.damping_ratio, 0.0, true, 10.0, true);
+        c.positive("piston.min_volume_m3", p.min_volume_m3);
+        c.positive("piston.relaxed_volume_m3", p.relaxed_volume_m3);
+        c.positive("piston.max_volume_m3", p.max_volume_m3);
+        c.less("piston.min_volume_m3", p.min_volume_m3, "piston.max_volume_m3", p.max_volume_m3);
+        c.less("piston.min_volume_m3", p.min_volume_m3, "piston.relaxed_volume_m3", p.relaxed_volume_m3);
+        c.less("piston.relaxed_volume_m3", p.relaxed_volume_m3, "piston.max_volume_m3", p.max_volume_m3);
+        let u = &self.pump;
+        c.positive("pump.dead_volume_m3", u.dead_volume_m3);
+        c.non_negative("pump.inlet_cd_area_m2", u.inlet_cd_area_m2);
+        c.non_negative("pump.outlet_cd_area_m2", u.outlet_cd_area_m2);
+        c.non_negative("pump.cracking_pa", u.cracking_pa);
+        c.within("flow.regularisation_band", self.flow.regularisation_band, 0.0, false, 0.1, true);
+        match c.first {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid() {
+        PlantParams::default().validate().unwrap();
+    }
+
+    #[test]
+    fn errors_name_key_value_and_range() {
+        let mut p = PlantParams::default();
+        p.piston.min_volume_m3 = 2e-4;
+        let msg = p.validate().unwrap_err().to_string();
+        assert!(msg.contains("piston.min_volume_m3"), "{msg}");
+        assert!(msg.contains("piston.max_volume_m3"), "{msg}");
+        let mut p = PlantParams::default();
+        p.combustion.damping_ratio = 0.5;
+        assert!(p.validate().unwrap_err().to_string().contains("combustion.damping_ratio"));
+        let mut p = PlantParams::default();
+        p.gas.gamma_c = 1.0;
+        assert!(p.validate().unwrap_err().to_string().contains("gas.gamma_c"));
+        let mut p = PlantParams::default();
+        p.combustion_valve.stem_radius_m = 7e-3;
+        assert!(p.validate().unwrap_err().to_string().contains("stem_radius_m"));
+        let mut p = PlantParams::default();
+        p.exhaust_valve.cd = 1.2;
+        assert!(p.validate().unwrap_err().to_string().contains("(0, 1]"));
+    }
+}
