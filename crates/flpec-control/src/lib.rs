@@ -1,3 +1,100 @@
-//! flpec-control: the pressure-based iterative controller (placeholder; see issue 4).
 #![no_std]
+//! # flpec-control: the pressure-based iterative controller of the FLPEC
+//!
+//! The controller of the paper's section 4, as `MODEL.md` section 9 states it, written as the
+//! code that would run on the engine's microcontroller: `#![no_std]`, no allocation (the crate
+//! has no dependency at all, not even `alloc`: a [`Controller`] is a fixed-size value stepped in
+//! place), and no NaN ever leaves it (the configuration is validated, non-finite samples are
+//! treated as missing, every computed duration is bounded). It cannot name the plant: all it
+//! sees is a stream of [`Sample`]s (time, `P_c`, `P_e`, `P_p`) at a fixed rate and its own
+//! [`Config`].
+//!
+//! ```
+//! use flpec_control::{Config, Controller, Sample};
+//! let mut controller = Controller::new(Config::default()).unwrap();
+//! let rest = 101_325.0;
+//! let out = controller.on_sample(&Sample { t_s: 0.0, pc_pa: rest, pe_pa: rest, pp_pa: rest });
+//! assert!(out.commands.injector_open); // start-up from rest: the first injection
+//! assert!(out.events.injection_started);
+//! ```
+//!
+//! ## Timing
+//! [`Controller::on_sample`] at `t_k` returns the [`Commands`] that hold on `[t_k, t_k+1)`
+//! (zero-order hold). Durations are counted in samples: an injection of `T_d` keeps the
+//! injector open for `round(T_d / dt)` samples from the sample that starts it. A cycle `k`
+//! starts at its spark and completes at the next spark.
+//!
+//! ## Modes and transitions
+//! ```text
+//!  (new) --first sample: injector on for initial_injection_s--> STARTUP_INJECTION
+//!
+//!  STARTUP_INJECTION --injection ended--> [spark: cycle 0 starts] --> POWER_STROKE
+//!
+//!  POWER_STROKE  (since the spark: max P_p, P_p at the spark P_0)
+//!    | P_p > P_s + h                        : pumping_started (arms the end of stroke)
+//!    | pumping seen and P_p < P_s - h       : end_of_pumping   (P_e taken here)     --+
+//!    | no pumping, P_p >= P_0 + arming once,                                          |
+//!    |   then P_p < min(max P_p, P_s) - h   : stroke_peak                           --+
+//!    | timeout_s after the spark            : recovery NoStrokeEndTimeout          --+
+//!    |                                                                                |
+//!    |   end of stroke: T_d(k+1) by (24) with the gain of (25), clamped to            |
+//!    |   [injection_min_s, injection_max_s]; injector on for T_d(k+1);                |
+//!    |   exhaust on for exhaust_duration_s (None: T_d(k+1))              <-----------+
+//!    v
+//!  INJECTING  (P_p minima and maxima tracked with hysteresis h from here on)
+//!    | injection ended (T_d(k+1) elapsed)
+//!    v
+//!  AWAITING_SPARK
+//!    | a P_p minimum confirmed (P_p > running min + h, the minimum at least 3 h
+//!    |   below the last maximum), at or after the end of the injection : spark
+//!    | timeout_s after the end of the injection                         : recovery
+//!    |   NoSparkConditionTimeout, spark anyway
+//!    v
+//!  [spark: cycle k completes, cycle k+1 starts; exhaust shut if still open] --> POWER_STROKE
+//! ```
+//! The exhaust is a timer beside the modes: opened at the end of the power stroke, shut after
+//! its duration or at the spark, whichever comes first (combustion never vents straight out of
+//! an open exhaust; with the default duration, equal to the injection's, it has always shut
+//! by then, since the spark waits for the end of the injection).
+//!
+//! ## Detection design (thresholds)
+//! All events are detected on `P_p` with one hysteresis `h`
+//! ([`Config::detection_hysteresis_pa`], 3 x the filtered noise standard deviation, 2.8 kPa
+//! at the default sensor noise):
+//! - **Pumping** (`max P_p > P_s` of (24)): `P_p > P_s + h`.
+//! - **End of pumping** ("`P_p = P_s` down"): after pumping, `P_p < P_s - h`; `P_e` is read at
+//!   this sample (the last finite `P_e` if this one is missing).
+//! - **No-pump end of stroke** (`P_p` peaked): armed once `P_p` has risen
+//!   [`Config::no_pump_arming_pa`] above its value at the spark (so a still piston's noise
+//!   never ends a stroke), then `P_p < min(max P_p, P_s) - h`.
+//! - **Spark**: the bounce after the power stroke is followed by a [`detect::SwingTracker`]
+//!   that confirms each minimum of `P_p` once `P_p` has risen `h` above it, and each maximum
+//!   once `P_p` has fallen `h` below it. A minimum counts as a minimum of `V_e` only if it lies
+//!   at least [`detect::VALLEY_MIN_DEPTH_PER_HYSTERESIS`] `h` below the last maximum, so that
+//!   noise on a flat top never passes for a bounce. The spark fires at the first counted
+//!   minimum confirmed at or after the end of the injection. Tracking from the end of the
+//!   stroke, not from the end of the injection, matters: an injection that ends while `P_p`
+//!   is rising (just after a minimum) must wait for the next maximum and minimum, not spark at
+//!   once on the rise. The confirmation comes after the true minimum by the time `P_p` takes
+//!   to rise `h`: about `sqrt(2 h / P_p'')`, 1-3 ms for a bounce of a few hundred kPa.
+//! - Each event fires at most once per cycle: the mode leaves the state that can produce it.
+//!
+//! ## Layout
+//! - [`config`] holds [`Config`] (every field with unit, default, meaning and range) and
+//!   [`ConfigError`];
+//! - [`detect`] holds the two detectors, pure and small;
+//! - [`controller`] holds [`Controller`], [`Mode`], [`Sample`];
+//! - [`events`] holds [`Commands`], [`Observed`], [`Event`], [`Recovery`], [`Output`];
+//! - [`record`] holds [`CycleRecord`].
 #![warn(missing_docs)]
+
+pub mod config;
+pub mod controller;
+pub mod detect;
+pub mod events;
+pub mod record;
+
+pub use config::{Config, ConfigError, HYSTERESIS_PER_NOISE_STD};
+pub use controller::{Controller, Mode, Sample};
+pub use events::{Commands, Event, Observed, Output, Recovery};
+pub use record::CycleRecord;

@@ -1,0 +1,275 @@
+//! The controller's settings: one plain struct, every field with its unit, default and meaning,
+//! validated once by [`Config::validate`].
+
+use core::fmt;
+
+/// Detection hysteresis per standard deviation of the filtered sensor noise: MODEL.md section 9
+/// sizes `h` at 3 x the filtered noise standard deviation.
+pub const HYSTERESIS_PER_NOISE_STD: f64 = 3.0;
+
+/// The controller's settings. All pressures are absolute, in pascals; all times in seconds.
+///
+/// Defaults are MODEL.md section 10 (the closed-loop device). Every field is checked by
+/// [`Config::validate`], which [`Controller::new`](crate::Controller::new) calls.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config {
+    /// Sample period `dt` \[s\], 1 / sample rate. Default `1e-4` (10 kHz). Allowed `(0, 0.01]`.
+    /// Every commanded duration is rounded to a whole number of samples (zero-order hold), and
+    /// time is advanced by this when a sample's `t_s` is missing or not increasing.
+    pub sample_period_s: f64,
+    /// `P_atm` \[Pa\], atmospheric pressure. Default `101325`. Allowed `[1e3, 1e6]`. The error
+    /// term of the pumped branch of (24) is `P_e - P_atm`.
+    pub atmosphere_pressure_pa: f64,
+    /// `P_s` \[Pa\], supply pressure, equal to the reservoir pressure the pump delivers into
+    /// (MODEL.md section 1). Default `653000`. Allowed `(atmosphere_pressure_pa, 1e8]`. The
+    /// pumping threshold: pumping is seen when `P_p > P_s + h`.
+    pub supply_pressure_pa: f64,
+    /// `T_d(0)` \[s\], the first injection, from rest, starting at the first sample. Default
+    /// `0.040`. Allowed `[injection_min_s, injection_max_s]`.
+    pub initial_injection_s: f64,
+    /// `L_small` of (25) \[s/Pa\]: the gain of (24) after a cycle that pumped,
+    /// `T_d(k+1) = T_d(k) - L_small (P_e|P_p=P_s down - P_atm)`. Default `6e-8`.
+    /// Allowed `[0, 1e-5]`.
+    pub small_gain_s_per_pa: f64,
+    /// `L_large` of (25) \[s/Pa\]: the gain of (24) after a cycle that did not pump,
+    /// `T_d(k+1) = T_d(k) - L_large (max P_p - P_s)` (a lengthening while `max P_p < P_s`).
+    /// Default `1e-7`. Allowed `[0, 1e-5]`.
+    pub large_gain_s_per_pa: f64,
+    /// `T_d,min` \[s\], the lower bound of every computed injection. Default `0.005`.
+    /// Allowed `[sample_period_s, 1]`.
+    pub injection_min_s: f64,
+    /// `T_d,max` \[s\], the upper bound of every computed injection. Default `0.080`.
+    /// Allowed `[injection_min_s, 1]`.
+    pub injection_max_s: f64,
+    /// `T_ex,d` \[s\], how long the exhaust stays open from the end of the power stroke.
+    /// Default `None`: the injection duration of that same end of stroke, `T_d(k+1)` (the
+    /// paper's figure 7 pairs them). `Some(d)` allowed in `[0, 1]` (`0` keeps it shut). Whatever
+    /// its length, the exhaust is shut at the latest at the spark.
+    pub exhaust_duration_s: Option<f64>,
+    /// `h` \[Pa\], the detection hysteresis. Default `2800`, 3 x the filtered noise standard
+    /// deviation at the default sensor noise (see [`HYSTERESIS_PER_NOISE_STD`] and
+    /// [`Config::hysteresis_for_noise`]). Allowed `(0, (supply_pressure_pa -
+    /// atmosphere_pressure_pa) / 4]`. Larger is more robust to noise and detects later: an
+    /// extremum is confirmed once the signal has moved `h` away from it.
+    pub detection_hysteresis_pa: f64,
+    /// Timeout \[s\] for an expected event: the end of the power stroke, counted from the spark,
+    /// and the spark condition, counted from the end of the injection. Default `0.060` (a
+    /// resonant period is about 50 ms). Allowed `[10 sample_period_s, 10]`.
+    pub timeout_s: f64,
+    /// \[Pa\] How far `P_p` must rise above its value at the spark before the no-pump end of
+    /// stroke (`P_p` peaked) is armed, so that noise on a still piston (a misfire) is never
+    /// taken for a stroke. Default `20000`. Allowed `[0, supply_pressure_pa -
+    /// atmosphere_pressure_pa]`.
+    pub no_pump_arming_pa: f64,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            sample_period_s: 1e-4,
+            atmosphere_pressure_pa: 101_325.0,
+            supply_pressure_pa: 653_000.0,
+            initial_injection_s: 0.040,
+            small_gain_s_per_pa: 6e-8,
+            large_gain_s_per_pa: 1e-7,
+            injection_min_s: 0.005,
+            injection_max_s: 0.080,
+            exhaust_duration_s: None,
+            detection_hysteresis_pa: 2800.0,
+            timeout_s: 0.060,
+            no_pump_arming_pa: 20_000.0,
+        }
+    }
+}
+
+/// A [`Config`] field out of its allowed range (or not finite).
+///
+/// The allowed range is `min..max`, each end closed or open as `min_inclusive` and
+/// `max_inclusive` say; where an end is another field's value, `bound_from` names that field.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConfigError {
+    /// The field's name, exactly as in [`Config`] (e.g. `"injection_max_s"`).
+    pub field: &'static str,
+    /// The rejected value (NaN or infinite when that is what was given).
+    pub value: f64,
+    /// Lower end of the allowed range.
+    pub min: f64,
+    /// Whether `min` itself is allowed.
+    pub min_inclusive: bool,
+    /// Upper end of the allowed range.
+    pub max: f64,
+    /// Whether `max` itself is allowed.
+    pub max_inclusive: bool,
+    /// The unit of `value`, `min` and `max` (`"s"`, `"Pa"`, `"s/Pa"`).
+    pub unit: &'static str,
+    /// Where an end of the range is another field, its description (else `""`), e.g.
+    /// `"min is injection_min_s"`.
+    pub bound_from: &'static str,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "controller setting {} = {} {} is out of range: allowed {}{}, {}{} {}",
+            self.field,
+            self.value,
+            self.unit,
+            if self.min_inclusive { "[" } else { "(" },
+            self.min,
+            self.max,
+            if self.max_inclusive { "]" } else { ")" },
+            self.unit,
+        )?;
+        if !self.bound_from.is_empty() {
+            write!(f, " ({})", self.bound_from)?;
+        }
+        Ok(())
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
+/// One range check: `value` finite and within the range.
+struct Check {
+    field: &'static str,
+    value: f64,
+    min: f64,
+    min_inclusive: bool,
+    max: f64,
+    max_inclusive: bool,
+    unit: &'static str,
+    bound_from: &'static str,
+}
+
+impl Check {
+    fn run(self) -> Result<(), ConfigError> {
+        let v = self.value;
+        let above = if self.min_inclusive { v >= self.min } else { v > self.min };
+        let below = if self.max_inclusive { v <= self.max } else { v < self.max };
+        if v.is_finite() && above && below {
+            Ok(())
+        } else {
+            Err(ConfigError {
+                field: self.field,
+                value: v,
+                min: self.min,
+                min_inclusive: self.min_inclusive,
+                max: self.max,
+                max_inclusive: self.max_inclusive,
+                unit: self.unit,
+                bound_from: self.bound_from,
+            })
+        }
+    }
+}
+
+fn closed(
+    field: &'static str,
+    value: f64,
+    min: f64,
+    max: f64,
+    unit: &'static str,
+    bound_from: &'static str,
+) -> Check {
+    Check { field, value, min, min_inclusive: true, max, max_inclusive: true, unit, bound_from }
+}
+
+impl Config {
+    /// `h` for a given filtered noise standard deviation \[Pa\]: [`HYSTERESIS_PER_NOISE_STD`] x
+    /// `filtered_noise_std_pa` (MODEL.md section 9). E.g. `0.93e3` Pa gives about 2.8 kPa.
+    pub fn hysteresis_for_noise(filtered_noise_std_pa: f64) -> f64 {
+        HYSTERESIS_PER_NOISE_STD * filtered_noise_std_pa
+    }
+
+    /// Checks every field, in declaration order, and returns the first that is out of range.
+    /// Ranges that depend on another field are checked after that field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        Check {
+            field: "sample_period_s",
+            value: self.sample_period_s,
+            min: 0.0,
+            min_inclusive: false,
+            max: 0.01,
+            max_inclusive: true,
+            unit: "s",
+            bound_from: "",
+        }
+        .run()?;
+        closed("atmosphere_pressure_pa", self.atmosphere_pressure_pa, 1e3, 1e6, "Pa", "").run()?;
+        Check {
+            field: "supply_pressure_pa",
+            value: self.supply_pressure_pa,
+            min: self.atmosphere_pressure_pa,
+            min_inclusive: false,
+            max: 1e8,
+            max_inclusive: true,
+            unit: "Pa",
+            bound_from: "min is atmosphere_pressure_pa",
+        }
+        .run()?;
+        closed(
+            "injection_min_s",
+            self.injection_min_s,
+            self.sample_period_s,
+            1.0,
+            "s",
+            "min is sample_period_s",
+        )
+        .run()?;
+        closed(
+            "injection_max_s",
+            self.injection_max_s,
+            self.injection_min_s,
+            1.0,
+            "s",
+            "min is injection_min_s",
+        )
+        .run()?;
+        closed(
+            "initial_injection_s",
+            self.initial_injection_s,
+            self.injection_min_s,
+            self.injection_max_s,
+            "s",
+            "range is injection_min_s..injection_max_s",
+        )
+        .run()?;
+        closed("small_gain_s_per_pa", self.small_gain_s_per_pa, 0.0, 1e-5, "s/Pa", "").run()?;
+        closed("large_gain_s_per_pa", self.large_gain_s_per_pa, 0.0, 1e-5, "s/Pa", "").run()?;
+        if let Some(d) = self.exhaust_duration_s {
+            closed("exhaust_duration_s", d, 0.0, 1.0, "s", "").run()?;
+        }
+        let span = self.supply_pressure_pa - self.atmosphere_pressure_pa;
+        Check {
+            field: "detection_hysteresis_pa",
+            value: self.detection_hysteresis_pa,
+            min: 0.0,
+            min_inclusive: false,
+            max: span / 4.0,
+            max_inclusive: true,
+            unit: "Pa",
+            bound_from: "max is (supply_pressure_pa - atmosphere_pressure_pa) / 4",
+        }
+        .run()?;
+        closed(
+            "timeout_s",
+            self.timeout_s,
+            10.0 * self.sample_period_s,
+            10.0,
+            "s",
+            "min is 10 sample_period_s",
+        )
+        .run()?;
+        closed(
+            "no_pump_arming_pa",
+            self.no_pump_arming_pa,
+            0.0,
+            span,
+            "Pa",
+            "max is supply_pressure_pa - atmosphere_pressure_pa",
+        )
+        .run()?;
+        Ok(())
+    }
+}

@@ -1,0 +1,168 @@
+//! What the controller returns per sample: the commands, and the events it detected.
+
+/// The actuator commands for one sample period (zero-order hold): returned by
+/// [`Controller::on_sample`](crate::Controller::on_sample) at `t_k`, they hold on
+/// `[t_k, t_k + dt)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Commands {
+    /// The air/fuel injector is open (`m_inj` flows).
+    pub injector_open: bool,
+    /// The spark: `true` for exactly one sample period per cycle (a one-sample pulse).
+    pub spark: bool,
+    /// The exhaust solenoid is energised (exhaust valve pushed open).
+    pub exhaust_open: bool,
+}
+
+/// Why the controller had to recover in a cycle: an expected event did not come within
+/// [`Config::timeout_s`](crate::Config::timeout_s).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Recovery {
+    /// No end of the power stroke (neither end of pumping nor a `P_p` peak) within
+    /// `timeout_s` of the spark: a misfire, a stuck piston or a dead sensor. The controller
+    /// ends the stroke there: the pumped branch of (24) with `P_e` of that sample if pumping
+    /// had been seen, else the no-pump branch with the `max P_p` seen so far (which lengthens
+    /// the next injection), and starts the injection and exhaust as at a normal end of stroke.
+    NoStrokeEndTimeout,
+    /// No spark condition (a `P_p` minimum) within `timeout_s` of the end of the injection:
+    /// the piston has stopped bouncing or the sensor is dead. The controller sparks anyway.
+    NoSparkConditionTimeout,
+}
+
+impl Recovery {
+    /// A stable snake_case name for logs.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Recovery::NoStrokeEndTimeout => "no_stroke_end_timeout",
+            Recovery::NoSparkConditionTimeout => "no_spark_condition_timeout",
+        }
+    }
+}
+
+/// One kind of event the controller can report in [`Observed`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Event {
+    /// `P_p > P_s + h` seen during the power stroke (the outlet check valve delivers).
+    PumpingStarted,
+    /// `P_p < P_s - h` after pumping was seen: the end of the power stroke of a pumping
+    /// cycle, "`P_p = P_s` down"; `P_e` is taken here.
+    EndOfPumping,
+    /// `P_p` peaked without pumping (`P_p < min(max P_p, P_s) - h`, armed): the end of the
+    /// power stroke of a cycle that did not pump.
+    StrokePeak,
+    /// The injector opened.
+    InjectionStarted,
+    /// The injector closed.
+    InjectionEnded,
+    /// The exhaust valve was commanded open.
+    ExhaustOpened,
+    /// The exhaust valve was commanded shut.
+    ExhaustClosed,
+    /// The spark fired (a new cycle starts).
+    Spark,
+    /// A cycle completed (at this spark); its record waits in
+    /// [`Controller::take_completed_cycle`](crate::Controller::take_completed_cycle).
+    CycleCompleted,
+    /// The controller recovered from a timeout; the reason is in [`Observed::recovery`].
+    Recovery,
+}
+
+impl Event {
+    /// A stable snake_case name for logs (`events.csv`).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Event::PumpingStarted => "pumping_started",
+            Event::EndOfPumping => "end_of_pumping",
+            Event::StrokePeak => "stroke_peak",
+            Event::InjectionStarted => "injection_started",
+            Event::InjectionEnded => "injection_ended",
+            Event::ExhaustOpened => "exhaust_opened",
+            Event::ExhaustClosed => "exhaust_closed",
+            Event::Spark => "spark",
+            Event::CycleCompleted => "cycle_completed",
+            Event::Recovery => "recovery",
+        }
+    }
+
+    /// Every kind, in the order in which they happen within one sample.
+    pub const ALL: [Event; 10] = [
+        Event::Recovery,
+        Event::PumpingStarted,
+        Event::EndOfPumping,
+        Event::StrokePeak,
+        Event::InjectionEnded,
+        Event::ExhaustClosed,
+        Event::CycleCompleted,
+        Event::Spark,
+        Event::InjectionStarted,
+        Event::ExhaustOpened,
+    ];
+}
+
+/// What the controller detected or did at one sample: a fixed-size set of flags.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Observed {
+    /// See [`Event::PumpingStarted`].
+    pub pumping_started: bool,
+    /// See [`Event::EndOfPumping`].
+    pub end_of_pumping: bool,
+    /// See [`Event::StrokePeak`].
+    pub stroke_peak: bool,
+    /// See [`Event::InjectionStarted`].
+    pub injection_started: bool,
+    /// See [`Event::InjectionEnded`].
+    pub injection_ended: bool,
+    /// See [`Event::ExhaustOpened`].
+    pub exhaust_opened: bool,
+    /// See [`Event::ExhaustClosed`].
+    pub exhaust_closed: bool,
+    /// See [`Event::Spark`].
+    pub spark: bool,
+    /// See [`Event::CycleCompleted`].
+    pub cycle_completed: bool,
+    /// A timeout was handled at this sample, and why.
+    pub recovery: Option<Recovery>,
+}
+
+impl Observed {
+    /// Whether `event` is in the set.
+    pub fn contains(&self, event: Event) -> bool {
+        match event {
+            Event::PumpingStarted => self.pumping_started,
+            Event::EndOfPumping => self.end_of_pumping,
+            Event::StrokePeak => self.stroke_peak,
+            Event::InjectionStarted => self.injection_started,
+            Event::InjectionEnded => self.injection_ended,
+            Event::ExhaustOpened => self.exhaust_opened,
+            Event::ExhaustClosed => self.exhaust_closed,
+            Event::Spark => self.spark,
+            Event::CycleCompleted => self.cycle_completed,
+            Event::Recovery => self.recovery.is_some(),
+        }
+    }
+
+    /// No event at this sample.
+    pub fn is_empty(&self) -> bool {
+        self.iter().next().is_none()
+    }
+
+    /// The events in the set, in the order of [`Event::ALL`]; allocates nothing.
+    pub fn iter(&self) -> impl Iterator<Item = Event> + '_ {
+        Event::ALL.into_iter().filter(move |e| self.contains(*e))
+    }
+
+    /// Whether the end of the power stroke (either kind) was detected or forced here.
+    pub fn end_of_stroke(&self) -> bool {
+        self.end_of_pumping
+            || self.stroke_peak
+            || self.recovery == Some(Recovery::NoStrokeEndTimeout)
+    }
+}
+
+/// What [`Controller::on_sample`](crate::Controller::on_sample) returns.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Output {
+    /// The commands to hold for the next sample period.
+    pub commands: Commands,
+    /// What happened at this sample.
+    pub events: Observed,
+}
