@@ -70,4 +70,21 @@ pub trait System {
     fn jacobian(&self, _t: f64, _y: &[f64], _jac: &mut [f64]) -> Option<Result<(), NonPhysical>> {
         None
     }
+
+    /// Scale of the absolute tolerance of state `i`: the error test uses
+    /// `atol_i = Options::atol * absolute_tolerance_scale(i)` [unit of state `i`].
+    ///
+    /// States of very different magnitude (a pressure of 1e5 Pa next to a position of 1e-2 m)
+    /// should return a typical magnitude here, so that one `atol` means "this fraction of a
+    /// typical value" for every state. The default is `1.0` for every state.
+    fn absolute_tolerance_scale(&self, _i: usize) -> f64 {
+        1.0
+    }
+
+    /// Whether `f` does not depend on `t` explicitly. When `true`, the Rosenbrock method skips
+    /// the finite-difference `df/dt` (one right-hand-side evaluation per step). The default,
+    /// `false`, is always correct.
+    fn is_autonomous(&self) -> bool {
+        false
+    }
 }

@@ -1,0 +1,180 @@
+//! The integration method and the solver settings.
+
+use crate::OdeError;
+
+/// The integration method, chosen per run (`simulation.method` in a scenario).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Dormand-Prince 5(4) (Hairer, Norsett & Wanner I, II.5, Table 5.2): explicit, 7 stages
+    /// with FSAL (6 right-hand sides per step), 4th-order dense output, PI step-size control
+    /// (ibid. II.4). Cheap per step; its step is bounded by stability (`|h lambda| <~ 3.3`),
+    /// so it is the wrong choice when fast, uninteresting modes are present.
+    DormandPrince5,
+    /// Rodas4 (Hairer & Wanner II, VI.4, the coefficients of `rodas.f`): a stiffly accurate,
+    /// L-stable linearly implicit Rosenbrock method of order 4 with an embedded order-3 error
+    /// estimate and 3rd-order dense output. Six stages, one Jacobian and one LU factorisation of
+    /// `I/(h gamma) - J` per step. The step is bounded by accuracy only.
+    Rodas4,
+}
+
+impl Method {
+    /// Every method, in a stable order (used by the conformance suite and the benchmark).
+    pub const ALL: [Method; 2] = [Method::DormandPrince5, Method::Rodas4];
+
+    /// The short name used in settings files: `"dopri5"` or `"rodas4"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::DormandPrince5 => "dopri5",
+            Method::Rodas4 => "rodas4",
+        }
+    }
+
+    /// The method with short name `s` (ASCII case-insensitive), or `None`.
+    ///
+    /// ```
+    /// use flpec_ode::Method;
+    /// assert_eq!(Method::from_name("rodas4"), Some(Method::Rodas4));
+    /// assert_eq!(Method::from_name("DOPRI5"), Some(Method::DormandPrince5));
+    /// assert_eq!(Method::from_name("euler"), None);
+    /// ```
+    pub fn from_name(s: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name().eq_ignore_ascii_case(s))
+    }
+
+    /// The classical order of the propagated solution.
+    pub fn order(&self) -> u32 {
+        match self {
+            Method::DormandPrince5 => 5,
+            Method::Rodas4 => 4,
+        }
+    }
+}
+
+impl core::fmt::Display for Method {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl core::str::FromStr for Method {
+    type Err = OdeError;
+    fn from_str(s: &str) -> Result<Method, OdeError> {
+        Method::from_name(s).ok_or_else(|| OdeError::InvalidOption {
+            field: "method",
+            value: s.to_string(),
+            allowed: "\"dopri5\" or \"rodas4\"",
+        })
+    }
+}
+
+/// Solver settings. Every field documents its default and the trade-off.
+///
+/// The error test of a step accepts when the root-mean-square over the states of
+/// `err_i / (atol * scale_i + rtol * max(|y_i(t)|, |y_i(t + h)|))` is at most 1, where `err_i`
+/// is the embedded error estimate and `scale_i` is [`crate::System::absolute_tolerance_scale`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    /// The method. Default [`Method::Rodas4`]: the plant's dead volumes make it stiff
+    /// (eigenvalues ~1e5 1/s against dynamics of ~1e2 1/s), where the explicit method is
+    /// stability-bound; see the benchmark.
+    pub method: Method,
+    /// Relative tolerance [-], in `[0, 1)`. Default `1e-6`. Smaller is more accurate and
+    /// costs more steps (about `rtol^(-1/5)` for Dormand-Prince, `rtol^(-1/4)` for Rodas4).
+    pub rtol: f64,
+    /// Absolute tolerance [unit of the state, times its scale], `>= 0`; `rtol` and `atol` may
+    /// not both be zero. Default `1e-9`. Governs states passing through zero.
+    pub atol: f64,
+    /// First step size [s]; `None` (the default) estimates it from `f(t0, y0)` (Hairer,
+    /// Norsett & Wanner I, II.4, "starting step size"). Must be `> 0` when given.
+    pub initial_step_s: Option<f64>,
+    /// Largest step [s], `> 0`. Default `f64::INFINITY`. A finite value guarantees that event
+    /// functions are sampled at least this often (a sign change that starts and ends inside
+    /// one step is not seen).
+    pub max_step_s: f64,
+    /// Smallest step [s] that a rejection may shrink to before the solver gives up with
+    /// [`OdeError::StepSizeUnderflow`], `>= 0` and below `max_step_s`. Default `0.0`: only the
+    /// round-off limit `h < 16 eps |t|` applies. Steps shortened to hit a stop time or an
+    /// event are never limited by it.
+    pub min_step_s: f64,
+    /// How many rejected attempts in a row a single `step()` may make before it fails with
+    /// [`OdeError::TooManyRejections`], `>= 1`. Default `40` (each rejection shrinks `h` by a
+    /// factor 0.25 to 0.9, so 40 rejections span at least a factor 1e-2 and usually far more).
+    pub max_rejections_in_a_row: usize,
+    /// The chattering guard: more than this many events of one event function within
+    /// `chatter_window_s` stop the run with [`OdeError::Chattering`], `>= 1`. Default `20`.
+    pub chatter_max_events: usize,
+    /// The window of the chattering guard [s], `>= 0` and finite. Default `1e-3` (the plant's
+    /// events are a few ms apart; 21 events of one function in 1 ms is a Zeno cascade).
+    pub chatter_window_s: f64,
+    /// Fixed step size [s] without error control: `None` (the default) is adaptive stepping.
+    /// `Some(h)` takes steps of exactly `h` (the last one before a stop time shortened); meant
+    /// for order-of-convergence tests. A rejected step (non-physical trial state) is an error.
+    pub fixed_step_s: Option<f64>,
+}
+
+impl Default for Options {
+    fn default() -> Options {
+        Options {
+            method: Method::Rodas4,
+            rtol: 1e-6,
+            atol: 1e-9,
+            initial_step_s: None,
+            max_step_s: f64::INFINITY,
+            min_step_s: 0.0,
+            max_rejections_in_a_row: 40,
+            chatter_max_events: 20,
+            chatter_window_s: 1e-3,
+            fixed_step_s: None,
+        }
+    }
+}
+
+impl Options {
+    /// The default settings with another method.
+    pub fn with_method(method: Method) -> Options {
+        Options { method, ..Options::default() }
+    }
+
+    /// Check every field against its allowed range; the error names the field, the value and
+    /// the range.
+    pub fn validate(&self) -> Result<(), OdeError> {
+        fn bad(field: &'static str, value: impl core::fmt::Debug, allowed: &'static str) -> OdeError {
+            OdeError::InvalidOption { field, value: format!("{value:?}"), allowed }
+        }
+        if !(self.rtol.is_finite() && (0.0..1.0).contains(&self.rtol)) {
+            return Err(bad("rtol", self.rtol, "finite, in [0, 1)"));
+        }
+        if !(self.atol.is_finite() && self.atol >= 0.0) {
+            return Err(bad("atol", self.atol, "finite, >= 0"));
+        }
+        if self.rtol == 0.0 && self.atol == 0.0 {
+            return Err(bad("atol", self.atol, "> 0 when rtol is 0"));
+        }
+        if let Some(h) = self.initial_step_s {
+            if !(h.is_finite() && h > 0.0) {
+                return Err(bad("initial_step_s", h, "finite, > 0 (or None)"));
+            }
+        }
+        if !(self.max_step_s > 0.0) {
+            return Err(bad("max_step_s", self.max_step_s, "> 0 (may be infinite)"));
+        }
+        if !(self.min_step_s.is_finite() && self.min_step_s >= 0.0 && self.min_step_s < self.max_step_s) {
+            return Err(bad("min_step_s", self.min_step_s, "finite, >= 0 and < max_step_s"));
+        }
+        if self.max_rejections_in_a_row < 1 {
+            return Err(bad("max_rejections_in_a_row", self.max_rejections_in_a_row, ">= 1"));
+        }
+        if !(1..=100_000).contains(&self.chatter_max_events) {
+            return Err(bad("chatter_max_events", self.chatter_max_events, "in [1, 100000]"));
+        }
+        if !(self.chatter_window_s.is_finite() && self.chatter_window_s >= 0.0) {
+            return Err(bad("chatter_window_s", self.chatter_window_s, "finite, >= 0"));
+        }
+        if let Some(h) = self.fixed_step_s {
+            if !(h.is_finite() && h > 0.0) {
+                return Err(bad("fixed_step_s", h, "finite, > 0 (or None)"));
+            }
+        }
+        Ok(())
+    }
+}
