@@ -1,4 +1,20 @@
-//! flpec-sim: scenarios, the run loop, sensors and recorders (placeholder; see issue 5).
+//! flpec-sim: the only crate that sees everything. Scenarios (TOML), the run loop, sensors
+//! and noise, and the recorders that write `trace.csv`, `events.csv`, `summary.json` and the
+//! plots.
+//!
+//! Dependencies point one way: the CLI uses this crate; this crate uses the plant
+//! (`flpec-model`, which uses the integrator `flpec-ode`) and the controller
+//! (`flpec-control`), which cannot name each other.
 #![warn(missing_docs)]
 
+pub mod output;
 pub mod plots;
+pub mod record;
+pub mod runner;
+pub mod scenario;
+pub mod sensors;
+pub mod summary;
+
+pub use runner::{run, SimError};
+pub use scenario::{Kind, Scenario, ScenarioError};
+pub use summary::Summary;

@@ -31,6 +31,8 @@ pub mod acc {
     pub const ACTUATOR_WORK: usize = 10;
     /// Number of accumulators.
     pub const COUNT: usize = 11;
+    /// Their nominal magnitudes (see [`super::Layout::scales`]).
+    pub const SCALES: [f64; COUNT] = [1e-4, 100.0, 1e-4, 100.0, 1e-4, 100.0, 100.0, 10.0, 1.0, 1.0, 1.0];
     /// Their state names.
     pub const NAMES: [&str; COUNT] = [
         "supply_mass_in_kg",
@@ -70,25 +72,30 @@ pub struct Layout {
     pub accumulators: usize,
     /// State names with units.
     pub names: Vec<&'static str>,
+    /// Nominal magnitude of each state in its unit (the integrator's absolute tolerance is
+    /// `atol` times this): 1e-5 kg for a chamber's mass, 1e-4 m^3 for `V_e`, ...
+    pub scales: Vec<f64>,
 }
 
 impl Layout {
     /// The layout of a configuration.
     pub fn new(configuration: Configuration) -> Self {
         let mut names: Vec<&'static str> = vec!["mc_kg", "uc_j", "q_j", "q_dot_w"];
-        let mut take = |n: &[&'static str]| {
+        let mut scales: Vec<f64> = vec![1e-5, 1.0, 100.0, 1e4];
+        let mut take = |n: &[&'static str], s: &[f64]| {
             let i = names.len();
             names.extend_from_slice(n);
+            scales.extend_from_slice(s);
             i
         };
         let has_valve = configuration != Configuration::Chamber;
         let device = configuration == Configuration::Device;
-        let combustion_valve = has_valve.then(|| take(&["xv_m", "xv_dot_m_per_s"]));
-        let e = device.then(|| take(&["me_kg", "ue_j"]));
-        let p = device.then(|| take(&["mp_kg", "up_j"]));
-        let piston = device.then(|| take(&["ve_m3", "ve_dot_m3_per_s"]));
-        let exhaust_valve = device.then(|| take(&["xev_m", "xev_dot_m_per_s"]));
-        let accumulators = take(&acc::NAMES);
+        let combustion_valve = has_valve.then(|| take(&["xv_m", "xv_dot_m_per_s"], &[1e-3, 1.0]));
+        let e = device.then(|| take(&["me_kg", "ue_j"], &[1e-5, 1.0]));
+        let p = device.then(|| take(&["mp_kg", "up_j"], &[1e-4, 10.0]));
+        let piston = device.then(|| take(&["ve_m3", "ve_dot_m3_per_s"], &[1e-4, 1e-2]));
+        let exhaust_valve = device.then(|| take(&["xev_m", "xev_dot_m_per_s"], &[1e-3, 1.0]));
+        let accumulators = take(&acc::NAMES, &acc::SCALES);
         Layout {
             dimension: names.len(),
             c: 0,
@@ -100,6 +107,7 @@ impl Layout {
             exhaust_valve,
             accumulators,
             names,
+            scales,
         }
     }
 }

@@ -673,6 +673,10 @@ impl System for Engine {
         self.layout.names.get(i).copied().unwrap_or("?")
     }
 
+    fn absolute_tolerance_scale(&self, i: usize) -> f64 {
+        self.layout.scales.get(i).copied().unwrap_or(1.0)
+    }
+
     fn derivatives(&self, _t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), NonPhysical> {
         let ev = self.evaluate(y)?;
         self.rates(y, &ev, dydt);
