@@ -267,9 +267,12 @@ impl RunLoop<'_, '_> {
         let t_now = self.solver.t();
         loop {
             let ts = self.next_sample as f64 * self.dt_sample;
-            let to = self.next_out as f64 * self.dt_out;
+            let mut to = self.next_out as f64 * self.dt_out;
+            if (to - self.t_end).abs() < 1e-9 * self.dt_out {
+                to = self.t_end; // the last row lands on the end time, not a rounding past it
+            }
             let sample_due = ts <= t_now && ts < self.t_end;
-            let out_due = to <= t_now && to <= self.t_end * (1.0 + 1e-12);
+            let out_due = to <= t_now && to <= self.t_end;
             if sample_due && (ts <= to || !out_due) {
                 self.next_sample += 1;
                 if self.sample(ts)? {

@@ -361,13 +361,7 @@ impl Scenario {
         let scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
             let key = e.path().to_string();
             let message = one_line(&e.inner().to_string());
-            // An unknown field is reported at its parent; name the field itself.
-            let full_key = match message.split('`').nth(1) {
-                Some(field) if message.starts_with("unknown field") => {
-                    if key == "." { field.to_string() } else { format!("{key}.{field}") }
-                }
-                _ => key.clone(),
-            };
+            let full_key = key.clone();
             ScenarioError::Key { origin: origin_of(&full_key), key: full_key, message }
         })?;
         scenario.validate().map_err(|e| match e {
