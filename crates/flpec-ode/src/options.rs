@@ -155,7 +155,7 @@ impl Options {
                 return Err(bad("initial_step_s", h, "finite, > 0 (or None)"));
             }
         }
-        if !(self.max_step_s > 0.0) {
+        if self.max_step_s.is_nan() || self.max_step_s <= 0.0 {
             return Err(bad("max_step_s", self.max_step_s, "> 0 (may be infinite)"));
         }
         if !(self.min_step_s.is_finite() && self.min_step_s >= 0.0 && self.min_step_s < self.max_step_s) {

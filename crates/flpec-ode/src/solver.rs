@@ -216,6 +216,10 @@ pub struct Solver {
     g_tmp: Vec<f64>,
     armed: Vec<bool>,
     has_ref: Vec<bool>,
+    /// Functions reported at the current event point, disarmed by the restart there (kept
+    /// through a `StopTime` and repeated resets at that point, cleared by the next step).
+    fired: Vec<bool>,
+    any_fired: bool,
     ta: Vec<f64>,
     ga: Vec<f64>,
     root: Vec<f64>,
@@ -292,6 +296,8 @@ impl Solver {
             g_tmp: vec![0.0; m],
             armed: vec![false; m],
             has_ref: vec![false; m],
+            fired: vec![false; m],
+            any_fired: false,
             ta: vec![0.0; m],
             ga: vec![0.0; m],
             root: vec![0.0; m],
@@ -405,8 +411,9 @@ impl Solver {
     /// `t` must be `>= last_step_start()` (typically `t()` itself, or a sample instant inside
     /// the last step) and not beyond a pending stop time. The derivative and the event
     /// functions are re-evaluated (the caller may have changed the system's mode); every event
-    /// function that is exactly zero at `(t, y)`, and, at an event point, every function in
-    /// [`Solver::located_events`], is disarmed until it has left zero (its sign just after `t`
+    /// function that is exactly zero at `(t, y)`, and, at an event point (also after the
+    /// `StopTime` that follows an event at the stop time), every function that was reported
+    /// there, is disarmed until it has left zero (its sign just after `t`
     /// becomes its reference), so a reset on a switching surface does not re-fire. The step-size
     /// estimate is kept. Rolling back before events that were located later forgets them for
     /// the chattering guard. The dense output then covers the single point `t`.
@@ -425,9 +432,13 @@ impl Solver {
         if let Some(i) = y.iter().position(|v| !v.is_finite()) {
             return Err(OdeError::NonFinite { t, h: self.h_next, quantity: "state", index: i, name: sys.state_name(i).to_string() });
         }
-        let at_event = t == self.t && !self.located.is_empty();
-        if t < self.t {
+        let at_event = t == self.t && self.any_fired;
+        if t != self.t {
             self.located.clear();
+            self.fired.fill(false);
+            self.any_fired = false;
+        }
+        if t < self.t {
             self.chatter_rollback(t);
         }
         self.t = t;
@@ -452,6 +463,10 @@ impl Solver {
             self.restart(sys, "restart after event", true)?;
         }
         self.located.clear();
+        if self.any_fired {
+            self.fired.fill(false);
+            self.any_fired = false;
+        }
 
         // Attempt steps until one is accepted.
         let mut rejections = 0usize;
@@ -534,6 +549,10 @@ impl Solver {
                 self.t = te;
                 self.needs_restart = true;
                 self.stats.events += self.located.len() as u64;
+                for e in &self.located {
+                    self.fired[e.index] = true;
+                }
+                self.any_fired = true;
                 for j in 0..self.located.len() {
                     let i = self.located[j].index;
                     if let Err(count) = self.chatter_record(i, te) {
@@ -569,7 +588,7 @@ impl Solver {
     }
 
     /// Re-evaluate `f` and `g` at `(t, y)` and disarm event functions sitting at zero.
-    fn restart<S: System + ?Sized>(&mut self, sys: &S, during: &'static str, disarm_located: bool) -> Result<(), OdeError> {
+    fn restart<S: System + ?Sized>(&mut self, sys: &S, during: &'static str, disarm_fired: bool) -> Result<(), OdeError> {
         let t = self.t;
         if let Err(cause) = rhs(sys, &mut self.stats, t, &self.y, &mut self.f) {
             return Err(OdeError::NonPhysical { t, h: self.h_next, during, cause });
@@ -583,9 +602,9 @@ impl Solver {
             for (a, g) in self.armed.iter_mut().zip(&self.g_prev) {
                 *a = *g != 0.0;
             }
-            if disarm_located {
-                for e in &self.located {
-                    self.armed[e.index] = false;
+            if disarm_fired {
+                for (a, f) in self.armed.iter_mut().zip(&self.fired) {
+                    *a &= !f;
                 }
             }
         }

@@ -47,6 +47,7 @@ pub(crate) mod dp5 {
 /// stage `i` solves `(I/(h gamma) - J) k_i = f(t + c_i h, y + sum_j a_ij k_j)
 /// + sum_j (c_ij / h) k_j + h d_i df/dt`; the embedded solution is `y + sum a_5j k_j + k_5`,
 /// the solution adds `k_6`, and `k_6` is the error estimate.
+#[allow(clippy::excessive_precision)] // transcribed digit for digit from rodas.f
 pub(crate) mod rodas4 {
     pub const GAMMA: f64 = 0.25;
     pub const C2: f64 = 0.386;
