@@ -27,7 +27,8 @@
 //! truncated: [`Solver::t`] and [`Solver::y`] are the event point (the state from the dense
 //! output), [`StepOutcome::Event`] is returned, and the dense output stays valid on
 //! `[last_step_start, t]`. Later crossings in the truncated part are found again by the next
-//! steps. The caller may then call [`Solver::reset`] with an edited state (possibly after
+//! steps, and the next step is at most ten times the part of the truncated step before the
+//! event (the event functions' time scale is then known to be short). The caller may then call [`Solver::reset`] with an edited state (possibly after
 //! changing the system's mode, so that the event functions change meaning); if it calls
 //! [`Solver::step`] without a reset, the solver restarts from the event point itself. Either
 //! way the derivative and the event functions are re-evaluated there, and every function that

@@ -74,9 +74,14 @@ impl core::str::FromStr for Method {
 /// is the embedded error estimate and `scale_i` is [`crate::System::absolute_tolerance_scale`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Options {
-    /// The method. Default [`Method::Rodas4`]: the plant's dead volumes make it stiff
-    /// (eigenvalues ~1e5 1/s against dynamics of ~1e2 1/s), where the explicit method is
-    /// stability-bound; see the benchmark.
+    /// The method. Default [`Method::DormandPrince5`], chosen by `cargo bench -p flpec-ode`:
+    /// on the engine-shaped problem (25 states, eigenvalues up to 1e5 1/s, events every few
+    /// ms, rtol 1e-6) Dormand-Prince needs ~1.8x (free) to ~3x (10 kHz stop times) more steps
+    /// than Rodas4 but each costs 6 right-hand sides against Rodas4's 6 + 26 (finite-difference
+    /// Jacobian) plus an LU, so it is 4-5x faster (2.1 ms against 10.6 ms per simulated 0.1 s
+    /// with 10 kHz stops; 8.7 ms for Rodas4 with an analytic Jacobian). Choose
+    /// [`Method::Rodas4`] when the stiffness ratio is far larger (Robertson: 443x fewer steps,
+    /// 130x faster) or steps can be long.
     pub method: Method,
     /// Relative tolerance [-], in `[0, 1)`. Default `1e-6`. Smaller is more accurate and
     /// costs more steps (about `rtol^(-1/5)` for Dormand-Prince, `rtol^(-1/4)` for Rodas4).
@@ -115,7 +120,7 @@ pub struct Options {
 impl Default for Options {
     fn default() -> Options {
         Options {
-            method: Method::Rodas4,
+            method: Method::DormandPrince5,
             rtol: 1e-6,
             atol: 1e-9,
             initial_step_s: None,

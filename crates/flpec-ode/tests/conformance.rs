@@ -473,3 +473,22 @@ fn non_finite_derivatives_are_named() {
         }
     }
 }
+
+#[test]
+fn stiff_hybrid_chain_methods_and_jacobians_agree() {
+    // The engine-shaped benchmark problem: 25 states, eigenvalues up to ~1e5 1/s, events every
+    // few ms, end-stop bounces applied through resets, 10 kHz stop times.
+    let fd = DeadVolumeChain::standard();
+    let analytic = DeadVolumeChain { analytic_jacobian: true, ..DeadVolumeChain::standard() };
+    let (dp5, events_dp5) = run_chain(&fd, Method::DormandPrince5, 0.05, Some(1e-4)).unwrap();
+    let (ro_fd, events_fd) = run_chain(&fd, Method::Rodas4, 0.05, Some(1e-4)).unwrap();
+    let (ro_an, events_an) = run_chain(&analytic, Method::Rodas4, 0.05, Some(1e-4)).unwrap();
+    assert!(events_dp5 >= 10, "{events_dp5} events");
+    assert_eq!(events_dp5, events_fd);
+    assert_eq!(events_fd, events_an);
+    assert!(max_abs_diff(dp5.y(), ro_fd.y()) < 1e-4, "{:?} vs {:?}", dp5.y(), ro_fd.y());
+    assert!(max_abs_diff(ro_an.y(), ro_fd.y()) < 1e-5, "{:?} vs {:?}", ro_an.y(), ro_fd.y());
+    // The analytic Jacobian saves the n = 25 evaluations per Jacobian.
+    let (a, f) = (ro_an.stats(), ro_fd.stats());
+    assert!(a.rhs_evaluations * 3 < f.rhs_evaluations, "{a:?} vs {f:?}");
+}

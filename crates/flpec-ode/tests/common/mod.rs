@@ -290,3 +290,157 @@ pub fn integrate<S: System>(sys: &S, options: Options, t0: f64, y0: &[f64], t_en
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
 }
+
+/// An engine-like stiff hybrid problem with the plant's shape: 25 states, a slow mechanical
+/// self-excited oscillator (`omega = 2 pi 50 Hz`, eigenvalues ~3e2 1/s) coupled to a chain of 23 small
+/// "dead volumes" between a piston-driven source and a reservoir, exchanging mass through
+/// orifice-like laws (linear near zero, square-root at large differences) at a rate
+/// `k = 2.5e4 1/s`: the chain's eigenvalues reach ~1e5 1/s. Events: the position crossing
+/// `+-0.5` (a valve, 4 per period: every 5 ms) and an end stop at `x = -1.2` (a bounce with
+/// restitution, applied by the caller).
+///
+/// y = [x, v, p_1 .. p_23] (dimensionless).
+pub struct DeadVolumeChain {
+    pub relaxation_rate_per_s: f64,
+    /// Give the analytic Jacobian (else the solver differentiates numerically).
+    pub analytic_jacobian: bool,
+}
+
+pub const CHAIN_VOLUMES: usize = 23;
+
+impl DeadVolumeChain {
+    pub fn standard() -> Self {
+        DeadVolumeChain { relaxation_rate_per_s: 2.5e4, analytic_jacobian: false }
+    }
+    pub fn initial_state() -> Vec<f64> {
+        let mut y = vec![1.0; 2 + CHAIN_VOLUMES];
+        y[1] = 0.0;
+        y
+    }
+    /// The orifice-like law: `dp` for `|dp| << w^2`, `~ w sqrt(|dp|)` for `|dp| >> w^2`.
+    fn flow(dp: f64) -> f64 {
+        let w = 0.05;
+        let w2 = w * w;
+        dp.signum() * ((w2 * w2 + 4.0 * w2 * dp.abs()).sqrt() - w2) / 2.0
+    }
+    fn flow_slope(dp: f64) -> f64 {
+        let w2 = 0.05 * 0.05;
+        w2 / (w2 * w2 + 4.0 * w2 * dp.abs()).sqrt()
+    }
+}
+
+impl System for DeadVolumeChain {
+    fn dimension(&self) -> usize {
+        2 + CHAIN_VOLUMES
+    }
+    fn state_name(&self, i: usize) -> &str {
+        match i {
+            0 => "x",
+            1 => "v",
+            _ => "p",
+        }
+    }
+    fn derivatives(&self, _t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), NonPhysical> {
+        let omega = 2.0 * std::f64::consts::PI * 50.0;
+        let k = self.relaxation_rate_per_s;
+        let (x, v) = (y[0], y[1]);
+        let p = &y[2..];
+        let source = 1.0 + 0.5 * x;
+        let reservoir = 1.0;
+        let mut q_in = Self::flow(source - p[0]);
+        for i in 0..CHAIN_VOLUMES {
+            let downstream = if i + 1 < CHAIN_VOLUMES { p[i + 1] } else { reservoir };
+            let q_out = Self::flow(p[i] - downstream);
+            dydt[2 + i] = k * (q_in - q_out);
+            q_in = q_out;
+        }
+        dydt[0] = v;
+        // A self-excited (van der Pol, mu = 50 1/s) oscillator with limit-cycle amplitude ~2,
+        // weakly loaded by the middle volume.
+        dydt[1] = 50.0 * (1.0 - x * x) * v - omega * omega * (x - 0.5 * (p[CHAIN_VOLUMES / 2] - 1.0));
+        Ok(())
+    }
+    fn jacobian(&self, _t: f64, y: &[f64], jac: &mut [f64]) -> Option<Result<(), NonPhysical>> {
+        if !self.analytic_jacobian {
+            return None;
+        }
+        let n = 2 + CHAIN_VOLUMES;
+        let omega = 2.0 * std::f64::consts::PI * 50.0;
+        let k = self.relaxation_rate_per_s;
+        let (x, v) = (y[0], y[1]);
+        let p = &y[2..];
+        jac.fill(0.0);
+        jac[1] = 1.0;
+        jac[n] = -100.0 * x * v - omega * omega;
+        jac[n + 1] = 50.0 * (1.0 - x * x);
+        jac[n + 2 + CHAIN_VOLUMES / 2] = 0.5 * omega * omega;
+        for i in 0..CHAIN_VOLUMES {
+            let row = (2 + i) * n;
+            let upstream = if i == 0 { 1.0 + 0.5 * x } else { p[i - 1] };
+            let downstream = if i + 1 < CHAIN_VOLUMES { p[i + 1] } else { 1.0 };
+            let s_in = Self::flow_slope(upstream - p[i]);
+            let s_out = Self::flow_slope(p[i] - downstream);
+            jac[row + 2 + i] = -k * (s_in + s_out);
+            if i == 0 {
+                jac[row] = 0.5 * k * s_in;
+            } else {
+                jac[row + 2 + i - 1] = k * s_in;
+            }
+            if i + 1 < CHAIN_VOLUMES {
+                jac[row + 2 + i + 1] = k * s_out;
+            }
+        }
+        Some(Ok(()))
+    }
+    fn event_count(&self) -> usize {
+        3
+    }
+    fn event_name(&self, i: usize) -> &str {
+        ["valve opens (x = 0.5)", "valve closes (x = -0.5)", "end stop"][i]
+    }
+    fn event_direction(&self, i: usize) -> Direction {
+        [Direction::Either, Direction::Either, Direction::Falling][i]
+    }
+    fn events(&self, _t: f64, y: &[f64], g: &mut [f64]) {
+        g[0] = y[0] - 0.5;
+        g[1] = y[0] + 0.5;
+        g[2] = y[0] + 1.2;
+    }
+    fn is_autonomous(&self) -> bool {
+        true
+    }
+}
+
+/// Run the chain to `t_end` with an optional sample period (a stop time at every sample
+/// instant, as a run loop with a 10 kHz controller would). Bounces at the end stop with
+/// restitution 0.5. Returns the solver (for its statistics and final state) and the events.
+pub fn run_chain(sys: &DeadVolumeChain, method: flpec_ode::Method, t_end: f64, sample_period_s: Option<f64>) -> Result<(Solver, usize), OdeError> {
+    let mut solver = Solver::new(sys, Options { method, ..Options::default() }, 0.0, &DeadVolumeChain::initial_state())?;
+    let mut events = 0;
+    let mut k = 1u32;
+    let next_stop = |k: u32| match sample_period_s {
+        Some(p) => (f64::from(k) * p).min(t_end),
+        None => t_end,
+    };
+    solver.set_stop_time(next_stop(k))?;
+    loop {
+        match solver.step(sys)? {
+            StepOutcome::Stepped => {}
+            StepOutcome::Event => {
+                events += 1;
+                let (t, mut y) = (solver.t(), solver.y().to_vec());
+                if solver.located_events().iter().any(|e| e.index == 2) {
+                    y[1] = -0.5 * y[1];
+                }
+                solver.reset(sys, t, &y)?;
+            }
+            StepOutcome::StopTime => {
+                if solver.t() >= t_end {
+                    return Ok((solver, events));
+                }
+                k += 1;
+                solver.set_stop_time(next_stop(k))?;
+            }
+        }
+    }
+}
