@@ -4,15 +4,20 @@
 //! less than one right-hand-side evaluation; a sparse or BLAS-backed crate would buy nothing and
 //! add a dependency.
 
-/// An `n x n` row-major matrix factorised in place as `P A = L U` (Golub & Van Loan, Alg. 3.4.1).
+/// An `n x n` matrix stored column-major (`a[j * n + i]` is row `i`, column `j`), factorised
+/// in place as `P A = L U` by right-looking Gaussian elimination with partial pivoting (Golub &
+/// Van Loan, Alg. 3.4.1). Column-major storage makes the pivot search, the elimination and both
+/// triangular solves run over contiguous columns (axpy form, no chains of dependent additions).
 #[derive(Clone, Debug)]
 pub(crate) struct Lu {
     n: usize,
-    /// Row-major; after [`Lu::factor`], `U` on and above the diagonal, the multipliers of `L`
-    /// (unit diagonal) below it.
+    /// Column-major; after [`Lu::factor`], `U` on and above the diagonal, the multipliers of
+    /// `L` (unit diagonal) below it.
     pub(crate) a: Vec<f64>,
-    /// Row `i` of the factorised matrix is row `piv[i]` of the original.
+    /// Row `k` was exchanged with row `piv[k]` at elimination step `k`.
     piv: Vec<usize>,
+    /// `1 / U_kk`, so that the back substitution multiplies instead of dividing.
+    inv_diag: Vec<f64>,
 }
 
 /// The matrix is singular to working precision (a zero or non-finite pivot).
@@ -21,45 +26,58 @@ pub(crate) struct Singular;
 
 impl Lu {
     pub(crate) fn new(n: usize) -> Lu {
-        Lu { n, a: vec![0.0; n * n], piv: (0..n).collect() }
+        Lu { n, a: vec![0.0; n * n], piv: (0..n).collect(), inv_diag: vec![0.0; n] }
+    }
+
+    /// Set `self.a` to `c I - J` for a row-major `J` (the Rosenbrock iteration matrix).
+    pub(crate) fn set_shifted_negative(&mut self, c: f64, jac_row_major: &[f64]) {
+        let n = self.n;
+        for i in 0..n {
+            for j in 0..n {
+                self.a[j * n + i] = -jac_row_major[i * n + j];
+            }
+            self.a[i * n + i] += c;
+        }
     }
 
     /// Factorise the matrix held in `self.a` in place.
     pub(crate) fn factor(&mut self) -> Result<(), Singular> {
         let n = self.n;
         let a = &mut self.a;
-        for (i, p) in self.piv.iter_mut().enumerate() {
-            *p = i;
-        }
         for k in 0..n {
             // Pivot: the largest |a[i][k]| for i >= k.
+            let col = &a[k * n..(k + 1) * n];
             let mut p = k;
-            let mut max = a[k * n + k].abs();
-            for i in k + 1..n {
-                let v = a[i * n + k].abs();
-                if v > max {
-                    max = v;
+            let mut max = col[k].abs();
+            for (i, v) in col.iter().enumerate().skip(k + 1) {
+                if v.abs() > max {
+                    max = v.abs();
                     p = i;
                 }
             }
             if !(max > 0.0 && max.is_finite()) {
                 return Err(Singular);
             }
+            self.piv[k] = p;
             if p != k {
                 for j in 0..n {
-                    a.swap(k * n + j, p * n + j);
+                    a.swap(j * n + k, j * n + p);
                 }
-                self.piv.swap(k, p);
             }
+            // Multipliers below the pivot.
             let inv = 1.0 / a[k * n + k];
-            let (top, bottom) = a.split_at_mut((k + 1) * n);
-            let row_k = &top[k * n..(k + 1) * n];
-            for row in bottom.chunks_exact_mut(n) {
-                let l = row[k] * inv;
-                row[k] = l;
-                if l != 0.0 {
-                    for (x, &u) in row[k + 1..].iter_mut().zip(&row_k[k + 1..]) {
-                        *x -= l * u;
+            self.inv_diag[k] = inv;
+            for v in &mut a[k * n + k + 1..(k + 1) * n] {
+                *v *= inv;
+            }
+            // Update the trailing columns: a[k+1.., j] -= a[k, j] * l[k+1..].
+            let (left, right) = a.split_at_mut((k + 1) * n);
+            let l = &left[k * n + k + 1..(k + 1) * n];
+            for colj in right.chunks_exact_mut(n) {
+                let u = colj[k];
+                if u != 0.0 {
+                    for (x, &m) in colj[k + 1..].iter_mut().zip(l) {
+                        *x -= u * m;
                     }
                 }
             }
@@ -67,26 +85,34 @@ impl Lu {
         Ok(())
     }
 
-    /// Solve `A x = b` in place (`b` becomes `x`), using `work` (length `n`) as scratch.
-    pub(crate) fn solve(&self, b: &mut [f64], work: &mut [f64]) {
+    /// Solve `A x = b` in place (`b` becomes `x`).
+    pub(crate) fn solve(&self, b: &mut [f64]) {
         let n = self.n;
         let a = &self.a;
-        for (w, &p) in work.iter_mut().zip(&self.piv) {
-            *w = b[p];
+        for k in 0..n {
+            b.swap(k, self.piv[k]);
         }
-        // Forward substitution with unit lower triangle.
-        for i in 0..n {
-            let row = &a[i * n..i * n + i];
-            let s: f64 = row.iter().zip(&work[..i]).map(|(l, x)| l * x).sum();
-            work[i] -= s;
+        // Forward substitution with the unit lower triangle, column by column.
+        for k in 0..n {
+            let x = b[k];
+            if x != 0.0 {
+                let col = &a[k * n + k + 1..(k + 1) * n];
+                for (bi, &l) in b[k + 1..].iter_mut().zip(col) {
+                    *bi -= x * l;
+                }
+            }
         }
-        // Back substitution.
-        for i in (0..n).rev() {
-            let row = &a[i * n..(i + 1) * n];
-            let s: f64 = row[i + 1..].iter().zip(&work[i + 1..]).map(|(u, x)| u * x).sum();
-            work[i] = (work[i] - s) / row[i];
+        // Back substitution with the upper triangle, column by column.
+        for k in (0..n).rev() {
+            let x = b[k] * self.inv_diag[k];
+            b[k] = x;
+            if x != 0.0 {
+                let col = &a[k * n..k * n + k];
+                for (bi, &u) in b[..k].iter_mut().zip(col) {
+                    *bi -= x * u;
+                }
+            }
         }
-        b.copy_from_slice(work);
     }
 }
 
@@ -96,14 +122,15 @@ mod tests {
 
     #[test]
     fn solves_a_system_that_needs_pivoting() {
-        // A = [[0, 2, 1], [1, 1, 0], [3, 0, 1]]: a zero in the first pivot position.
+        // A = [[0, 2, 1], [1, 1, 0], [3, 0, 1]]: a zero in the first pivot position. Given as
+        // c I - J with c = 0 and J = -A (row-major).
         let mut lu = Lu::new(3);
-        lu.a.copy_from_slice(&[0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0]);
+        let minus_a = [0.0, -2.0, -1.0, -1.0, -1.0, 0.0, -3.0, 0.0, -1.0];
+        lu.set_shifted_negative(0.0, &minus_a);
         lu.factor().expect("nonsingular");
         let x_true = [1.0, -2.0, 3.0];
         let mut b = [2.0 * -2.0 + 3.0, 1.0 - 2.0, 3.0 + 3.0];
-        let mut w = [0.0; 3];
-        lu.solve(&mut b, &mut w);
+        lu.solve(&mut b);
         for (x, e) in b.iter().zip(&x_true) {
             assert!((x - e).abs() < 1e-14, "{x} vs {e}");
         }
@@ -112,7 +139,34 @@ mod tests {
     #[test]
     fn reports_a_singular_matrix() {
         let mut lu = Lu::new(2);
-        lu.a.copy_from_slice(&[1.0, 2.0, 2.0, 4.0]);
+        lu.set_shifted_negative(0.0, &[-1.0, -2.0, -2.0, -4.0]);
         assert_eq!(lu.factor(), Err(Singular));
+    }
+}
+
+#[cfg(test)]
+mod random_tests {
+    use super::*;
+
+    #[test]
+    fn solves_a_25_by_25_system_to_round_off() {
+        // A deterministic, diagonally weak matrix (pivoting needed) and a known solution.
+        let n = 25;
+        let mut seed = 12345u64;
+        let mut rand = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let a: Vec<f64> = (0..n * n).map(|_| rand()).collect(); // row-major
+        let x_true: Vec<f64> = (0..n).map(|i| i as f64 - 12.0).collect();
+        let mut b: Vec<f64> = (0..n).map(|i| (0..n).map(|j| a[i * n + j] * x_true[j]).sum()).collect();
+        let minus_a: Vec<f64> = a.iter().map(|v| -v).collect();
+        let mut lu = Lu::new(n);
+        lu.set_shifted_negative(0.0, &minus_a);
+        lu.factor().expect("nonsingular");
+        lu.solve(&mut b);
+        for (x, e) in b.iter().zip(&x_true) {
+            assert!((x - e).abs() < 1e-10, "{x} vs {e}");
+        }
     }
 }

@@ -78,8 +78,8 @@ pub struct Options {
     /// on the engine-shaped problem (25 states, eigenvalues up to 1e5 1/s, events every few
     /// ms, rtol 1e-6) Dormand-Prince needs ~1.8x (free) to ~3x (10 kHz stop times) more steps
     /// than Rodas4 but each costs 6 right-hand sides against Rodas4's 6 + 26 (finite-difference
-    /// Jacobian) plus an LU, so it is 4-5x faster (2.1 ms against 10.6 ms per simulated 0.1 s
-    /// with 10 kHz stops; 8.7 ms for Rodas4 with an analytic Jacobian). Choose
+    /// Jacobian) plus an LU, so it is 3-4x faster (2.6 ms against 11.2 ms per simulated 0.1 s
+    /// with 10 kHz stops; 7.3 ms for Rodas4 with an analytic Jacobian). Choose
     /// [`Method::Rodas4`] when the stiffness ratio is far larger (Robertson: 443x fewer steps,
     /// 130x faster) or steps can be long.
     pub method: Method,

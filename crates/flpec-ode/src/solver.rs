@@ -193,8 +193,6 @@ pub struct Solver {
     y_stage: Vec<f64>,
     /// Stage vectors, `6 n`.
     k: Vec<f64>,
-    /// Scratch for the LU solve.
-    work: Vec<f64>,
     dense_kind: Dense,
     dense_t0: f64,
     dense_h: f64,
@@ -277,7 +275,6 @@ impl Solver {
             f_new: vec![0.0; n],
             y_stage: vec![0.0; n],
             k: vec![0.0; 6 * n],
-            work: vec![0.0; n],
             dense_kind: Dense::Constant,
             dense_t0: t0,
             dense_h: 0.0,
@@ -774,20 +771,13 @@ impl Solver {
             self.compute_jacobian(sys)?;
             self.jac_current = true;
         }
-        let fac = 1.0 / (h * GAMMA);
-        for (w, j) in self.lu.a.iter_mut().zip(&self.jac) {
-            *w = -j;
-        }
-        for i in 0..n {
-            self.lu.a[i * n + i] += fac;
-        }
+        self.lu.set_shifted_negative(1.0 / (h * GAMMA), &self.jac);
         self.stats.lu_factorisations += 1;
         if self.lu.factor().is_err() {
             return Ok(Err(Rejection::Singular));
         }
         let [k1, k2, k3, k4, k5, k6] = split6(&mut self.k, n);
-        let (y, f0, ys, dy, st, lu, work, ft) =
-            (&self.y, &self.f, &mut self.y_stage, &mut self.y_new, &mut self.stats, &self.lu, &mut self.work, &self.dfdt);
+        let (y, f0, ys, dy, st, lu, ft) = (&self.y, &self.f, &mut self.y_stage, &mut self.y_new, &mut self.stats, &self.lu, &self.dfdt);
         let (hd1, hd2, hd3, hd4) = (h * D1, h * D2, h * D3, h * D4);
         let hi = 1.0 / h;
         let np = Rejection::NonPhysical;
@@ -795,7 +785,7 @@ impl Solver {
         for i in 0..n {
             k1[i] = f0[i] + hd1 * ft[i];
         }
-        lu.solve(k1, work);
+        lu.solve(k1);
         // Stage 2.
         for i in 0..n {
             ys[i] = y[i] + A21 * k1[i];
@@ -806,7 +796,7 @@ impl Solver {
         for i in 0..n {
             k2[i] = dy[i] + hi * (C21 * k1[i]) + hd2 * ft[i];
         }
-        lu.solve(k2, work);
+        lu.solve(k2);
         // Stage 3.
         for i in 0..n {
             ys[i] = y[i] + A31 * k1[i] + A32 * k2[i];
@@ -817,7 +807,7 @@ impl Solver {
         for i in 0..n {
             k3[i] = dy[i] + hi * (C31 * k1[i] + C32 * k2[i]) + hd3 * ft[i];
         }
-        lu.solve(k3, work);
+        lu.solve(k3);
         // Stage 4.
         for i in 0..n {
             ys[i] = y[i] + A41 * k1[i] + A42 * k2[i] + A43 * k3[i];
@@ -828,7 +818,7 @@ impl Solver {
         for i in 0..n {
             k4[i] = dy[i] + hi * (C41 * k1[i] + C42 * k2[i] + C43 * k3[i]) + hd4 * ft[i];
         }
-        lu.solve(k4, work);
+        lu.solve(k4);
         // Stage 5.
         for i in 0..n {
             ys[i] = y[i] + A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i];
@@ -839,7 +829,7 @@ impl Solver {
         for i in 0..n {
             k5[i] = dy[i] + hi * (C51 * k1[i] + C52 * k2[i] + C53 * k3[i] + C54 * k4[i]);
         }
-        lu.solve(k5, work);
+        lu.solve(k5);
         // Stage 6: the embedded solution, then the solution.
         for i in 0..n {
             ys[i] += k5[i];
@@ -850,7 +840,7 @@ impl Solver {
         for i in 0..n {
             k6[i] = dy[i] + hi * (C61 * k1[i] + C62 * k2[i] + C63 * k3[i] + C64 * k4[i] + C65 * k5[i]);
         }
-        lu.solve(k6, work);
+        lu.solve(k6);
         let y_new = dy;
         for i in 0..n {
             y_new[i] = ys[i] + k6[i];

@@ -430,7 +430,7 @@ pub fn run_chain(sys: &DeadVolumeChain, method: flpec_ode::Method, t_end: f64, s
                 events += 1;
                 let (t, mut y) = (solver.t(), solver.y().to_vec());
                 if solver.located_events().iter().any(|e| e.index == 2) {
-                    y[1] = -0.5 * y[1];
+                    y[1] *= -0.5;
                 }
                 solver.reset(sys, t, &y)?;
             }
