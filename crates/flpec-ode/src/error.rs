@@ -36,18 +36,18 @@ impl core::fmt::Display for RejectionCause {
 }
 
 /// The errors of the integrator. Every variant that arises while integrating carries the time
-/// `t` [s] and the step size `h` [s] at which it arose; the messages are one line.
+/// `t` \[s\] and the step size `h` \[s\] at which it arose; the messages are one line.
 #[derive(thiserror::Error, Debug, Clone, PartialEq)]
 pub enum OdeError {
     /// A rejected step would shrink below `min_step` (the larger of
     /// [`crate::Options::min_step_s`] and the round-off limit `16 eps |t|`).
     #[error("step size underflow at t = {t:.12e} s: h = {h:.3e} s < minimum {min_step:.3e} s; last rejection: {cause}")]
     StepSizeUnderflow {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
-        /// The step size that would have been tried next [s].
+        /// The step size that would have been tried next \[s\].
         h: f64,
-        /// The smallest allowed step [s].
+        /// The smallest allowed step \[s\].
         min_step: f64,
         /// Why the last attempt was rejected.
         cause: RejectionCause,
@@ -55,9 +55,9 @@ pub enum OdeError {
     /// More than [`crate::Options::max_rejections_in_a_row`] attempts were rejected in a row.
     #[error("too many rejected steps at t = {t:.12e} s: {count} in a row, last h = {h:.3e} s; last rejection: {cause}")]
     TooManyRejections {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
-        /// The last step size tried [s].
+        /// The last step size tried \[s\].
         h: f64,
         /// Rejections in a row.
         count: usize,
@@ -68,9 +68,9 @@ pub enum OdeError {
     /// event function, the Jacobian) was NaN or infinite.
     #[error("non-finite {quantity} {index} ({name}) at t = {t:.12e} s (h = {h:.3e} s)")]
     NonFinite {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
-        /// Current step size [s].
+        /// Current step size \[s\].
         h: f64,
         /// What was not finite: `"state"`, `"derivative"`, `"event function"`, `"Jacobian entry"`.
         quantity: &'static str,
@@ -83,9 +83,9 @@ pub enum OdeError {
     /// can help: at the start, at a reset, or at an event point.
     #[error("non-physical state at t = {t:.12e} s (h = {h:.3e} s) during {during}: {cause}")]
     NonPhysical {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
-        /// Current step size [s].
+        /// Current step size \[s\].
         h: f64,
         /// What was being evaluated: `"start"`, `"reset"`, `"restart after event"`, `"Jacobian"`.
         during: &'static str,
@@ -99,13 +99,13 @@ pub enum OdeError {
         index: usize,
         /// Its name ([`crate::System::event_name`]).
         name: String,
-        /// Time of the last event [s].
+        /// Time of the last event \[s\].
         t: f64,
-        /// Current step size [s].
+        /// Current step size \[s\].
         h: f64,
         /// Events counted inside the window.
         count: usize,
-        /// The window [s].
+        /// The window \[s\].
         window_s: f64,
     },
     /// A setting is outside its allowed range.
@@ -121,19 +121,19 @@ pub enum OdeError {
     /// `interpolate` or `reset` was asked for a time outside the last step.
     #[error("t = {t:.15e} s is outside the last step [{from:.15e}, {to:.15e}] s")]
     OutsideLastStep {
-        /// The time asked for [s].
+        /// The time asked for \[s\].
         t: f64,
-        /// Start of the last step [s].
+        /// Start of the last step \[s\].
         from: f64,
-        /// Current time [s].
+        /// Current time \[s\].
         to: f64,
     },
     /// A stop time before the current time, or a reset beyond the pending stop time.
     #[error("stop time {t_stop:.15e} s is before t = {t:.15e} s")]
     StopTimeInPast {
-        /// The stop time [s].
+        /// The stop time \[s\].
         t_stop: f64,
-        /// The current (or requested) time [s].
+        /// The current (or requested) time \[s\].
         t: f64,
     },
     /// A slice length does not match the system.
@@ -145,15 +145,15 @@ pub enum OdeError {
         expected: usize,
         /// Length given.
         got: usize,
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
     },
     /// In fixed-step mode a step could not be taken (there is no smaller step to retry with).
     #[error("fixed step of h = {h:.3e} s failed at t = {t:.12e} s: {cause}")]
     FixedStepFailed {
-        /// Time [s].
+        /// Time \[s\].
         t: f64,
-        /// The fixed step [s].
+        /// The fixed step \[s\].
         h: f64,
         /// Why it failed.
         cause: RejectionCause,

@@ -37,8 +37,10 @@
 //! again at the instant where it fired, but fires at its next genuine crossing. **Time events**
 //! are never root-found: with [`Solver::set_stop_time`] no step passes the stop time, the step
 //! that reaches it ends on it bitwise and returns [`StepOutcome::StopTime`]. If a state event
-//! and the stop time coincide, the event is reported first with `t == t_stop` exactly, and the
-//! next `step()` returns `StopTime` without stepping. The **chattering guard** stops the run
+//! and the stop time coincide (the function has changed sign at the stop time, or would within
+//! the location tolerance after it), the event is reported first with `t == t_stop` exactly,
+//! and the next `step()` returns `StopTime` without stepping; the reported functions stay
+//! disarmed through it. The **chattering guard** stops the run
 //! with [`OdeError::Chattering`], naming the event function and the time, when one function
 //! fires more than [`Options::chatter_max_events`] times within [`Options::chatter_window_s`].
 //!

@@ -89,14 +89,14 @@ pub struct Options {
     /// Absolute tolerance [unit of the state, times its scale], `>= 0`; `rtol` and `atol` may
     /// not both be zero. Default `1e-9`. Governs states passing through zero.
     pub atol: f64,
-    /// First step size [s]; `None` (the default) estimates it from `f(t0, y0)` (Hairer,
+    /// First step size \[s\]; `None` (the default) estimates it from `f(t0, y0)` (Hairer,
     /// Norsett & Wanner I, II.4, "starting step size"). Must be `> 0` when given.
     pub initial_step_s: Option<f64>,
-    /// Largest step [s], `> 0`. Default `f64::INFINITY`. A finite value guarantees that event
+    /// Largest step \[s\], `> 0`. Default `f64::INFINITY`. A finite value guarantees that event
     /// functions are sampled at least this often (a sign change that starts and ends inside
     /// one step is not seen).
     pub max_step_s: f64,
-    /// Smallest step [s] that a rejection may shrink to before the solver gives up with
+    /// Smallest step \[s\] that a rejection may shrink to before the solver gives up with
     /// [`OdeError::StepSizeUnderflow`], `>= 0` and below `max_step_s`. Default `0.0`: only the
     /// round-off limit `h < 16 eps |t|` applies. Steps shortened to hit a stop time or an
     /// event are never limited by it.
@@ -108,10 +108,10 @@ pub struct Options {
     /// The chattering guard: more than this many events of one event function within
     /// `chatter_window_s` stop the run with [`OdeError::Chattering`], `>= 1`. Default `20`.
     pub chatter_max_events: usize,
-    /// The window of the chattering guard [s], `>= 0` and finite. Default `1e-3` (the plant's
+    /// The window of the chattering guard \[s\], `>= 0` and finite. Default `1e-3` (the plant's
     /// events are a few ms apart; 21 events of one function in 1 ms is a Zeno cascade).
     pub chatter_window_s: f64,
-    /// Fixed step size [s] without error control: `None` (the default) is adaptive stepping.
+    /// Fixed step size \[s\] without error control: `None` (the default) is adaptive stepping.
     /// `Some(h)` takes steps of exactly `h` (the last one before a stop time shortened); meant
     /// for order-of-convergence tests. A rejected step (non-physical trial state) is an error.
     pub fixed_step_s: Option<f64>,

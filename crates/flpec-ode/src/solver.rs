@@ -317,7 +317,7 @@ impl Solver {
         Ok(s)
     }
 
-    /// Current time [s].
+    /// Current time \[s\].
     pub fn t(&self) -> f64 {
         self.t
     }
@@ -327,7 +327,7 @@ impl Solver {
         &self.y
     }
 
-    /// Start of the last accepted (possibly truncated) step [s]; equal to [`Solver::t`] after
+    /// Start of the last accepted (possibly truncated) step \[s\]; equal to [`Solver::t`] after
     /// [`Solver::new`] or [`Solver::reset`].
     pub fn last_step_start(&self) -> f64 {
         self.t_prev
@@ -343,7 +343,7 @@ impl Solver {
         &self.opts
     }
 
-    /// The step size the next step will try [s] (before truncation at a stop time).
+    /// The step size the next step will try \[s\] (before truncation at a stop time).
     pub fn step_size(&self) -> f64 {
         self.opts.fixed_step_s.unwrap_or(self.h_next.min(self.opts.max_step_s))
     }
