@@ -1,7 +1,7 @@
 //! The controller: a state machine stepped once per sensor sample.
 
 use crate::config::{Config, ConfigError};
-use crate::detect::{StrokeDetector, StrokeStep, SwingTracker};
+use crate::detect::{MovingAverage, StrokeDetector, StrokeStep, SwingTracker, DETECTION_WINDOW_S};
 use crate::events::{Commands, Observed, Output, Recovery};
 use crate::record::CycleRecord;
 
@@ -83,7 +83,7 @@ pub struct Controller {
     started: bool,
     last_t_s: f64,
     last_pe_pa: f64,
-    last_pp_pa: Option<f64>,
+    smoother: MovingAverage,
     injector: Timer,
     exhaust: Timer,
     injection_end_s: f64,
@@ -106,12 +106,12 @@ impl Controller {
             started: false,
             last_t_s: 0.0,
             last_pe_pa: config.atmosphere_pressure_pa,
-            last_pp_pa: None,
+            smoother: MovingAverage::for_window(DETECTION_WINDOW_S, config.sample_period_s),
             injector: Timer::CLOSED,
             exhaust: Timer::CLOSED,
             injection_end_s: 0.0,
             stroke: Self::new_stroke(&config),
-            swing: SwingTracker::falling_from(f64::INFINITY),
+            swing: SwingTracker::new(config.detection_hysteresis_pa, config.atmosphere_pressure_pa),
             fuel_injection_s: config.initial_injection_s,
             cycle: None,
             completed: None,
@@ -161,7 +161,6 @@ impl Controller {
     pub fn on_sample(&mut self, sample: &Sample) -> Output {
         let cfg = self.config;
         let dt = cfg.sample_period_s;
-        let h = cfg.detection_hysteresis_pa;
 
         // Read the sample: substitute what is missing.
         let mut invalid = false;
@@ -180,8 +179,7 @@ impl Controller {
         };
         self.last_t_s = t;
         let pp = if sample.pp_pa.is_finite() {
-            self.last_pp_pa = Some(sample.pp_pa);
-            Some(sample.pp_pa)
+            Some(self.smoother.push(sample.pp_pa))
         } else {
             invalid = true;
             None
@@ -228,7 +226,7 @@ impl Controller {
 
         // The bounce of P_p after the power stroke.
         let valley = match (self.mode, pp) {
-            (Mode::Injecting | Mode::AwaitingSpark, Some(p)) => self.swing.update(p, h),
+            (Mode::Injecting | Mode::AwaitingSpark, Some(p)) => self.swing.update(p),
             _ => false,
         };
 
@@ -330,9 +328,9 @@ impl Controller {
         ev.exhaust_opened = self.exhaust.start(t, exhaust_s, dt);
         // P_p is falling from the stroke's maximum now. An unknown maximum lets any confirmed
         // minimum count.
-        self.swing = SwingTracker::falling_from(max_pp.unwrap_or(f64::INFINITY));
+        self.swing.fall_from(max_pp.unwrap_or(f64::INFINITY));
         if let Some(p) = pp {
-            self.swing.update(p, cfg.detection_hysteresis_pa);
+            self.swing.update(p);
         }
         self.mode = Mode::Injecting;
     }

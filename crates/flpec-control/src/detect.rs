@@ -88,32 +88,22 @@ impl StrokeDetector {
         if !self.armed && pp_pa >= start + self.arming_pa {
             self.armed = true;
         }
-        if self.armed && pp_pa < max.min(self.supply_pa) - h {
-            if self.pumping_seen {
-                StrokeStep::EndOfPumping
-            } else {
-                StrokeStep::StrokePeak
-            }
-        } else {
+        if !self.armed || pp_pa >= max.min(self.supply_pa) - h {
             StrokeStep::Nothing
+        } else if self.pumping_seen {
+            StrokeStep::EndOfPumping
+        } else {
+            StrokeStep::StrokePeak
         }
     }
 }
 
-/// Tracks the alternating extrema of `P_p` with hysteresis `h` after the power stroke, and
-/// reports each confirmed minimum deep enough to be a minimum of `V_e`.
-///
-/// Falling: track the running minimum; when `P_p > min + h` the minimum is confirmed, and it
-/// counts (the update returns `true`) if it lies at least
-/// [`VALLEY_MIN_DEPTH_PER_HYSTERESIS`] `h` below the last confirmed maximum; either way the
-/// tracker turns to rising (keeping the old maximum when the dip did not count). Rising: track
-/// the running maximum; when `P_p < max - h` the maximum is confirmed and the tracker turns to
-/// falling.
+/// The state of a [`SwingTracker`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum SwingTracker {
+pub enum Swing {
     /// `P_p` falling since the maximum `peak_pa`; lowest value so far `min_pa`.
     Falling {
-        /// The last confirmed maximum \[Pa\].
+        /// The last confirmed maximum \[Pa\] (infinite when unknown).
         peak_pa: f64,
         /// The running minimum \[Pa\], `None` before a valid sample.
         min_pa: Option<f64>,
@@ -125,45 +115,129 @@ pub enum SwingTracker {
     },
 }
 
+/// Tracks the alternating extrema of `P_p` with hysteresis `h` after the power stroke, and
+/// reports each confirmed minimum that can be a minimum of `V_e`.
+///
+/// Falling: track the running minimum; when `P_p > min + h` the minimum is confirmed. It
+/// counts (the update returns `true`) if it lies at least
+/// [`VALLEY_MIN_DEPTH_PER_HYSTERESIS`] `h` below the last confirmed maximum *and* in the lower
+/// half of the way from that maximum down to `P_atm` (the paper's spark: "`P_p` approaching
+/// atmospheric pressure"; the pump chamber breathes in at `P_atm`, so its minima sit there).
+/// Either way the tracker turns to rising, keeping the old maximum when the minimum did not
+/// count (it was noise on a flank or a top). Rising: track the running maximum; when
+/// `P_p < max - h` the maximum is confirmed and the tracker turns to falling.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SwingTracker {
+    hysteresis_pa: f64,
+    atmosphere_pa: f64,
+    state: Swing,
+}
+
 impl SwingTracker {
-    /// Starts falling from the peak `peak_pa` (the end of the power stroke).
-    pub fn falling_from(peak_pa: f64) -> Self {
-        SwingTracker::Falling { peak_pa, min_pa: None }
+    /// A tracker with hysteresis `h` and atmospheric pressure `P_atm` \[Pa\], falling from an
+    /// unknown maximum.
+    pub fn new(hysteresis_pa: f64, atmosphere_pa: f64) -> Self {
+        SwingTracker {
+            hysteresis_pa,
+            atmosphere_pa,
+            state: Swing::Falling { peak_pa: f64::INFINITY, min_pa: None },
+        }
     }
 
-    /// Feeds one finite sample of `P_p` \[Pa\]; `true` when a minimum of `V_e` is confirmed at
-    /// this sample.
-    pub fn update(&mut self, pp_pa: f64, hysteresis_pa: f64) -> bool {
-        let h = hysteresis_pa;
-        match *self {
-            SwingTracker::Falling { peak_pa, min_pa } => {
+    /// Restarts falling from the maximum `peak_pa` (the end of the power stroke).
+    pub fn fall_from(&mut self, peak_pa: f64) {
+        self.state = Swing::Falling { peak_pa, min_pa: None };
+    }
+
+    /// The current state.
+    pub fn state(&self) -> Swing {
+        self.state
+    }
+
+    /// Feeds one finite sample of `P_p` \[Pa\]; `true` when a minimum of `V_e` is confirmed
+    /// at this sample.
+    pub fn update(&mut self, pp_pa: f64) -> bool {
+        let h = self.hysteresis_pa;
+        match self.state {
+            Swing::Falling { peak_pa, min_pa } => {
                 let min = match min_pa {
                     Some(m) if m <= pp_pa => m,
                     _ => pp_pa,
                 };
                 if pp_pa > min + h {
-                    if peak_pa - min >= VALLEY_MIN_DEPTH_PER_HYSTERESIS * h {
-                        *self = SwingTracker::Rising { max_pa: pp_pa };
-                        true
-                    } else {
-                        *self = SwingTracker::Rising { max_pa: peak_pa.max(pp_pa) };
-                        false
+                    let deep = peak_pa - min >= VALLEY_MIN_DEPTH_PER_HYSTERESIS * h;
+                    let low = min - self.atmosphere_pa <= 0.5 * (peak_pa - self.atmosphere_pa);
+                    if deep && low {
+                        self.state = Swing::Rising { max_pa: pp_pa };
+                        return true;
                     }
+                    self.state = Swing::Rising { max_pa: peak_pa.max(pp_pa) };
                 } else {
-                    *self = SwingTracker::Falling { peak_pa, min_pa: Some(min) };
-                    false
+                    self.state = Swing::Falling { peak_pa, min_pa: Some(min) };
                 }
+                false
             }
-            SwingTracker::Rising { max_pa } => {
+            Swing::Rising { max_pa } => {
                 let max = max_pa.max(pp_pa);
                 if pp_pa < max - h {
-                    *self = SwingTracker::Falling { peak_pa: max, min_pa: Some(pp_pa) };
+                    self.state = Swing::Falling { peak_pa: max, min_pa: Some(pp_pa) };
                 } else {
-                    *self = SwingTracker::Rising { max_pa: max };
+                    self.state = Swing::Rising { max_pa: max };
                 }
                 false
             }
         }
+    }
+}
+
+/// The length \[s\] of the moving average applied to `P_p` before any detection: about one
+/// period of the sensor noise's bandwidth (1 kHz by default), so that the averaged noise is
+/// roughly halved while a 20 Hz stroke is delayed by only half the window.
+pub const DETECTION_WINDOW_S: f64 = 0.8e-3;
+
+/// The longest moving average, in samples (its buffer is fixed).
+pub const MAX_WINDOW_SAMPLES: usize = 16;
+
+/// A moving average of the last `n` valid samples, `n` in `1..=MAX_WINDOW_SAMPLES`; before
+/// `n` samples have come, of those that have. Its delay is `(n - 1) / 2` samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MovingAverage {
+    buffer: [f64; MAX_WINDOW_SAMPLES],
+    window: usize,
+    filled: usize,
+    next: usize,
+}
+
+impl MovingAverage {
+    /// The average over `round(window_s / sample_period_s)` samples, clamped to
+    /// `1..=MAX_WINDOW_SAMPLES`.
+    pub fn for_window(window_s: f64, sample_period_s: f64) -> Self {
+        let n = window_s / sample_period_s + 0.5;
+        let window = if n >= MAX_WINDOW_SAMPLES as f64 {
+            MAX_WINDOW_SAMPLES
+        } else if n >= 1.0 {
+            n as usize
+        } else {
+            1
+        };
+        MovingAverage { buffer: [0.0; MAX_WINDOW_SAMPLES], window, filled: 0, next: 0 }
+    }
+
+    /// How many samples are averaged.
+    pub fn window(&self) -> usize {
+        self.window
+    }
+
+    /// Adds a finite sample and returns the average.
+    pub fn push(&mut self, x: f64) -> f64 {
+        self.buffer[self.next] = x;
+        self.next = (self.next + 1) % self.window;
+        if self.filled < self.window {
+            self.filled += 1;
+        }
+        // Summed afresh each time (at most 16 terms): no drift over a long run.
+        let sum: f64 = self.buffer[..self.filled].iter().sum();
+        sum / self.filled as f64
     }
 }
 
@@ -197,14 +271,19 @@ mod tests {
 
     #[test]
     fn shallow_dip_on_a_top_is_not_a_valley() {
-        let h = 2800.0;
-        let mut s = SwingTracker::Rising { max_pa: 300e3 };
-        assert!(!s.update(296e3, h)); // confirms the maximum, now falling
-        assert!(!s.update(294e3, h));
-        assert!(!s.update(299e3, h)); // 5 kPa dip < 3 h: ignored, back to rising
-        assert_eq!(s, SwingTracker::Rising { max_pa: 300e3 });
-        assert!(!s.update(290e3, h));
-        assert!(!s.update(200e3, h));
-        assert!(s.update(203e3, h)); // a 100 kPa deep minimum: counts
+        let mut s = SwingTracker::new(2800.0, 101e3);
+        assert!(!s.update(300e3));
+        assert_eq!(s.state(), Swing::Falling { peak_pa: f64::INFINITY, min_pa: Some(300e3) });
+        s.state = Swing::Rising { max_pa: 300e3 };
+        assert!(!s.update(296e3)); // confirms the maximum, now falling
+        assert!(!s.update(294e3));
+        assert!(!s.update(299e3)); // 6 kPa dip < 3 h: ignored, back to rising
+        assert_eq!(s.state(), Swing::Rising { max_pa: 300e3 });
+        assert!(!s.update(290e3));
+        assert!(!s.update(220e3));
+        assert!(!s.update(223e3)); // deep enough, but in the upper half towards P_atm
+        assert!(!s.update(180e3));
+        assert!(!s.update(110e3));
+        assert!(s.update(113e3)); // deep and low: counts
     }
 }

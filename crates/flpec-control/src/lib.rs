@@ -45,8 +45,9 @@
 //!    | injection ended (T_d(k+1) elapsed)
 //!    v
 //!  AWAITING_SPARK
-//!    | a P_p minimum confirmed (P_p > running min + h, the minimum at least 3 h
-//!    |   below the last maximum), at or after the end of the injection : spark
+//!    | a P_p minimum confirmed (P_p > running min + h; the minimum at least 3 h
+//!    |   below the last maximum and in the lower half of the way from it to P_atm),
+//!    |   at or after the end of the injection                           : spark
 //!    | timeout_s after the end of the injection                         : recovery
 //!    |   NoSparkConditionTimeout, spark anyway
 //!    v
@@ -58,25 +59,35 @@
 //! by then, since the spark waits for the end of the injection).
 //!
 //! ## Detection design (thresholds)
-//! All events are detected on `P_p` with one hysteresis `h`
-//! ([`Config::detection_hysteresis_pa`], 3 x the filtered noise standard deviation, 2.8 kPa
-//! at the default sensor noise):
+//! All events are detected on `P_p`, averaged over the last
+//! [`detect::DETECTION_WINDOW_S`] (0.8 ms: 8 samples at 10 kHz, delay 0.35 ms), with one
+//! hysteresis `h` ([`Config::detection_hysteresis_pa`], 3 x the filtered noise standard
+//! deviation, 2.8 kPa at the default sensor noise). The average matters: `h` = 3 sigma bounds
+//! the noise of one sample, but a running extremum compares the signal with its own noisy
+//! past, and on the slow parts of a bounce (a flank, a flat bottom) the raw noise of the
+//! default sensor fakes a minimum or a peak in about one stroke in a hundred; the 0.8 ms mean
+//! (about one period of the noise's 1 kHz bandwidth) roughly halves the noise and removed
+//! every such error in the seeded tests, for 0.35 ms of delay on a 50 ms stroke.
 //! - **Pumping** (`max P_p > P_s` of (24)): `P_p > P_s + h`.
 //! - **End of pumping** ("`P_p = P_s` down"): after pumping, `P_p < P_s - h`; `P_e` is read at
 //!   this sample (the last finite `P_e` if this one is missing).
 //! - **No-pump end of stroke** (`P_p` peaked): armed once `P_p` has risen
 //!   [`Config::no_pump_arming_pa`] above its value at the spark (so a still piston's noise
-//!   never ends a stroke), then `P_p < min(max P_p, P_s) - h`.
+//!   never ends a stroke), then `P_p < min(max P_p, P_s) - h` (the `min` makes a peak that
+//!   came within `h` of `P_s` wait for `P_s - h`, as a pumping stroke would).
 //! - **Spark**: the bounce after the power stroke is followed by a [`detect::SwingTracker`]
 //!   that confirms each minimum of `P_p` once `P_p` has risen `h` above it, and each maximum
 //!   once `P_p` has fallen `h` below it. A minimum counts as a minimum of `V_e` only if it lies
-//!   at least [`detect::VALLEY_MIN_DEPTH_PER_HYSTERESIS`] `h` below the last maximum, so that
-//!   noise on a flat top never passes for a bounce. The spark fires at the first counted
-//!   minimum confirmed at or after the end of the injection. Tracking from the end of the
-//!   stroke, not from the end of the injection, matters: an injection that ends while `P_p`
-//!   is rising (just after a minimum) must wait for the next maximum and minimum, not spark at
-//!   once on the rise. The confirmation comes after the true minimum by the time `P_p` takes
-//!   to rise `h`: about `sqrt(2 h / P_p'')`, 1-3 ms for a bounce of a few hundred kPa.
+//!   at least [`detect::VALLEY_MIN_DEPTH_PER_HYSTERESIS`] `h` below the last maximum (noise on a
+//!   flat top is not a bounce) and in the lower half of the way from that maximum down to
+//!   `P_atm` (the paper's "`P_p` approaching atmospheric pressure": the pump chamber breathes
+//!   in at `P_atm`, so its minima sit there; a dip high on a flank is not one). The spark fires
+//!   at the first counted minimum confirmed at or after the end of the injection. Tracking
+//!   from the end of the stroke, not from the end of the injection, matters: an injection that
+//!   ends while `P_p` rises (just after a minimum) must wait for the next maximum and minimum,
+//!   not spark at once on the rise. The confirmation comes after the true minimum by the time
+//!   `P_p` takes to rise `h`, about `sqrt(2 h / P_p'')`, plus the averaging delay: 1-4 ms for
+//!   bounces of 60-300 kPa.
 //! - Each event fires at most once per cycle: the mode leaves the state that can produce it.
 //!
 //! ## Layout

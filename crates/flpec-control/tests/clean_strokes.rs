@@ -12,6 +12,35 @@ fn first_sample_after(t: f64) -> usize {
     (t / DT).floor() as usize + 1
 }
 
+/// The controller detects on the mean of the last 8 samples of P_p (0.8 ms at 10 kHz).
+const WINDOW: usize = 8;
+
+/// That mean, sample by sample, from the P_p the controller was given.
+fn averaged(steps: &[Step]) -> Vec<f64> {
+    (0..steps.len())
+        .map(|n| {
+            let from = (n + 1).saturating_sub(WINDOW);
+            steps[from..=n].iter().map(|s| s.pp).sum::<f64>() / (n + 1 - from) as f64
+        })
+        .collect()
+}
+
+/// The first sample after `from` at which `avg` is below `level`.
+fn first_below(avg: &[f64], from: usize, level: f64) -> usize {
+    (from..avg.len()).find(|&n| avg[n] < level).expect("crosses")
+}
+
+/// The spark the rule predicts for the valley near time `t_valley`: its minimum sample on the
+/// average, then the first sample at which the average is `h` above that minimum.
+fn predicted_spark(avg: &[f64], t_valley: f64) -> usize {
+    let c = (t_valley / DT).round() as usize;
+    let n_min = (c - 100..c + 100).min_by(|&a, &b| avg[a].total_cmp(&avg[b])).unwrap();
+    (n_min..avg.len()).find(|&n| avg[n] > avg[n_min] + H).expect("rises")
+}
+
+/// Samples the 8-sample mean lags a signal by: (8 - 1) / 2.
+const DELAY_S: f64 = 3.5 * DT;
+
 fn count(steps: &[Step], e: Event) -> usize {
     steps.iter().filter(|s| s.out.events.contains(e)).count()
 }
@@ -69,8 +98,14 @@ fn clean_pumping_stroke_end_of_pumping_update_injection_exhaust_and_spark() {
         .filter(|s| s.out.events.end_of_pumping)
         .map(|s| s.n)
         .collect();
-    let expected = first_sample_after(t_spark + stroke.fall_through_s(P_S - H));
+    let avg = averaged(&steps);
+    let n_spark = (t_spark / DT).round() as usize;
+    let n_pumping = (n_spark..).find(|&n| avg[n] > P_S + H).unwrap();
+    let expected = first_below(&avg, n_pumping, P_S - H);
     assert_eq!(ends, vec![expected]);
+    // That is P_p = P_s - h down on the signal, plus the averaging delay.
+    let raw = first_sample_after(t_spark + stroke.fall_through_s(P_S - H));
+    assert!(expected >= raw && expected <= raw + 4, "{expected} vs {raw}");
     assert_eq!(count(&steps, Event::StrokePeak), 0);
     let pumping: Vec<usize> = steps
         .iter()
@@ -78,8 +113,7 @@ fn clean_pumping_stroke_end_of_pumping_update_injection_exhaust_and_spark() {
         .filter(|s| s.out.events.pumping_started)
         .map(|s| s.n)
         .collect();
-    assert_eq!(pumping.len(), 1);
-    assert!(pumping[0] < expected);
+    assert_eq!(pumping, vec![n_pumping]);
 
     // (24), pumped branch, small gain, with P_e of that sample.
     let t_end = expected as f64 * DT;
@@ -115,17 +149,14 @@ fn clean_pumping_stroke_end_of_pumping_update_injection_exhaust_and_spark() {
     assert!(tau_ie > stroke.valley_s(0) + stroke.rise_by(0, H) + 5e-4);
     assert!(tau_ie < stroke.valley_s(1));
     let t_valley = t_spark + stroke.valley_s(1);
-    let expected_spark = first_sample_after(t_valley + stroke.rise_by(1, H));
     let sparks = samples_with(&steps, Event::Spark);
     assert_eq!(sparks[0], 400);
     let spark1 = sparks[1];
-    assert!(
-        spark1.abs_diff(expected_spark) <= 1,
-        "spark at sample {spark1}, expected {expected_spark}"
-    );
-    // Within the rise time to h of the true minimum, and after it.
-    assert!(spark1 as f64 * DT > t_valley);
-    assert!(spark1 as f64 * DT - t_valley < 2.5e-3);
+    assert_eq!(spark1, predicted_spark(&avg, t_valley));
+    // After the true minimum, by the rise to h plus the averaging delay (within one sample).
+    let late = spark1 as f64 * DT - t_valley;
+    let rule = stroke.rise_by(1, H) + DELAY_S;
+    assert!(late > 0.0 && (late - rule).abs() <= DT, "{late} s after the minimum, rule {rule}");
 
     // The record of cycle 0 and cycle 1's injection.
     assert_eq!(r0.period_s, Some(spark1 as f64 * DT - t_spark));
@@ -143,15 +174,17 @@ fn short_injection_sparks_at_the_first_valley() {
     assert_eq!(records[0].next_injection_s, Some(0.005));
     let t_ie = records[0].t_injection_end_s.unwrap();
     assert!(t_ie - t_spark < stroke.valley_s(0));
-    let expected = first_sample_after(t_spark + stroke.valley_s(0) + stroke.rise_by(0, H));
     let spark1 = samples_with(&steps, Event::Spark)[1];
-    assert!(spark1.abs_diff(expected) <= 1, "spark at {spark1}, expected {expected}");
+    assert_eq!(spark1, predicted_spark(&averaged(&steps), t_spark + stroke.valley_s(0)));
+    let late = spark1 as f64 * DT - (t_spark + stroke.valley_s(0));
+    let rule = stroke.rise_by(0, H) + DELAY_S;
+    assert!((late - rule).abs() <= DT, "{late} s after the minimum, rule {rule}");
 }
 
 #[test]
 fn sharp_minimum_is_sparked_within_one_sample() {
-    // A bounce with cusps at its minima (P_p rises more than h in the first sample after
-    // each): the spark comes at the sample right after the minimum.
+    // A bounce with cusps at its minima (P_p rises 25 kPa in the first sample after each):
+    // the spark comes as soon as the 8-sample mean has risen h, 3 samples after the minimum.
     let mut c = controller();
     let mut pps = Vec::new();
     let mut sparks = Vec::new();
@@ -176,13 +209,14 @@ fn sharp_minimum_is_sparked_within_one_sample() {
         if out.commands.spark {
             sparks.push(n);
             t_spark0.get_or_insert(t);
-            if sparks.len() == 2 {
-                break;
-            }
+        }
+        if sparks.len() == 2 && n > sparks[1] + 50 {
+            break;
         }
     }
     assert_eq!(sparks.len(), 2);
     let r = c.take_completed_cycle().unwrap();
+    assert_eq!(r.index, 0);
     // T_d(1) = 0.040 + 1e-7 (653 - 501.3) kPa = 55 ms from the peak at 20 ms: it ends after
     // the valley at 45 ms and before the one at 95 ms.
     let tie = r.t_injection_end_s.unwrap() - r.t_spark_s;
@@ -190,7 +224,14 @@ fn sharp_minimum_is_sparked_within_one_sample() {
     let lo = sparks[0] + 900;
     let n_min = (lo..sparks[1]).min_by(|&a, &b| pps[a].total_cmp(&pps[b])).unwrap();
     assert_eq!(n_min, sparks[0] + 950);
-    assert_eq!(sparks[1], n_min + 1);
+    // The mean of the 8 samples up to n_min + k rises above its minimum by about
+    // (400 kPa sqrt(1e-4 / 0.025)) (1 + .. + k) / 8: 3.2 kPa > h at k = 1 already, but the
+    // mean's own minimum lags: it sits at n_min + 3 or 4.
+    let mean = |n: usize| pps[n + 1 - WINDOW..=n].iter().sum::<f64>() / WINDOW as f64;
+    let m_min = (n_min..n_min + 8).min_by(|&a, &b| mean(a).total_cmp(&mean(b))).unwrap();
+    let expected = (m_min..).find(|&n| mean(n) > mean(m_min) + H).unwrap();
+    assert_eq!(sparks[1], expected);
+    assert!(sparks[1] > n_min && sparks[1] - n_min <= 6, "{} vs {n_min}", sparks[1]);
 }
 
 #[test]
@@ -206,16 +247,21 @@ fn no_pump_stroke_lengthens_the_injection_with_the_large_gain() {
     let peaks = samples_with(&steps, Event::StrokePeak);
     // The first sample h below the (sampled) maximum, just after the peak at 25 ms.
     let t_peak = t_spark + stroke.rise_s;
+    let avg = averaged(&steps);
+    let n_spark = (t_spark / DT).round() as usize;
+    let max = avg[n_spark..peaks[0]].iter().cloned().fold(f64::MIN, f64::max);
+    let n_max = (n_spark..peaks[0]).find(|&n| avg[n] == max).unwrap();
+    assert_eq!(peaks[0], first_below(&avg, n_max, max - H));
     let fall_by_h = stroke.fall_s * (1.0 - 2.0 * H / (450e3 - P_ATM)).acos() / std::f64::consts::PI;
-    assert_eq!(peaks[0], first_sample_after(t_peak + fall_by_h));
     let pk = peaks[0] as f64 * DT;
-    assert!(pk > t_peak && pk - t_peak < 2e-3, "peak seen at {pk}, true {t_peak}");
-    assert!(steps[peaks[0]].pp < 450e3 - H && steps[peaks[0] - 1].pp >= 450e3 - H - 1e-6);
+    let rule = t_peak + fall_by_h + DELAY_S;
+    assert!((pk - rule).abs() <= DT, "peak seen at {pk}, rule {rule}");
     let r0 = records[0];
     assert_eq!(r0.pumped, Some(false));
     assert_eq!(r0.pe_at_pump_end_pa, None);
     let max_pp = r0.max_pp_pa.unwrap();
-    assert!((max_pp - 450e3).abs() < 1.0);
+    assert_eq!(max_pp, max);
+    assert!((max_pp - 450e3).abs() < 100.0);
     let next = 0.040 - 1e-7 * (max_pp - P_S);
     assert!((r0.next_injection_s.unwrap() - next).abs() < 1e-15);
     assert!(next > 0.060, "lengthened by the large gain: {next}");

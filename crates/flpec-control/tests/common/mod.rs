@@ -257,7 +257,7 @@ pub fn run(
         if pending_spark {
             // The spark was commanded at the previous sample: the new stroke starts there,
             // from where the old one was.
-            let t_spark = t - DT;
+            let t_spark = (n - 1) as f64 * DT;
             let p0 = match strokes.last() {
                 Some((ts, s)) => s.pp(t_spark - ts),
                 None => P_ATM,
