@@ -42,12 +42,13 @@ fn create(path: &Path) -> io::Result<BufWriter<File>> {
 pub struct TraceCsv {
     out: BufWriter<File>,
     line: String,
+    number: ryu::Buffer,
 }
 
 impl TraceCsv {
     /// Create `path`.
     pub fn create(path: &Path) -> io::Result<Self> {
-        Ok(TraceCsv { out: create(path)?, line: String::with_capacity(1024) })
+        Ok(TraceCsv { out: create(path)?, line: String::with_capacity(1024), number: ryu::Buffer::new() })
     }
 }
 
@@ -56,13 +57,12 @@ impl Recorder for TraceCsv {
         writeln!(self.out, "{}", columns.join(","))
     }
     fn row(&mut self, values: &[f64]) -> io::Result<()> {
-        use std::fmt::Write as _;
         self.line.clear();
         for (i, v) in values.iter().enumerate() {
             if i > 0 {
                 self.line.push(',');
             }
-            let _ = write!(self.line, "{v:e}");
+            self.line.push_str(if v.is_finite() { self.number.format_finite(*v) } else { "nan" });
         }
         self.line.push('\n');
         self.out.write_all(self.line.as_bytes())

@@ -673,6 +673,10 @@ impl System for Engine {
         self.layout.names.get(i).copied().unwrap_or("?")
     }
 
+    fn is_autonomous(&self) -> bool {
+        true // inputs change only between integration segments
+    }
+
     fn absolute_tolerance_scale(&self, i: usize) -> f64 {
         self.layout.scales.get(i).copied().unwrap_or(1.0)
     }
