@@ -145,8 +145,16 @@ struct Check {
 impl Check {
     fn run(self) -> Result<(), ConfigError> {
         let v = self.value;
-        let above = if self.min_inclusive { v >= self.min } else { v > self.min };
-        let below = if self.max_inclusive { v <= self.max } else { v < self.max };
+        let above = if self.min_inclusive {
+            v >= self.min
+        } else {
+            v > self.min
+        };
+        let below = if self.max_inclusive {
+            v <= self.max
+        } else {
+            v < self.max
+        };
         if v.is_finite() && above && below {
             Ok(())
         } else {
@@ -172,7 +180,16 @@ fn closed(
     unit: &'static str,
     bound_from: &'static str,
 ) -> Check {
-    Check { field, value, min, min_inclusive: true, max, max_inclusive: true, unit, bound_from }
+    Check {
+        field,
+        value,
+        min,
+        min_inclusive: true,
+        max,
+        max_inclusive: true,
+        unit,
+        bound_from,
+    }
 }
 
 impl Config {
@@ -196,7 +213,15 @@ impl Config {
             bound_from: "",
         }
         .run()?;
-        closed("atmosphere_pressure_pa", self.atmosphere_pressure_pa, 1e3, 1e6, "Pa", "").run()?;
+        closed(
+            "atmosphere_pressure_pa",
+            self.atmosphere_pressure_pa,
+            1e3,
+            1e6,
+            "Pa",
+            "",
+        )
+        .run()?;
         Check {
             field: "supply_pressure_pa",
             value: self.supply_pressure_pa,
@@ -235,8 +260,24 @@ impl Config {
             "range is injection_min_s..injection_max_s",
         )
         .run()?;
-        closed("small_gain_s_per_pa", self.small_gain_s_per_pa, 0.0, 1e-5, "s/Pa", "").run()?;
-        closed("large_gain_s_per_pa", self.large_gain_s_per_pa, 0.0, 1e-5, "s/Pa", "").run()?;
+        closed(
+            "small_gain_s_per_pa",
+            self.small_gain_s_per_pa,
+            0.0,
+            1e-5,
+            "s/Pa",
+            "",
+        )
+        .run()?;
+        closed(
+            "large_gain_s_per_pa",
+            self.large_gain_s_per_pa,
+            0.0,
+            1e-5,
+            "s/Pa",
+            "",
+        )
+        .run()?;
         if let Some(d) = self.exhaust_duration_s {
             closed("exhaust_duration_s", d, 0.0, 1.0, "s", "").run()?;
         }

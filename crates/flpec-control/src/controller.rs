@@ -5,9 +5,14 @@ use crate::detect::{MovingAverage, StrokeDetector, StrokeStep, SwingTracker, DET
 use crate::events::{Commands, Observed, Output, Recovery};
 use crate::record::CycleRecord;
 
+/// Finite pressure readings are clamped to `[-PRESSURE_LIMIT_PA, PRESSURE_LIMIT_PA]` \[Pa\]
+/// (10 GPa, far beyond any sensor) so that no sum or difference of them can overflow.
+pub const PRESSURE_LIMIT_PA: f64 = 1e10;
+
 /// One sensor sample, as the real controller would read it. Pressures are absolute \[Pa\].
-/// A non-finite pressure is treated as a missing reading; a non-finite or non-increasing
-/// time is replaced by the previous time plus `sample_period_s`.
+/// A non-finite pressure is treated as a missing reading and a finite one is clamped to
+/// [`PRESSURE_LIMIT_PA`]; a non-finite or non-increasing time is replaced by the previous
+/// time plus `sample_period_s`.
 #[derive(Clone, Copy, Debug)]
 pub struct Sample {
     /// Sample time \[s\].
@@ -57,12 +62,20 @@ struct Timer {
 }
 
 impl Timer {
-    const CLOSED: Timer = Timer { open: false, start_s: 0.0, duration_s: 0.0 };
+    const CLOSED: Timer = Timer {
+        open: false,
+        start_s: 0.0,
+        duration_s: 0.0,
+    };
 
     /// Opens at `t_s` for `duration_s` (rounded to whole samples of `dt`); a duration under
     /// half a sample does not open it. Returns whether it opened.
     fn start(&mut self, t_s: f64, duration_s: f64, dt: f64) -> bool {
-        *self = Timer { open: duration_s >= 0.5 * dt, start_s: t_s, duration_s };
+        *self = Timer {
+            open: duration_s >= 0.5 * dt,
+            start_s: t_s,
+            duration_s,
+        };
         self.open
     }
 
@@ -111,7 +124,10 @@ impl Controller {
             exhaust: Timer::CLOSED,
             injection_end_s: 0.0,
             stroke: Self::new_stroke(&config),
-            swing: SwingTracker::new(config.detection_hysteresis_pa, config.atmosphere_pressure_pa),
+            swing: SwingTracker::new(
+                config.detection_hysteresis_pa,
+                config.atmosphere_pressure_pa,
+            ),
             fuel_injection_s: config.initial_injection_s,
             cycle: None,
             completed: None,
@@ -179,13 +195,16 @@ impl Controller {
         };
         self.last_t_s = t;
         let pp = if sample.pp_pa.is_finite() {
-            Some(self.smoother.push(sample.pp_pa))
+            Some(
+                self.smoother
+                    .push(sample.pp_pa.clamp(-PRESSURE_LIMIT_PA, PRESSURE_LIMIT_PA)),
+            )
         } else {
             invalid = true;
             None
         };
         if sample.pe_pa.is_finite() {
-            self.last_pe_pa = sample.pe_pa;
+            self.last_pe_pa = sample.pe_pa.clamp(-PRESSURE_LIMIT_PA, PRESSURE_LIMIT_PA);
         } else {
             invalid = true;
         }

@@ -140,13 +140,19 @@ impl SwingTracker {
         SwingTracker {
             hysteresis_pa,
             atmosphere_pa,
-            state: Swing::Falling { peak_pa: f64::INFINITY, min_pa: None },
+            state: Swing::Falling {
+                peak_pa: f64::INFINITY,
+                min_pa: None,
+            },
         }
     }
 
     /// Restarts falling from the maximum `peak_pa` (the end of the power stroke).
     pub fn fall_from(&mut self, peak_pa: f64) {
-        self.state = Swing::Falling { peak_pa, min_pa: None };
+        self.state = Swing::Falling {
+            peak_pa,
+            min_pa: None,
+        };
     }
 
     /// The current state.
@@ -171,16 +177,24 @@ impl SwingTracker {
                         self.state = Swing::Rising { max_pa: pp_pa };
                         return true;
                     }
-                    self.state = Swing::Rising { max_pa: peak_pa.max(pp_pa) };
+                    self.state = Swing::Rising {
+                        max_pa: peak_pa.max(pp_pa),
+                    };
                 } else {
-                    self.state = Swing::Falling { peak_pa, min_pa: Some(min) };
+                    self.state = Swing::Falling {
+                        peak_pa,
+                        min_pa: Some(min),
+                    };
                 }
                 false
             }
             Swing::Rising { max_pa } => {
                 let max = max_pa.max(pp_pa);
                 if pp_pa < max - h {
-                    self.state = Swing::Falling { peak_pa: max, min_pa: Some(pp_pa) };
+                    self.state = Swing::Falling {
+                        peak_pa: max,
+                        min_pa: Some(pp_pa),
+                    };
                 } else {
                     self.state = Swing::Rising { max_pa: max };
                 }
@@ -220,7 +234,12 @@ impl MovingAverage {
         } else {
             1
         };
-        MovingAverage { buffer: [0.0; MAX_WINDOW_SAMPLES], window, filled: 0, next: 0 }
+        MovingAverage {
+            buffer: [0.0; MAX_WINDOW_SAMPLES],
+            window,
+            filled: 0,
+            next: 0,
+        }
     }
 
     /// How many samples are averaged.
@@ -273,7 +292,13 @@ mod tests {
     fn shallow_dip_on_a_top_is_not_a_valley() {
         let mut s = SwingTracker::new(2800.0, 101e3);
         assert!(!s.update(300e3));
-        assert_eq!(s.state(), Swing::Falling { peak_pa: f64::INFINITY, min_pa: Some(300e3) });
+        assert_eq!(
+            s.state(),
+            Swing::Falling {
+                peak_pa: f64::INFINITY,
+                min_pa: Some(300e3)
+            }
+        );
         s.state = Swing::Rising { max_pa: 300e3 };
         assert!(!s.update(296e3)); // confirms the maximum, now falling
         assert!(!s.update(294e3));

@@ -27,15 +27,21 @@ fn averaged(steps: &[Step]) -> Vec<f64> {
 
 /// The first sample after `from` at which `avg` is below `level`.
 fn first_below(avg: &[f64], from: usize, level: f64) -> usize {
-    (from..avg.len()).find(|&n| avg[n] < level).expect("crosses")
+    (from..avg.len())
+        .find(|&n| avg[n] < level)
+        .expect("crosses")
 }
 
 /// The spark the rule predicts for the valley near time `t_valley`: its minimum sample on the
 /// average, then the first sample at which the average is `h` above that minimum.
 fn predicted_spark(avg: &[f64], t_valley: f64) -> usize {
     let c = (t_valley / DT).round() as usize;
-    let n_min = (c - 100..c + 100).min_by(|&a, &b| avg[a].total_cmp(&avg[b])).unwrap();
-    (n_min..avg.len()).find(|&n| avg[n] > avg[n_min] + H).expect("rises")
+    let n_min = (c - 100..c + 100)
+        .min_by(|&a, &b| avg[a].total_cmp(&avg[b]))
+        .unwrap();
+    (n_min..avg.len())
+        .find(|&n| avg[n] > avg[n_min] + H)
+        .expect("rises")
 }
 
 /// Samples the 8-sample mean lags a signal by: (8 - 1) / 2.
@@ -46,15 +52,22 @@ fn count(steps: &[Step], e: Event) -> usize {
 }
 
 fn samples_with(steps: &[Step], e: Event) -> Vec<usize> {
-    steps.iter().filter(|s| s.out.events.contains(e)).map(|s| s.n).collect()
+    steps
+        .iter()
+        .filter(|s| s.out.events.contains(e))
+        .map(|s| s.n)
+        .collect()
 }
 
 #[test]
 fn start_up_injects_then_sparks_when_the_injection_ends() {
     let mut c = controller();
     let (steps, _) = run(&mut c, 500, |_, p0| Stroke::pumping(p0), || 0.0, |_| {});
-    let open: Vec<usize> =
-        steps.iter().filter(|s| s.out.commands.injector_open).map(|s| s.n).collect();
+    let open: Vec<usize> = steps
+        .iter()
+        .filter(|s| s.out.commands.injector_open)
+        .map(|s| s.n)
+        .collect();
     // 0.040 s at 1e-4 s: samples 0..=399 hold the injector open.
     assert_eq!(open, (0..400).collect::<Vec<_>>());
     assert_eq!(samples_with(&steps, Event::InjectionStarted), vec![0]);
@@ -77,7 +90,10 @@ fn two_pumping_cycles(pe_peak_pa: f64) -> (Vec<Step>, Vec<(f64, Stroke)>, Vec<Cy
     let (steps, strokes) = run(
         &mut c,
         4000,
-        |_, p0| Stroke { pe_peak_pa, ..Stroke::pumping(p0) },
+        |_, p0| Stroke {
+            pe_peak_pa,
+            ..Stroke::pumping(p0)
+        },
         || 0.0,
         |r| records.push(r),
     );
@@ -105,7 +121,10 @@ fn clean_pumping_stroke_end_of_pumping_update_injection_exhaust_and_spark() {
     assert_eq!(ends, vec![expected]);
     // That is P_p = P_s - h down on the signal, plus the averaging delay.
     let raw = first_sample_after(t_spark + stroke.fall_through_s(P_S - H));
-    assert!(expected >= raw && expected <= raw + 4, "{expected} vs {raw}");
+    assert!(
+        expected >= raw && expected <= raw + 4,
+        "{expected} vs {raw}"
+    );
     assert_eq!(count(&steps, Event::StrokePeak), 0);
     let pumping: Vec<usize> = steps
         .iter()
@@ -132,10 +151,14 @@ fn clean_pumping_stroke_end_of_pumping_update_injection_exhaust_and_spark() {
     // Injection and exhaust start at that sample and last round(next / dt) samples.
     let n_inj = (next / DT).round() as usize;
     let window = expected - 5..expected + n_inj + 5;
-    let inj: Vec<usize> =
-        window.clone().filter(|&n| steps[n].out.commands.injector_open).collect();
-    let exh: Vec<usize> =
-        window.clone().filter(|&n| steps[n].out.commands.exhaust_open).collect();
+    let inj: Vec<usize> = window
+        .clone()
+        .filter(|&n| steps[n].out.commands.injector_open)
+        .collect();
+    let exh: Vec<usize> = window
+        .clone()
+        .filter(|&n| steps[n].out.commands.exhaust_open)
+        .collect();
     assert_eq!(inj, (expected..expected + n_inj).collect::<Vec<_>>());
     assert_eq!(exh, inj);
     assert!(steps[expected].out.events.injection_started);
@@ -156,12 +179,18 @@ fn clean_pumping_stroke_end_of_pumping_update_injection_exhaust_and_spark() {
     // After the true minimum, by the rise to h plus the averaging delay (within one sample).
     let late = spark1 as f64 * DT - t_valley;
     let rule = stroke.rise_by(1, H) + DELAY_S;
-    assert!(late > 0.0 && (late - rule).abs() <= DT, "{late} s after the minimum, rule {rule}");
+    assert!(
+        late > 0.0 && (late - rule).abs() <= DT,
+        "{late} s after the minimum, rule {rule}"
+    );
 
     // The record of cycle 0 and cycle 1's injection.
     assert_eq!(r0.period_s, Some(spark1 as f64 * DT - t_spark));
     assert_eq!(r0.t_injection_end_s, Some(t_inj_end));
-    assert_eq!(records[1].injection_duration_s, r0.next_injection_s.unwrap());
+    assert_eq!(
+        records[1].injection_duration_s,
+        r0.next_injection_s.unwrap()
+    );
     assert_eq!(records[1].index, 1);
 }
 
@@ -175,10 +204,16 @@ fn short_injection_sparks_at_the_first_valley() {
     let t_ie = records[0].t_injection_end_s.unwrap();
     assert!(t_ie - t_spark < stroke.valley_s(0));
     let spark1 = samples_with(&steps, Event::Spark)[1];
-    assert_eq!(spark1, predicted_spark(&averaged(&steps), t_spark + stroke.valley_s(0)));
+    assert_eq!(
+        spark1,
+        predicted_spark(&averaged(&steps), t_spark + stroke.valley_s(0))
+    );
     let late = spark1 as f64 * DT - (t_spark + stroke.valley_s(0));
     let rule = stroke.rise_by(0, H) + DELAY_S;
-    assert!((late - rule).abs() <= DT, "{late} s after the minimum, rule {rule}");
+    assert!(
+        (late - rule).abs() <= DT,
+        "{late} s after the minimum, rule {rule}"
+    );
 }
 
 #[test]
@@ -222,34 +257,61 @@ fn sharp_minimum_is_sparked_within_one_sample() {
     let tie = r.t_injection_end_s.unwrap() - r.t_spark_s;
     assert!(tie > 0.050 && tie < 0.090, "{tie}");
     let lo = sparks[0] + 900;
-    let n_min = (lo..sparks[1]).min_by(|&a, &b| pps[a].total_cmp(&pps[b])).unwrap();
+    let n_min = (lo..sparks[1])
+        .min_by(|&a, &b| pps[a].total_cmp(&pps[b]))
+        .unwrap();
     assert_eq!(n_min, sparks[0] + 950);
     // The mean of the 8 samples up to n_min + k rises above its minimum by about
     // (400 kPa sqrt(1e-4 / 0.025)) (1 + .. + k) / 8: 3.2 kPa > h at k = 1 already, but the
     // mean's own minimum lags: it sits at n_min + 3 or 4.
     let mean = |n: usize| pps[n + 1 - WINDOW..=n].iter().sum::<f64>() / WINDOW as f64;
-    let m_min = (n_min..n_min + 8).min_by(|&a, &b| mean(a).total_cmp(&mean(b))).unwrap();
+    let m_min = (n_min..n_min + 8)
+        .min_by(|&a, &b| mean(a).total_cmp(&mean(b)))
+        .unwrap();
     let expected = (m_min..).find(|&n| mean(n) > mean(m_min) + H).unwrap();
     assert_eq!(sparks[1], expected);
-    assert!(sparks[1] > n_min && sparks[1] - n_min <= 6, "{} vs {n_min}", sparks[1]);
+    assert!(
+        sparks[1] > n_min && sparks[1] - n_min <= 6,
+        "{} vs {n_min}",
+        sparks[1]
+    );
 }
 
 #[test]
 fn no_pump_stroke_lengthens_the_injection_with_the_large_gain() {
     let mut c = controller();
     let mut records = Vec::new();
-    let weak = |_, p0| Stroke { peak_pa: 450e3, clip: None, ..Stroke::pumping(p0) };
+    let weak = |_, p0| Stroke {
+        peak_pa: 450e3,
+        clip: None,
+        ..Stroke::pumping(p0)
+    };
     let (steps, strokes) = run(&mut c, 3000, weak, || 0.0, |r| records.push(r));
     let (t_spark, stroke) = strokes[0];
     assert!(!stroke.pumps());
-    assert_eq!(count(&steps[..first_sample_after(strokes[1].0)], Event::PumpingStarted), 0);
-    assert_eq!(count(&steps[..first_sample_after(strokes[1].0)], Event::EndOfPumping), 0);
+    assert_eq!(
+        count(
+            &steps[..first_sample_after(strokes[1].0)],
+            Event::PumpingStarted
+        ),
+        0
+    );
+    assert_eq!(
+        count(
+            &steps[..first_sample_after(strokes[1].0)],
+            Event::EndOfPumping
+        ),
+        0
+    );
     let peaks = samples_with(&steps, Event::StrokePeak);
     // The first sample h below the (sampled) maximum, just after the peak at 25 ms.
     let t_peak = t_spark + stroke.rise_s;
     let avg = averaged(&steps);
     let n_spark = (t_spark / DT).round() as usize;
-    let max = avg[n_spark..peaks[0]].iter().cloned().fold(f64::MIN, f64::max);
+    let max = avg[n_spark..peaks[0]]
+        .iter()
+        .cloned()
+        .fold(f64::MIN, f64::max);
     let n_max = (n_spark..peaks[0]).find(|&n| avg[n] == max).unwrap();
     assert_eq!(peaks[0], first_below(&avg, n_max, max - H));
     let fall_by_h = stroke.fall_s * (1.0 - 2.0 * H / (450e3 - P_ATM)).acos() / std::f64::consts::PI;
@@ -273,13 +335,19 @@ fn no_pump_stroke_lengthens_the_injection_with_the_large_gain() {
 fn exhaust_duration_override_and_shut_at_the_spark() {
     // An exhaust longer than the injection is shut at the spark; a shorter one on time.
     for (exhaust_s, shut_by_spark) in [(0.2, true), (0.010, false)] {
-        let config = Config { exhaust_duration_s: Some(exhaust_s), ..Config::default() };
+        let config = Config {
+            exhaust_duration_s: Some(exhaust_s),
+            ..Config::default()
+        };
         let mut c = flpec_control::Controller::new(config).unwrap();
         let (steps, _) = run(&mut c, 2500, |_, p0| Stroke::pumping(p0), || 0.0, |_| {});
         let opened = samples_with(&steps, Event::ExhaustOpened);
         let closed = samples_with(&steps, Event::ExhaustClosed);
         let sparks = samples_with(&steps, Event::Spark);
-        assert!(opened.len() >= 2 && closed.len() >= 2, "two ends of stroke in 2500 samples");
+        assert!(
+            opened.len() >= 2 && closed.len() >= 2,
+            "two ends of stroke in 2500 samples"
+        );
         if shut_by_spark {
             assert_eq!(closed[0], sparks[1]);
             assert!(!steps[sparks[1]].out.commands.exhaust_open);

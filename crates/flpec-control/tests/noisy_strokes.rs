@@ -4,8 +4,8 @@
 mod common;
 
 use common::*;
-use std::f64::consts::PI;
 use flpec_control::{CycleRecord, Event, Recovery};
+use std::f64::consts::PI;
 
 const H: f64 = 2800.0;
 /// Filtered noise standard deviation at the default level (checked below).
@@ -51,7 +51,10 @@ fn random_stroke(rng: &mut Rng, p0: f64) -> Stroke {
     let valley = rng.range(P_ATM - 2e3, P_ATM + 10e3);
     let pumping = rng.uniform() < 0.6;
     let (peak, clip) = if pumping {
-        (rng.range(P_S + 150e3, P_S + 800e3), Some(rng.range(0.1, 0.2)))
+        (
+            rng.range(P_S + 150e3, P_S + 800e3),
+            Some(rng.range(0.1, 0.2)),
+        )
     } else {
         (rng.range(p0 + 60e3, P_S - 30e3), None)
     };
@@ -74,11 +77,20 @@ fn random_stroke(rng: &mut Rng, p0: f64) -> Stroke {
 fn times(steps: &[Step], from: f64, to: f64, e: Event) -> Vec<f64> {
     let index = |t: f64| ((t / DT - 1e-6).ceil() as usize).min(steps.len());
     let (a, b) = (index(from), index(to));
-    steps[a..b].iter().filter(|s| s.out.events.contains(e)).map(|s| s.t).collect()
+    steps[a..b]
+        .iter()
+        .filter(|s| s.out.events.contains(e))
+        .map(|s| s.t)
+        .collect()
 }
 
 /// Checks cycle `k` (stroke `strokes[k]`, from its spark to the next) against the truth.
-fn check_cycle(steps: &[Step], strokes: &[(f64, Stroke)], rec: &CycleRecord, k: usize) -> Result<(), String> {
+fn check_cycle(
+    steps: &[Step],
+    strokes: &[(f64, Stroke)],
+    rec: &CycleRecord,
+    k: usize,
+) -> Result<(), String> {
     let (ts, s) = strokes[k];
     let t_next = strokes[k + 1].0;
     let ctx = format!("cycle {k}: {s:?} record {rec:?}");
@@ -105,9 +117,15 @@ fn check_cycle(steps: &[Step], strokes: &[(f64, Stroke)], rec: &CycleRecord, k: 
             let c = 2.0 * (raw - s.valley_pa) / (s.peak_pa - s.valley_pa) - 1.0;
             s.rise_s + s.fall_s * c.acos() / std::f64::consts::PI
         };
-        let (early, late) = (through(P_S - H + 6.0 * SIGMA), through(P_S - H - 6.0 * SIGMA));
+        let (early, late) = (
+            through(P_S - H + 6.0 * SIGMA),
+            through(P_S - H - 6.0 * SIGMA),
+        );
         let tau = t_end - ts;
-        ensure!(tau > early && tau < late + 5.0 * DT, "{ctx}: {tau} not in [{early}, {late}]");
+        ensure!(
+            tau > early && tau < late + 5.0 * DT,
+            "{ctx}: {tau} not in [{early}, {late}]"
+        );
         ensure_eq!(rec.pe_at_pump_end_pa, Some(s.pe(t_end - ts)), "{ctx}");
     } else {
         ensure!(pumping.is_empty(), "{ctx}");
@@ -119,12 +137,27 @@ fn check_cycle(steps: &[Step], strokes: &[(f64, Stroke)], rec: &CycleRecord, k: 
         // and no later than the clean fall by h, plus the averaging delay, plus 2 ms.
         let fall_by_h = s.fall_s * (1.0 - 2.0 * H / (s.peak_pa - s.valley_pa)).acos() / PI;
         let late = fall_by_h + DELAY_S + 2e-3;
-        ensure!(dt_peak > -3e-3 && dt_peak < late, "{ctx}: {dt_peak} s from the peak");
+        ensure!(
+            dt_peak > -3e-3 && dt_peak < late,
+            "{ctx}: {dt_peak} s from the peak"
+        );
     }
     // One injection and one exhaust opening, at the end of stroke; one spark at the end.
-    ensure_eq!(times(steps, ts + 1e-9, t_next, Event::InjectionStarted), vec![t_end], "{ctx}");
-    ensure_eq!(times(steps, ts, t_next, Event::ExhaustOpened), vec![t_end], "{ctx}");
-    ensure_eq!(times(steps, ts + 1e-9, t_next + 1e-9, Event::Spark), vec![t_next], "{ctx}");
+    ensure_eq!(
+        times(steps, ts + 1e-9, t_next, Event::InjectionStarted),
+        vec![t_end],
+        "{ctx}"
+    );
+    ensure_eq!(
+        times(steps, ts, t_next, Event::ExhaustOpened),
+        vec![t_end],
+        "{ctx}"
+    );
+    ensure_eq!(
+        times(steps, ts + 1e-9, t_next + 1e-9, Event::Spark),
+        vec![t_next],
+        "{ctx}"
+    );
 
     // The spark at the valley (minimum of V_e) the rule picks: the first one confirmed after
     // the end of the injection. Noise moves a confirmation by a few ms around the flat bottom
@@ -172,14 +205,29 @@ fn noisy_run(seed: u64, n_strokes: usize) -> (usize, usize) {
         || noise.next(),
         |r| records.push(r),
     );
-    let recoveries: Vec<f64> =
-        steps.iter().filter(|s| s.out.events.recovery.is_some()).map(|s| s.t).collect();
-    assert!(recoveries.is_empty(), "seed {seed}: recoveries at {recoveries:?}");
-    assert!(steps.iter().all(|s| !(s.out.commands.spark && s.out.commands.injector_open)));
-    assert!(records.len() + 1 == strokes.len(), "{} records, {} strokes", records.len(), strokes.len());
+    let recoveries: Vec<f64> = steps
+        .iter()
+        .filter(|s| s.out.events.recovery.is_some())
+        .map(|s| s.t)
+        .collect();
+    assert!(
+        recoveries.is_empty(),
+        "seed {seed}: recoveries at {recoveries:?}"
+    );
+    assert!(steps
+        .iter()
+        .all(|s| !(s.out.commands.spark && s.out.commands.injector_open)));
+    // Every spark but the last completes a cycle (a spark at the very last sample starts no
+    // stroke in the stream).
+    let (r, n) = (records.len(), strokes.len());
+    assert!(
+        r + 1 == n || (r == n && steps.last().unwrap().out.commands.spark),
+        "{r} records, {n} strokes"
+    );
     let failures: Vec<String> = records
         .iter()
         .enumerate()
+        .filter(|(k, _)| k + 1 < strokes.len())
         .filter_map(|(k, rec)| check_cycle(&steps, &strokes, rec, k).err())
         .collect();
     for f in failures.iter().take(3) {
@@ -218,7 +266,10 @@ fn noise_on_a_still_piston_never_fakes_an_event() {
     }
     for (_, e, _) in &evs {
         assert!(
-            !matches!(e, Event::PumpingStarted | Event::EndOfPumping | Event::StrokePeak),
+            !matches!(
+                e,
+                Event::PumpingStarted | Event::EndOfPumping | Event::StrokePeak
+            ),
             "{e:?} from noise"
         );
     }

@@ -117,7 +117,12 @@ impl Stroke {
         if u < self.bounce_half_s {
             half_cos(self.valley_pa, top, u, self.bounce_half_s)
         } else {
-            half_cos(top, self.valley_pa, u - self.bounce_half_s, self.bounce_half_s)
+            half_cos(
+                top,
+                self.valley_pa,
+                u - self.bounce_half_s,
+                self.bounce_half_s,
+            )
         }
     }
 
@@ -232,7 +237,12 @@ pub struct Step {
 }
 
 pub fn sample(t: f64, pe: f64, pp: f64) -> Sample {
-    Sample { t_s: t, pc_pa: P_ATM, pe_pa: pe, pp_pa: pp }
+    Sample {
+        t_s: t,
+        pc_pa: P_ATM,
+        pe_pa: pe,
+        pp_pa: pp,
+    }
 }
 
 pub fn controller() -> Controller {
