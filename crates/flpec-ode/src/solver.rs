@@ -188,6 +188,10 @@ pub struct Solver {
     needs_restart: bool,
     /// Absolute tolerance per state.
     atol: Vec<f64>,
+    /// `System::absolute_tolerance_scale` of each state: the floor of the finite-difference
+    /// increment, so that states of small magnitude (masses of 1e-9 kg) are perturbed
+    /// relative to their own scale, not to 1e-5.
+    scales: Vec<f64>,
     y_new: Vec<f64>,
     f_new: Vec<f64>,
     y_stage: Vec<f64>,
@@ -248,8 +252,10 @@ impl Solver {
             return Err(OdeError::NonFinite { t: t0, h: 0.0, quantity: "state", index: i, name: sys.state_name(i).to_string() });
         }
         let mut atol = vec![0.0; n];
+        let mut scales = vec![0.0; n];
         for (i, a) in atol.iter_mut().enumerate() {
             let scale = sys.absolute_tolerance_scale(i);
+            scales[i] = scale;
             if !(scale.is_finite() && scale > 0.0) {
                 return Err(OdeError::InvalidOption {
                     field: "absolute_tolerance_scale",
@@ -271,6 +277,7 @@ impl Solver {
             stop_time: None,
             needs_restart: false,
             atol,
+            scales,
             y_new: vec![0.0; n],
             f_new: vec![0.0; n],
             y_stage: vec![0.0; n],
@@ -709,12 +716,13 @@ impl Solver {
             Some(Ok(())) => {}
             Some(Err(cause)) => return Err(OdeError::NonPhysical { t, h: self.h_next, during: "Jacobian", cause }),
             None => {
-                // Forward differences, column by column (Hairer & Wanner, rodas.f), backward if
-                // the forward point is non-physical.
+                // Forward differences, column by column, backward if the forward point is
+                // non-physical. The increment is `sqrt(eps) max(|y_j|, scale_j)` (Dennis &
+                // Schnabel), with the state's tolerance scale as its typical magnitude.
                 self.y_stage.copy_from_slice(&self.y);
                 for j in 0..n {
                     let yj = self.y[j];
-                    let delta = (EPS * yj.abs().max(1e-5)).sqrt();
+                    let delta = EPS.sqrt() * yj.abs().max(self.scales[j]);
                     self.y_stage[j] = yj + delta;
                     let mut d = self.y_stage[j] - yj;
                     if let Err(first) = rhs(sys, &mut self.stats, t, &self.y_stage, &mut self.f_new) {
