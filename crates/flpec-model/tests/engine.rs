@@ -169,7 +169,9 @@ fn closed_device_conserves_mass_and_energy_to_the_integration_tolerance() {
     for (dv, hits_stop) in [(20e-6, false), (60e-6, true)] {
         for method in Method::ALL {
             let mut residuals = Vec::new();
-            for rtol in [1e-6, 1e-9] {
+            // Four decades of tolerance: a residual can be small at a loose tolerance by
+            // cancellation, so the fall is asserted over a range wide enough to see the trend.
+            for rtol in [1e-5, 1e-9] {
                 let (run, mechanical_j, reversals) = closed_ringing(dv, method, rtol);
                 let b = run.balance();
                 let tag = format!("dV {dv:e} m^3, {method}, rtol {rtol:e}");
@@ -528,13 +530,10 @@ fn open_chamber_combustion_reproduces_the_papers_charge_energy() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// A defect found while writing these tests.
+// A defect found while writing these tests (impact losses were not a state); fixed.
 // ---------------------------------------------------------------------------------------------
 
 #[test]
-#[ignore = "model bug: Engine::balance books the engine's running total of impact losses since \
-            initial_state(), not those between y0 and y, so a balance over a window that starts \
-            after an impact is off by that impact's loss"]
 fn balance_over_a_window_counts_only_its_own_impacts() {
     let mut run = Run::start(
         closed_device_params(),

@@ -103,7 +103,7 @@ impl Engine {
         let dv = d(acc::EXHAUST_VALVE_DAMPING);
         let wv = d(acc::VALVE_PRESSURE_WORK);
         let wa = d(acc::ACTUATOR_WORK);
-        let loss = self.impact_losses_j;
+        let loss = d(acc::IMPACT_LOSSES);
         let residual_j = (e1 - e0) - (hs + ha - hr + q - dp - dv - loss + wv + wa);
         let energy = EnergyBalance {
             fuel_energy_j,

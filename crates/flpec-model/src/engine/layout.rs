@@ -29,10 +29,13 @@ pub mod acc {
     pub const VALVE_PRESSURE_WORK: usize = 9;
     /// Work of the solenoid and the electromagnet on the valves [J].
     pub const ACTUATOR_WORK: usize = 10;
+    /// Kinetic energy lost in inelastic impacts [J] (incremented by the reset map, not
+    /// integrated: its rate is zero).
+    pub const IMPACT_LOSSES: usize = 11;
     /// Number of accumulators.
-    pub const COUNT: usize = 11;
+    pub const COUNT: usize = 12;
     /// Their nominal magnitudes (see [`super::Layout::scales`]).
-    pub const SCALES: [f64; COUNT] = [1e-4, 100.0, 1e-4, 100.0, 1e-4, 100.0, 100.0, 10.0, 1.0, 1.0, 1.0];
+    pub const SCALES: [f64; COUNT] = [1e-4, 100.0, 1e-4, 100.0, 1e-4, 100.0, 100.0, 10.0, 1.0, 1.0, 1.0, 10.0];
     /// Their state names.
     pub const NAMES: [&str; COUNT] = [
         "supply_mass_in_kg",
@@ -46,6 +49,7 @@ pub mod acc {
         "exhaust_valve_damping_j",
         "valve_pressure_work_j",
         "actuator_work_j",
+        "impact_losses_j",
     ];
 }
 

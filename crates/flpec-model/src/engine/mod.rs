@@ -6,7 +6,7 @@
 //! pressure and temperature are derived ([`Evaluation`]). Integrating conserved quantities makes
 //! the mass balance a linear invariant of the ODE, which every Runge-Kutta and Rosenbrock method
 //! keeps to round-off; the equations are (5)-(6) rewritten, not changed. The piston is
-//! `(V_e, V_e')`, each valve `(x, x')`, the heat release `(q, q')`, and eleven bookkeeping
+//! `(V_e, V_e')`, each valve `(x, x')`, the heat release `(q, q')`, and twelve bookkeeping
 //! integrals ([`layout::acc`]) carry the mass and energy crossing each boundary so that any run
 //! can close its balances ([`Engine::balance`]).
 //!
@@ -198,8 +198,6 @@ pub struct Engine {
     chamber_mass_at_spark_kg: f64,
     /// Supply mass integral at the previous spark [kg].
     injected_at_last_spark_kg: f64,
-    /// Kinetic energy lost in inelastic impacts so far [J].
-    impact_losses_j: f64,
     // Derived constants.
     gas_c: ControlVolume,
     gas_e: ControlVolume,
@@ -287,7 +285,6 @@ impl Engine {
             charge_energy_j: 0.0,
             chamber_mass_at_spark_kg: 0.0,
             injected_at_last_spark_kg: 0.0,
-            impact_losses_j: 0.0,
             events,
             output_names,
         })
@@ -317,9 +314,9 @@ impl Engine {
             Part::ExhaustValve => self.exhaust_valve_contact,
         }
     }
-    /// Kinetic energy lost in inelastic impacts so far [J].
-    pub fn impact_losses_j(&self) -> f64 {
-        self.impact_losses_j
+    /// Kinetic energy lost in inelastic impacts up to state `y` [J].
+    pub fn impact_losses_j(&self, y: &[f64]) -> f64 {
+        y[self.layout.accumulators + acc::IMPACT_LOSSES]
     }
     /// `E_c` of the combustion under way [J] (0 before the first spark).
     pub fn charge_energy_j(&self) -> f64 {
@@ -354,7 +351,6 @@ impl Engine {
         self.charge_energy_j = 0.0;
         self.chamber_mass_at_spark_kg = 0.0;
         self.injected_at_last_spark_kg = 0.0;
-        self.impact_losses_j = 0.0;
         y
     }
 
@@ -562,7 +558,7 @@ impl Engine {
             y[i + 1] = s.velocity;
             self.set_contact(part, s.contact);
             let impact_loss_j = s.impact_velocity.map_or(0.0, |v| 0.5 * mass * v * v);
-            self.impact_losses_j += impact_loss_j;
+            y[self.layout.accumulators + acc::IMPACT_LOSSES] += impact_loss_j;
             if s.contact != from || s.impact_velocity.is_some() {
                 out.push(Transition { part, from, to: s.contact, impact_velocity: s.impact_velocity, impact_loss_j });
             }
@@ -711,22 +707,21 @@ impl System for Engine {
     }
 
     fn events(&self, _t: f64, y: &[f64], g: &mut [f64]) {
-        // A state outside the domain cannot be evaluated; report no crossing for it (the
-        // integrator rejects such steps through the right-hand side anyway).
-        let Ok(ev) = self.evaluate(y) else {
-            g.fill(1.0);
-            return;
-        };
+        // A state outside the domain cannot be evaluated: a part at a stop is then reported as
+        // held there (no crossing); a moving part's functions need only its position.
+        let ev = self.evaluate(y).ok();
         let mut k = 0;
         for part in [Part::CombustionValve, Part::Piston, Part::ExhaustValve] {
             let Some(i) = self.index_of(part) else { continue };
-            let (travel, force) = match part {
-                Part::CombustionValve => {
-                    let f = if self.inputs.combustion_valve_held_shut { -1.0 } else { ev.combustion_valve_force_n };
-                    (self.combustion_valve.travel(), f)
-                }
-                Part::Piston => (self.piston.travel(), ev.piston_force),
-                Part::ExhaustValve => (self.exhaust_valve.travel(), ev.exhaust_valve_force_n),
+            let holding = if self.contact(part) == Contact::Upper { 1.0 } else { -1.0 };
+            let (travel, force) = match (part, &ev) {
+                (Part::CombustionValve, _) if self.inputs.combustion_valve_held_shut => (self.combustion_valve.travel(), -1.0),
+                (Part::CombustionValve, Some(ev)) => (self.combustion_valve.travel(), ev.combustion_valve_force_n),
+                (Part::CombustionValve, None) => (self.combustion_valve.travel(), holding),
+                (Part::Piston, Some(ev)) => (self.piston.travel(), ev.piston_force),
+                (Part::Piston, None) => (self.piston.travel(), holding),
+                (Part::ExhaustValve, Some(ev)) => (self.exhaust_valve.travel(), ev.exhaust_valve_force_n),
+                (Part::ExhaustValve, None) => (self.exhaust_valve.travel(), holding),
             };
             let [lo, hi] = travel.event_functions(self.contact(part), y[i], force);
             g[k] = lo;
