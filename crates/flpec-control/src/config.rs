@@ -50,7 +50,10 @@ pub struct Config {
     /// deviation at the default sensor noise (see [`HYSTERESIS_PER_NOISE_STD`] and
     /// [`Config::hysteresis_for_noise`]). Allowed `(0, (supply_pressure_pa -
     /// atmosphere_pressure_pa) / 4]`. Larger is more robust to noise and detects later: an
-    /// extremum is confirmed once the signal has moved `h` away from it.
+    /// extremum is confirmed once the signal has moved `h` away from it. It applies to the
+    /// 0.8 ms mean of `P_p` the controller detects on (at the default noise its standard
+    /// deviation is about 0.7 of the sensor's, its change over 0.3 ms under half), so 3 x
+    /// the sensor's filtered noise is a conservative choice.
     pub detection_hysteresis_pa: f64,
     /// Timeout \[s\] for an expected event: the end of the power stroke, counted from the spark,
     /// and the spark condition, counted from the end of the injection. Default `0.060` (a

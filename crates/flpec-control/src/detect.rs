@@ -205,8 +205,9 @@ impl SwingTracker {
 }
 
 /// The length \[s\] of the moving average applied to `P_p` before any detection: about one
-/// period of the sensor noise's bandwidth (1 kHz by default), so that the averaged noise is
-/// roughly halved while a 20 Hz stroke is delayed by only half the window.
+/// period of the sensor noise's bandwidth (1 kHz by default), so that the noise's fast
+/// wiggles (its change over a fraction of a millisecond, which fakes extrema) are more than
+/// halved while a 20 Hz stroke is delayed by only half the window.
 pub const DETECTION_WINDOW_S: f64 = 0.8e-3;
 
 /// The longest moving average, in samples (its buffer is fixed).

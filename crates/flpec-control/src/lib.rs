@@ -53,10 +53,26 @@
 //!    v
 //!  [spark: cycle k completes, cycle k+1 starts; exhaust shut if still open] --> POWER_STROKE
 //! ```
+//! `P_p` in the diagram is the 0.8 ms mean of the sensed `P_p` (see below); `h` is
+//! [`Config::detection_hysteresis_pa`]. A recovery is reported as an event when it happens and
+//! the first one of a cycle is kept in its [`CycleRecord`].
+//!
 //! The exhaust is a timer beside the modes: opened at the end of the power stroke, shut after
 //! its duration or at the spark, whichever comes first (combustion never vents straight out of
 //! an open exhaust; with the default duration, equal to the injection's, it has always shut
 //! by then, since the spark waits for the end of the injection).
+//!
+//! ## The update law (24)-(25)
+//! At the end of the power stroke of cycle `k`, with `T_d(k)` the injection that fuelled its
+//! spark:
+//! ```text
+//!  T_d(k+1) = T_d(k) - L_small (P_e|P_p=P_s down - P_atm)   if pumping was seen (P_p > P_s + h)
+//!  T_d(k+1) = T_d(k) - L_large (max P_p - P_s)              otherwise (lengthens while max P_p < P_s)
+//!  T_d(k+1) = clamp(T_d(k+1), injection_min_s, injection_max_s)
+//! ```
+//! with `L_small` = [`Config::small_gain_s_per_pa`] and `L_large` =
+//! [`Config::large_gain_s_per_pa`]; after a stroke with no valid `P_p` sample at all, `T_d` is
+//! kept. The injection `T_d(k+1)` starts at once and fuels spark `k+1`.
 //!
 //! ## Detection design (thresholds)
 //! All events are detected on `P_p`, averaged over the last
@@ -65,9 +81,11 @@
 //! deviation, 2.8 kPa at the default sensor noise). The average matters: `h` = 3 sigma bounds
 //! the noise of one sample, but a running extremum compares the signal with its own noisy
 //! past, and on the slow parts of a bounce (a flank, a flat bottom) the raw noise of the
-//! default sensor fakes a minimum or a peak in about one stroke in a hundred; the 0.8 ms mean
-//! (about one period of the noise's 1 kHz bandwidth) roughly halves the noise and removed
-//! every such error in the seeded tests, for 0.35 ms of delay on a 50 ms stroke.
+//! default sensor fakes a minimum or a peak in about one stroke in a hundred (seeded tests,
+//! random 20 Hz strokes with bounces of 60-300 kPa). The 0.8 ms mean (about one period of the
+//! noise's 1 kHz bandwidth) leaves 0.7 of the noise's standard deviation but less than half
+//! of its change over 0.3 ms, the fast wiggle that fakes extrema; it removed every such error
+//! in those tests (none in 34 000 strokes), for 0.35 ms of delay on a 50 ms stroke.
 //! - **Pumping** (`max P_p > P_s` of (24)): `P_p > P_s + h`.
 //! - **End of pumping** ("`P_p = P_s` down"): after pumping, `P_p < P_s - h`; `P_e` is read at
 //!   this sample (the last finite `P_e` if this one is missing).

@@ -27,6 +27,33 @@ fn default_noise_level_is_about_0_93_kpa_filtered() {
     let std = (s2 / n as f64 - mean * mean).sqrt();
     assert!((std - 930.0).abs() < 40.0, "filtered std {std}");
     assert!(mean.abs() < 30.0, "mean {mean}");
+    // The controller's 8-sample mean of it: a little less noisy (0.7), and much smoother: its
+    // change over 0.3 ms (what fakes an extremum) is under half the raw noise's.
+    let mut window = [0.0; 8];
+    let (mut raw_hist, mut avg_hist) = ([0.0; 3], [0.0; 3]);
+    let (mut a2, mut draw2, mut davg2) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        let x = noise.next();
+        window[i % 8] = x;
+        let m = window.iter().sum::<f64>() / 8.0;
+        if i >= 8 {
+            a2 += m * m;
+            draw2 += (x - raw_hist[i % 3]).powi(2);
+            davg2 += (m - avg_hist[i % 3]).powi(2);
+        }
+        raw_hist[i % 3] = x;
+        avg_hist[i % 3] = m;
+    }
+    let k = (n - 8) as f64;
+    let (averaged, d_raw, d_avg) = ((a2 / k).sqrt(), (draw2 / k).sqrt(), (davg2 / k).sqrt());
+    assert!(
+        averaged > 0.6 * std && averaged < 0.8 * std,
+        "averaged std {averaged}"
+    );
+    assert!(
+        d_avg < 0.5 * d_raw,
+        "0.3 ms change: averaged {d_avg}, raw {d_raw}"
+    );
 }
 
 macro_rules! ensure {
