@@ -1,7 +1,10 @@
 //! The controller: a state machine stepped once per sensor sample.
 
 use crate::config::{Config, ConfigError};
-use crate::detect::{MovingAverage, StrokeDetector, StrokeStep, SwingTracker, DETECTION_WINDOW_S};
+use crate::detect::{
+    MovingAverage, RestDetector, StrokeDetector, StrokeStep, SwingTracker, DETECTION_WINDOW_S,
+    REST_BAND_PER_HYSTERESIS,
+};
 use crate::events::{Commands, Observed, Output, Recovery};
 use crate::record::CycleRecord;
 
@@ -102,6 +105,7 @@ pub struct Controller {
     injection_end_s: f64,
     stroke: StrokeDetector,
     swing: SwingTracker,
+    rest: RestDetector,
     /// `T_d` of the injection running or last delivered: it fuels the next spark.
     fuel_injection_s: f64,
     cycle: Option<CycleRecord>,
@@ -124,6 +128,7 @@ impl Controller {
             exhaust: Timer::CLOSED,
             injection_end_s: 0.0,
             stroke: Self::new_stroke(&config),
+            rest: RestDetector::new(REST_BAND_PER_HYSTERESIS * config.detection_hysteresis_pa),
             swing: SwingTracker::new(
                 config.detection_hysteresis_pa,
                 config.atmosphere_pressure_pa,
@@ -243,10 +248,12 @@ impl Controller {
             ev.exhaust_closed = true;
         }
 
-        // The bounce of P_p after the power stroke.
-        let valley = match (self.mode, pp) {
-            (Mode::Injecting | Mode::AwaitingSpark, Some(p)) => self.swing.update(p),
-            _ => false,
+        // The bounce of P_p after the power stroke, or its absence.
+        let (valley, at_rest) = match (self.mode, pp) {
+            (Mode::Injecting | Mode::AwaitingSpark, Some(p)) => {
+                (self.swing.update(p), self.rest.update(t, p, dt))
+            }
+            _ => (false, false),
         };
 
         match self.mode {
@@ -290,6 +297,9 @@ impl Controller {
 
         if self.mode == Mode::AwaitingSpark {
             if valley {
+                self.spark(t, pp, &mut ev);
+            } else if at_rest {
+                ev.piston_at_rest = true;
                 self.spark(t, pp, &mut ev);
             } else if t - self.injection_end_s >= cfg.timeout_s - 0.5 * dt {
                 self.recover(Recovery::NoSparkConditionTimeout, &mut ev);
@@ -348,8 +358,10 @@ impl Controller {
         // P_p is falling from the stroke's maximum now. An unknown maximum lets any confirmed
         // minimum count.
         self.swing.fall_from(max_pp.unwrap_or(f64::INFINITY));
+        self.rest.restart();
         if let Some(p) = pp {
             self.swing.update(p);
+            self.rest.update(t, p, dt);
         }
         self.mode = Mode::Injecting;
     }

@@ -261,6 +261,62 @@ impl MovingAverage {
     }
 }
 
+/// How far, in units of `h`, the averaged `P_p` may wander (highest minus lowest) while the
+/// piston still counts as at rest: 2 h is about 9 standard deviations of the averaged default
+/// noise, which its range does not reach in tens of ms.
+pub const REST_BAND_PER_HYSTERESIS: f64 = 2.0;
+
+/// How long \[s\] the averaged `P_p` must stay within that band for the piston to count as
+/// at rest. A 20 Hz bounce stays that long within `2 h` of an extremum only if its amplitude
+/// in `P_p` is under about 3 h (8 kPa at the defaults), which no real stroke or bounce is.
+pub const REST_DURATION_S: f64 = 0.020;
+
+/// Tells when `P_p` has stayed within a band of width `band_pa` for [`REST_DURATION_S`]: the
+/// piston has come to rest (it hit its end stop and stayed, or it never moved), so no minimum
+/// of `V_e` will come, and it is already where it will stay.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RestDetector {
+    band_pa: f64,
+    since_s: Option<f64>,
+    low_pa: f64,
+    high_pa: f64,
+}
+
+impl RestDetector {
+    /// A detector for a band of `band_pa` \[Pa\], not started.
+    pub fn new(band_pa: f64) -> Self {
+        RestDetector {
+            band_pa,
+            since_s: None,
+            low_pa: 0.0,
+            high_pa: 0.0,
+        }
+    }
+
+    /// Forgets the past: the next sample starts a new quiet stretch.
+    pub fn restart(&mut self) {
+        self.since_s = None;
+    }
+
+    /// Feeds one finite sample `pp_pa` \[Pa\] at `t_s` \[s\]; `true` once the quiet stretch
+    /// has lasted [`REST_DURATION_S`] (to within half of `sample_period_s`).
+    pub fn update(&mut self, t_s: f64, pp_pa: f64, sample_period_s: f64) -> bool {
+        match self.since_s {
+            Some(_) if pp_pa.max(self.high_pa) - pp_pa.min(self.low_pa) <= self.band_pa => {
+                self.low_pa = self.low_pa.min(pp_pa);
+                self.high_pa = self.high_pa.max(pp_pa);
+            }
+            _ => {
+                self.since_s = Some(t_s);
+                self.low_pa = pp_pa;
+                self.high_pa = pp_pa;
+            }
+        }
+        self.since_s
+            .is_some_and(|s| t_s - s >= REST_DURATION_S - 0.5 * sample_period_s)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -311,5 +367,23 @@ mod tests {
         assert!(!s.update(180e3));
         assert!(!s.update(110e3));
         assert!(s.update(113e3)); // deep and low: counts
+    }
+
+    #[test]
+    fn rest_needs_a_quiet_stretch_of_the_full_duration() {
+        let mut r = RestDetector::new(5600.0);
+        let dt = 1e-4;
+        // 5 kPa of wander for 19.9 ms: not yet; at 20 ms: at rest.
+        for n in 0..200 {
+            let p = 101e3 + if n % 2 == 0 { 0.0 } else { 5e3 };
+            assert!(!r.update(n as f64 * dt, p, dt), "{n}");
+        }
+        assert!(r.update(200.0 * dt, 101e3, dt));
+        // A step of more than the band starts over.
+        assert!(!r.update(201.0 * dt, 107e3, dt));
+        assert!(!r.update(300.0 * dt, 107e3, dt));
+        assert!(r.update(401.0 * dt, 107e3, dt));
+        r.restart();
+        assert!(!r.update(402.0 * dt, 107e3, dt));
     }
 }

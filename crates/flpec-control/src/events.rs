@@ -23,8 +23,9 @@ pub enum Recovery {
     /// had been seen, else the no-pump branch with the `max P_p` seen so far (which lengthens
     /// the next injection), and starts the injection and exhaust as at a normal end of stroke.
     NoStrokeEndTimeout,
-    /// No spark condition (a `P_p` minimum) within `timeout_s` of the end of the injection:
-    /// the piston has stopped bouncing or the sensor is dead. The controller sparks anyway.
+    /// No spark condition (neither a `P_p` minimum nor a piston at rest) within `timeout_s`
+    /// of the end of the injection: the sensor is dead or `P_p` wanders without a clear
+    /// minimum. The controller sparks anyway.
     NoSparkConditionTimeout,
 }
 
@@ -59,6 +60,10 @@ pub enum Event {
     ExhaustClosed,
     /// The spark fired (a new cycle starts).
     Spark,
+    /// The spark fires because the piston is at rest: after the injection, the averaged `P_p`
+    /// stayed within `2 h` for 20 ms (see [`RestDetector`](crate::detect::RestDetector)), so
+    /// no minimum of `V_e` will come (the piston sits at its stop, or never moved).
+    PistonAtRest,
     /// A cycle completed (at this spark); its record waits in
     /// [`Controller::take_completed_cycle`](crate::Controller::take_completed_cycle).
     CycleCompleted,
@@ -78,19 +83,21 @@ impl Event {
             Event::ExhaustOpened => "exhaust_opened",
             Event::ExhaustClosed => "exhaust_closed",
             Event::Spark => "spark",
+            Event::PistonAtRest => "piston_at_rest",
             Event::CycleCompleted => "cycle_completed",
             Event::Recovery => "recovery",
         }
     }
 
     /// Every kind, in the order in which they happen within one sample.
-    pub const ALL: [Event; 10] = [
+    pub const ALL: [Event; 11] = [
         Event::Recovery,
         Event::PumpingStarted,
         Event::EndOfPumping,
         Event::StrokePeak,
         Event::InjectionEnded,
         Event::ExhaustClosed,
+        Event::PistonAtRest,
         Event::CycleCompleted,
         Event::Spark,
         Event::InjectionStarted,
@@ -117,6 +124,8 @@ pub struct Observed {
     pub exhaust_closed: bool,
     /// See [`Event::Spark`].
     pub spark: bool,
+    /// See [`Event::PistonAtRest`].
+    pub piston_at_rest: bool,
     /// See [`Event::CycleCompleted`].
     pub cycle_completed: bool,
     /// A timeout was handled at this sample, and why.
@@ -135,6 +144,7 @@ impl Observed {
             Event::ExhaustOpened => self.exhaust_opened,
             Event::ExhaustClosed => self.exhaust_closed,
             Event::Spark => self.spark,
+            Event::PistonAtRest => self.piston_at_rest,
             Event::CycleCompleted => self.cycle_completed,
             Event::Recovery => self.recovery.is_some(),
         }

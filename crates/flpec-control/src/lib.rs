@@ -48,6 +48,8 @@
 //!    | a P_p minimum confirmed (P_p > running min + h; the minimum at least 3 h
 //!    |   below the last maximum and in the lower half of the way from it to P_atm),
 //!    |   at or after the end of the injection                           : spark
+//!    | P_p within 2 h for the last 20 ms (the piston is at rest: at its
+//!    |   stop, or it never moved)                                       : piston_at_rest, spark
 //!    | timeout_s after the end of the injection                         : recovery
 //!    |   NoSparkConditionTimeout, spark anyway
 //!    v
@@ -106,6 +108,14 @@
 //!   not spark at once on the rise. The confirmation comes after the true minimum by the time
 //!   `P_p` takes to rise `h`, about `sqrt(2 h / P_p'')`, plus the averaging delay: 1-4 ms for
 //!   bounces of 60-300 kPa.
+//! - **Piston at rest**: if, after the injection, the averaged `P_p` has stayed within
+//!   [`detect::REST_BAND_PER_HYSTERESIS`] `h` for [`detect::REST_DURATION_S`] (20 ms), the
+//!   piston has stopped (it hit its end stop and stayed there, or a misfire left it still): no
+//!   minimum of `V_e` will come and it sits where it will stay, so the spark fires at once, as
+//!   at start-up, instead of waiting for the timeout. Counted from the end of the stroke, so a
+//!   piston that has been still during the injection sparks at the injection's end. A 20 Hz
+//!   bounce stays that long within `2 h` of an extremum only if its amplitude in `P_p` is under
+//!   about 3 h.
 //! - Each event fires at most once per cycle: the mode leaves the state that can produce it.
 //!
 //! ## Layout

@@ -280,7 +280,7 @@ fn thousands_of_noisy_strokes_no_double_or_missed_events() {
 #[test]
 fn noise_on_a_still_piston_never_fakes_an_event() {
     // After the first spark, a misfire: P_p stays at the atmosphere with noise. Only the
-    // timeouts may act, in order, and never earlier than timeout_s.
+    // stroke timeout and the rest rule may act, never earlier than they should.
     let mut c = controller();
     let mut noise = BandLimitedNoise::default_level(99);
     let mut evs = Vec::new();
@@ -291,22 +291,35 @@ fn noise_on_a_still_piston_never_fakes_an_event() {
             evs.push((n, e, out.events.recovery));
         }
     }
-    for (_, e, _) in &evs {
-        assert!(
-            !matches!(
-                e,
-                Event::PumpingStarted | Event::EndOfPumping | Event::StrokePeak
-            ),
-            "{e:?} from noise"
-        );
+    let at = |wanted: Event| -> Vec<usize> {
+        evs.iter()
+            .filter(|(_, e, _)| *e == wanted)
+            .map(|(n, _, _)| *n)
+            .collect()
+    };
+    for e in [
+        Event::PumpingStarted,
+        Event::EndOfPumping,
+        Event::StrokePeak,
+    ] {
+        assert!(at(e).is_empty(), "{e:?} from noise");
     }
-    let rec: Vec<(usize, Recovery)> = evs
+    // Spark at 400; stroke timeout 600 samples later; injection of 80 ms (the no-pump branch
+    // lengthens to the bound); the piston has been still all along, so the spark comes as
+    // soon as the injection ends: a misfire cycle is 600 + 800 samples.
+    let timeouts = at(Event::Recovery);
+    assert!(evs
         .iter()
-        .filter(|(_, e, _)| *e == Event::Recovery)
-        .map(|(n, _, r)| (*n, r.unwrap()))
-        .collect();
-    // Spark at 400; stroke timeout at 1000; injection of 80 ms to 1800; spark timeout at 2400.
-    assert_eq!(rec[0], (1000, Recovery::NoStrokeEndTimeout));
-    assert_eq!(rec[1], (2400, Recovery::NoSparkConditionTimeout));
-    assert_eq!(rec.len(), 2 * ((20_000 - 400) / 2000) + 1, "{rec:?}");
+        .all(|(_, _, r)| r.is_none_or(|r| r == Recovery::NoStrokeEndTimeout)));
+    let cycles = (20_000 - 400 - 1) / 1400;
+    assert_eq!(
+        timeouts,
+        (0..=cycles).map(|k| 1000 + 1400 * k).collect::<Vec<_>>()
+    );
+    let rests = at(Event::PistonAtRest);
+    assert_eq!(
+        rests,
+        (0..cycles).map(|k| 1800 + 1400 * k).collect::<Vec<_>>()
+    );
+    assert_eq!(at(Event::Spark)[1..], rests[..]);
 }

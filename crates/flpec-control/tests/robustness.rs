@@ -58,19 +58,19 @@ fn missing_pressure_rise_after_a_spark_times_out_and_recovers() {
     let raw = r1.injection_duration_s - 1e-7 * (max_pp - P_S);
     assert!(raw > 0.080);
     assert_eq!(r1.next_injection_s, Some(0.080));
-    // Then no P_p minimum within 60 ms of the end of that 80 ms injection: spark anyway.
+    // Then the piston is still at rest when that 80 ms injection ends: spark at once.
     let ie = s1 + 600 + 800;
     assert!(steps[ie].events.injection_ended);
-    assert_eq!(recoveries[1], (ie + 600, Recovery::NoSparkConditionTimeout));
-    assert_eq!(spark_n[2], ie + 600);
-    assert!(steps[ie + 600].commands.spark);
-    // The spark timeout is recorded in the cycle it ended (the first recovery is kept there;
-    // the event reports each).
+    assert!(steps[ie].events.piston_at_rest && steps[ie].commands.spark);
+    assert_eq!(spark_n[2], ie);
     assert_eq!(records[1].period_s, Some((spark_n[2] - s1) as f64 * DT));
-    // Never stalled: every misfire cycle is 600 + 800 + 600 samples.
+    // Only stroke timeouts while it misfires, and it never stalls: 600 + 800 samples a cycle.
+    assert!(recoveries
+        .iter()
+        .all(|(_, r)| *r == Recovery::NoStrokeEndTimeout));
     for w in spark_n.windows(2).skip(1) {
         if w[1] < resume_at {
-            assert_eq!(w[1] - w[0], 2000);
+            assert_eq!(w[1] - w[0], 1400);
         }
     }
     // Strokes come back: normal cycles without recovery follow.
@@ -86,6 +86,65 @@ fn missing_pressure_rise_after_a_spark_times_out_and_recovers() {
     assert!(later
         .iter()
         .all(|r| r.recovery.is_none() && r.pumped == Some(true)));
+}
+
+#[test]
+fn dead_sensor_after_the_end_of_stroke_sparks_on_the_timeout() {
+    // A clean pumping stroke, then P_p reads NaN from the end of pumping on: no minimum and
+    // no rest can be seen, so the spark comes timeout_s after the end of the injection; the
+    // next stroke, blind too, ends on its timeout and keeps T_d (nothing to learn from).
+    let mut c = controller();
+    let s = Stroke::pumping(P_ATM);
+    let mut dead = false;
+    let (mut t_spark, mut evs, mut records) = (None, Vec::new(), Vec::new());
+    for n in 0..6000 {
+        let t = n as f64 * DT;
+        let pp = match t_spark {
+            _ if dead => f64::NAN,
+            Some(ts) => s.pp(t - ts),
+            None => P_ATM,
+        };
+        let out = c.on_sample(&sample(t, P_ATM, pp));
+        if out.commands.spark && t_spark.is_none() {
+            t_spark = Some(t);
+        }
+        dead |= out.events.end_of_pumping;
+        if out.events.cycle_completed {
+            records.push(c.take_completed_cycle().unwrap());
+        }
+        evs.push(out);
+    }
+    let at = |e: Event| -> Vec<usize> {
+        evs.iter()
+            .enumerate()
+            .filter(|(_, o)| o.events.contains(e))
+            .map(|(n, _)| n)
+            .collect()
+    };
+    let eop = at(Event::EndOfPumping);
+    let ended = at(Event::InjectionEnded);
+    let sparks = at(Event::Spark);
+    assert_eq!(eop.len(), 1);
+    let ie = ended[1]; // [0] is the start-up injection
+    assert_eq!(sparks[1], ie + 600);
+    assert_eq!(
+        evs[ie + 600].events.recovery,
+        Some(Recovery::NoSparkConditionTimeout)
+    );
+    assert!(at(Event::PistonAtRest).is_empty());
+    // The blind cycle: its stroke times out 600 samples after the spark, T_d kept.
+    let timeout = sparks[1] + 600;
+    assert_eq!(
+        evs[timeout].events.recovery,
+        Some(Recovery::NoStrokeEndTimeout)
+    );
+    let blind = records[1];
+    assert_eq!(blind.index, 1);
+    assert_eq!(blind.recovery, Some(Recovery::NoStrokeEndTimeout));
+    assert_eq!(records[0].recovery, Some(Recovery::NoSparkConditionTimeout));
+    assert_eq!(blind.max_pp_pa, None);
+    assert_eq!(blind.next_injection_s, Some(blind.injection_duration_s));
+    assert!(blind.invalid_samples >= 600);
 }
 
 #[test]
