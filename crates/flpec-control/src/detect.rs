@@ -274,6 +274,10 @@ pub const REST_DURATION_S: f64 = 0.020;
 /// Tells when `P_p` has stayed within a band of width `band_pa` for [`REST_DURATION_S`]: the
 /// piston has come to rest (it hit its end stop and stayed, or it never moved), so no minimum
 /// of `V_e` will come, and it is already where it will stay.
+///
+/// A sample outside the band restarts the stretch from itself (no buffer is kept), so on a
+/// slow approach the stretch may start up to the time `P_p` takes to move by one band after
+/// it really settled: about 1 ms for a stroke that comes to rest at a smooth minimum.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RestDetector {
     band_pa: f64,

@@ -356,3 +356,53 @@ fn exhaust_duration_override_and_shut_at_the_spark() {
         }
     }
 }
+
+/// Strokes after which the piston stops at the first valley and stays (it hit its end stop):
+/// no minimum of `V_e` follows, so the spark comes once the piston is seen at rest.
+fn stopping_stroke(pe_peak_pa: f64) -> (Vec<Step>, Vec<(f64, Stroke)>, Vec<CycleRecord>) {
+    let mut c = controller();
+    let mut records = Vec::new();
+    let stop = |_, p0| Stroke {
+        pe_peak_pa,
+        bounce_pa: 0.0,
+        bounce_floor_pa: 0.0,
+        ..Stroke::pumping(p0)
+    };
+    let (steps, strokes) = run(&mut c, 2500, stop, || 0.0, |r| records.push(r));
+    (steps, strokes, records)
+}
+
+#[test]
+fn piston_at_rest_sparks_when_the_injection_ends() {
+    // T_d(1) of about 38 ms ends well over 20 ms after the piston came to rest (at the valley,
+    // 50 ms after the spark): spark right then.
+    let (steps, _, records) = stopping_stroke(100e3);
+    let ie = (records[0].t_injection_end_s.unwrap() / DT).round() as usize;
+    let sparks = samples_with(&steps, Event::Spark);
+    assert_eq!(sparks[1], ie);
+    assert!(steps[ie].out.events.piston_at_rest);
+    assert_eq!(records[0].recovery, None);
+    assert_eq!(count(&steps[..ie + 1], Event::Recovery), 0);
+}
+
+#[test]
+fn piston_at_rest_needs_20_ms_of_quiet() {
+    // A 5 ms injection ends while the piston still moves: the spark waits until P_p has been
+    // within 2 h for 20 ms.
+    let (steps, strokes, records) = stopping_stroke(5e6);
+    let (t_spark, s) = strokes[0];
+    let ie = (records[0].t_injection_end_s.unwrap() / DT).round() as usize;
+    let spark1 = samples_with(&steps, Event::Spark)[1];
+    assert!(steps[spark1].out.events.piston_at_rest);
+    // When the clean P_p came within 2 h of where it stopped (the valley).
+    let n0 = (t_spark / DT).round() as usize;
+    let after_peak = n0 + (s.rise_s / DT) as usize;
+    let quiet = (after_peak..)
+        .find(|&n| s.pp(n as f64 * DT - t_spark) - s.valley_pa <= 2.0 * H)
+        .unwrap();
+    assert!(ie < quiet, "the injection ends before the piston stops");
+    assert!(
+        spark1 >= quiet + 200 && spark1 <= quiet + 200 + 40,
+        "{spark1} vs {quiet}"
+    );
+}
