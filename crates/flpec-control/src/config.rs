@@ -13,7 +13,8 @@ pub const HYSTERESIS_PER_NOISE_STD: f64 = 3.0;
 /// [`Config::validate`], which [`Controller::new`](crate::Controller::new) calls.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config {
-    /// Sample period `dt` \[s\], 1 / sample rate. Default `1e-4` (10 kHz). Allowed `(0, 0.01]`.
+    /// Sample period `dt` \[s\], 1 / sample rate. Default `1e-4` (10 kHz). Allowed
+    /// `[1e-6, 0.01]`.
     /// Every commanded duration is rounded to a whole number of samples (zero-order hold), and
     /// time is advanced by this when a sample's `t_s` is missing or not increasing.
     pub sample_period_s: f64,
@@ -205,17 +206,7 @@ impl Config {
     /// Checks every field, in declaration order, and returns the first that is out of range.
     /// Ranges that depend on another field are checked after that field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        Check {
-            field: "sample_period_s",
-            value: self.sample_period_s,
-            min: 0.0,
-            min_inclusive: false,
-            max: 0.01,
-            max_inclusive: true,
-            unit: "s",
-            bound_from: "",
-        }
-        .run()?;
+        closed("sample_period_s", self.sample_period_s, 1e-6, 0.01, "s", "").run()?;
         closed(
             "atmosphere_pressure_pa",
             self.atmosphere_pressure_pa,

@@ -12,10 +12,18 @@ use crate::record::CycleRecord;
 /// (10 GPa, far beyond any sensor) so that no sum or difference of them can overflow.
 pub const PRESSURE_LIMIT_PA: f64 = 1e10;
 
+/// Sample times are taken as given while finite, within `[-MAX_TIME_S, MAX_TIME_S]` \[s\]
+/// (11.6 days, where a sample period of 1 us still moves the clock by thousands of ulps) and
+/// later than the previous one by at most `timeout_s`, or by more when the previous sample's
+/// own stamp was one sample period earlier (a real leap of the clock, confirmed); any other
+/// time stamp is replaced by the previous time plus `sample_period_s`, so the clock always
+/// advances and no timer can stall.
+pub const MAX_TIME_S: f64 = 1e6;
+
 /// One sensor sample, as the real controller would read it. Pressures are absolute \[Pa\].
 /// A non-finite pressure is treated as a missing reading and a finite one is clamped to
-/// [`PRESSURE_LIMIT_PA`]; a non-finite or non-increasing time is replaced by the previous
-/// time plus `sample_period_s`.
+/// [`PRESSURE_LIMIT_PA`]; a time that is not finite, goes backwards or leaps ahead (see
+/// [`MAX_TIME_S`]) is replaced by the previous time plus `sample_period_s`.
 #[derive(Clone, Copy, Debug)]
 pub struct Sample {
     /// Sample time \[s\].
@@ -98,6 +106,8 @@ pub struct Controller {
     mode: Mode,
     started: bool,
     last_t_s: f64,
+    /// The previous sample's own time stamp, if it was plausible.
+    last_stamp_s: Option<f64>,
     last_pe_pa: f64,
     smoother: MovingAverage,
     injector: Timer,
@@ -122,6 +132,7 @@ impl Controller {
             mode: Mode::StartupInjection,
             started: false,
             last_t_s: 0.0,
+            last_stamp_s: None,
             last_pe_pa: config.atmosphere_pressure_pa,
             smoother: MovingAverage::for_window(DETECTION_WINDOW_S, config.sample_period_s),
             injector: Timer::CLOSED,
@@ -177,6 +188,14 @@ impl Controller {
         self.cycle
     }
 
+    /// Whether `t_s` comes one sample period (within half of one) after the previous sample's
+    /// own time stamp: after a leap of the clock, two consistent stamps are believed.
+    fn follows_last_stamp(&self, t_s: f64) -> bool {
+        let dt = self.config.sample_period_s;
+        self.last_stamp_s
+            .is_some_and(|s| t_s - s > 0.5 * dt && t_s - s < 1.5 * dt)
+    }
+
     /// Steps the controller on the sample taken at `t_k` and returns the commands to hold on
     /// `[t_k, t_k + dt)`, with the events detected at this sample.
     pub fn on_sample(&mut self, sample: &Sample) -> Output {
@@ -185,19 +204,24 @@ impl Controller {
 
         // Read the sample: substitute what is missing.
         let mut invalid = false;
+        let plausible = sample.t_s.is_finite() && sample.t_s.abs() <= MAX_TIME_S;
         let t = if !self.started {
-            if sample.t_s.is_finite() {
+            if plausible {
                 sample.t_s
             } else {
                 invalid = true;
                 0.0
             }
-        } else if sample.t_s.is_finite() && sample.t_s > self.last_t_s {
+        } else if plausible
+            && sample.t_s > self.last_t_s
+            && (sample.t_s - self.last_t_s <= cfg.timeout_s || self.follows_last_stamp(sample.t_s))
+        {
             sample.t_s
         } else {
             invalid = true;
             self.last_t_s + dt
         };
+        self.last_stamp_s = if plausible { Some(sample.t_s) } else { None };
         self.last_t_s = t;
         let pp = if sample.pp_pa.is_finite() {
             Some(

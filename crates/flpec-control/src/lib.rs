@@ -134,6 +134,6 @@ pub mod events;
 pub mod record;
 
 pub use config::{Config, ConfigError, HYSTERESIS_PER_NOISE_STD};
-pub use controller::{Controller, Mode, Sample, PRESSURE_LIMIT_PA};
+pub use controller::{Controller, Mode, Sample, MAX_TIME_S, PRESSURE_LIMIT_PA};
 pub use events::{Commands, Event, Observed, Output, Recovery};
 pub use record::CycleRecord;

@@ -24,8 +24,9 @@ fn defaults_are_model_section_10_and_validate() {
 #[test]
 fn every_field_is_range_checked_and_named() {
     type Set = fn(&mut Config);
-    let cases: [(&str, Set); 22] = [
+    let cases: [(&str, Set); 23] = [
         ("sample_period_s", |c| c.sample_period_s = 0.0),
+        ("sample_period_s", |c| c.sample_period_s = 1e-7),
         ("sample_period_s", |c| c.sample_period_s = f64::NAN),
         ("atmosphere_pressure_pa", |c| {
             c.atmosphere_pressure_pa = -1.0

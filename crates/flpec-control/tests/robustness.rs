@@ -292,10 +292,12 @@ fn bounds_hold_under_a_long_run_of_extreme_inputs() {
             1 => t,
             2 => t - 1.0,
             3 => t + 0.5,
+            4 if n % 7 == 0 => f64::MAX,
+            5 if n % 7 == 0 => -1e300,
             _ => t + DT,
         };
         let t_in = t;
-        if !t.is_finite() {
+        if !t.is_finite() || t.abs() > 1e6 {
             t = n as f64 * DT;
         }
         // Pressures: long stretches of one regime so that strokes of both kinds happen.
@@ -363,4 +365,34 @@ fn bounds_hold_under_a_long_run_of_extreme_inputs() {
     assert!(sparks > n_samples / 2100, "{sparks} sparks");
     // Both bounds were reached, so both clamps were exercised.
     assert!(at_min > 0 && at_max > 0, "min {at_min}, max {at_max}");
+}
+
+#[test]
+fn the_clock_survives_bad_stamps_and_follows_a_real_leap() {
+    // When does the 40 ms start-up injection end, given the stamps?
+    let end_of_injection = |stamp: &dyn Fn(usize) -> f64| -> (usize, u32) {
+        let mut c = controller();
+        for n in 0..2000 {
+            let out = c.on_sample(&sample(stamp(n), P_ATM, P_ATM));
+            if out.events.injection_ended {
+                return (n, c.current_cycle().unwrap().invalid_samples);
+            }
+        }
+        panic!("the injection never ended");
+    };
+    // Regular stamps.
+    assert_eq!(end_of_injection(&|n| n as f64 * DT), (400, 0));
+    // Single absurd stamps (huge, backwards, NaN) are replaced by the previous time + dt.
+    let glitchy = |n: usize| match n {
+        100 => f64::MAX,
+        150 => -1e300,
+        200 => 1e5,
+        250 => f64::NAN,
+        _ => n as f64 * DT,
+    };
+    assert_eq!(end_of_injection(&glitchy), (400, 4));
+    // A real leap of 1 s at sample 100, confirmed by the next stamp: the clock follows it
+    // (the leap itself counts as one bad stamp), so the 40 ms are over at sample 101.
+    let leap = |n: usize| n as f64 * DT + if n >= 100 { 1.0 } else { 0.0 };
+    assert_eq!(end_of_injection(&leap), (101, 1));
 }
