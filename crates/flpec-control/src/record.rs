@@ -13,8 +13,9 @@ pub struct CycleRecord {
     /// `T_d(k)` \[s\]: the commanded duration of the injection that fuelled this cycle's spark
     /// (cycle 0: `initial_injection_s`). The injector is open for this rounded to whole samples.
     pub injection_duration_s: f64,
-    /// `max P_p` \[Pa\] over the power stroke (spark to end of stroke), as sensed; known at the
-    /// end of the stroke. `None` if no valid sample came in the stroke.
+    /// `max P_p` \[Pa\] over the power stroke (spark to end of stroke), of the 0.8 ms mean of
+    /// the sensed `P_p` that every detection uses (the value in (24)); known at the end of the
+    /// stroke. `None` if no valid sample came in the stroke.
     pub max_pp_pa: Option<f64>,
     /// `P_e` \[Pa\] at the end of pumping, "`P_e|P_p = P_s` down", the sample at which
     /// `P_p < P_s - h` after pumping (or at the forced end of stroke of a pumping cycle that
