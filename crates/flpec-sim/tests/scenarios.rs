@@ -1,0 +1,111 @@
+//! The paper's three experiments end to end, on the default parameters (issue 5).
+
+use flpec_sim::record::{Memory, Recorder};
+use flpec_sim::{run, Scenario, Summary};
+
+fn run_builtin(name: &str, sets: &[&str]) -> (Summary, Memory) {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let scenario = Scenario::load(name, &sets).expect("built-in scenario loads");
+    let mut memory = Memory::default();
+    let summary = {
+        let mut recorders: Vec<&mut dyn Recorder> = vec![&mut memory];
+        run(&scenario, &mut recorders).expect("run starts")
+    };
+    assert!(summary.complete, "{name} failed: {:?}", summary.failure);
+    (summary, memory)
+}
+
+fn assert_balances(s: &Summary) {
+    assert!(s.mass_balance.relative < 1e-9, "{}: mass residual {:e}", s.scenario, s.mass_balance.relative);
+    assert!(s.energy_balance.relative < 1e-5, "{}: first-law residual {:e}", s.scenario, s.energy_balance.relative);
+}
+
+#[test]
+fn injection_choked_slope_matches_closed_form() {
+    let (s, m) = run_builtin("injection", &[]);
+    assert_balances(&s);
+    let p = Scenario::load("injection", &[]).unwrap();
+    let (gamma, r) = (p.gas.gamma_c, p.gas.r_j_per_kg_k);
+    let (ps, ts, vc, cda) = (p.supply.pressure_pa, p.supply.temperature_k, p.combustion_chamber.volume_m3, p.injector.cd_area_m2);
+    let c1 = (gamma / r * (2.0 / (gamma + 1.0)).powf((gamma + 1.0) / (gamma - 1.0))).sqrt();
+    let pcr = (2.0 / (gamma + 1.0)).powf(gamma / (gamma - 1.0));
+    let slope = gamma * r * ts * cda * c1 * ps / ts.sqrt() / vc;
+    let t = m.trace.get("t_s").unwrap();
+    let pc = m.trace.get("pc_pa").unwrap();
+    // Least-squares line through the choked part (after 0.5 ms, below 0.95 P_cr P_s).
+    let pts: Vec<(f64, f64)> =
+        t.iter().zip(pc).filter(|(t, p)| **t > 5e-4 && **p < 0.95 * pcr * ps).map(|(a, b)| (*a, *b)).collect();
+    assert!(pts.len() > 50);
+    let n = pts.len() as f64;
+    let (mt, mp) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let fit = pts.iter().map(|(a, b)| (a - mt) * (b - mp)).sum::<f64>() / pts.iter().map(|(a, _)| (a - mt).powi(2)).sum::<f64>();
+    assert!((fit / slope - 1.0).abs() < 0.005, "choked slope {fit} vs closed form {slope}");
+    // No piston, no pump, no valve in this configuration: their columns are absent.
+    for absent in ["pe_pa", "pp_pa", "ve_m3", "xv_m", "mdot_2_kg_per_s"] {
+        assert!(m.trace.get(absent).is_none(), "{absent} should be left out");
+    }
+}
+
+#[test]
+fn open_combustion_reproduces_figure_6() {
+    let (s, m) = run_builtin("open-combustion", &[]);
+    assert_balances(&s);
+    assert_eq!(s.combustion.len(), 1);
+    let c = &s.combustion[0];
+    assert!((c.ec_j / 130.2 - 1.0).abs() < 0.02, "E_c {} J", c.ec_j);
+    assert!((c.heat_released_j / 93.8 - 1.0).abs() < 0.05, "effective heat {} J", c.heat_released_j);
+    let lift = c.valve_liftoff_s.expect("valve lifts off");
+    let seat = c.valve_seat_s.expect("valve seats again");
+    assert!(c.t_spark_s < lift && lift < seat && seat < s.t_end_s);
+    assert!(c.peak_pc_pa > 1.0e6, "peak P_c {}", c.peak_pc_pa);
+    assert!(m.events.iter().any(|e| e.1 == "combustion_valve_lift_off"));
+    assert!(m.events.iter().any(|e| e.1 == "combustion_valve_seat"));
+}
+
+#[test]
+fn closed_loop_behaves_like_figure_8() {
+    let (s, m) = run_builtin("closed-loop", &[]);
+    assert_balances(&s);
+    let cycles = s.cycles.as_ref().expect("closed loop has cycles");
+    let n = cycles.len();
+    assert!((18..=26).contains(&n), "{n} sparks in 1 s");
+    assert_eq!(s.combustion.len(), n);
+    for c in &s.combustion {
+        assert!((1.5e6..=3.0e6).contains(&c.peak_pc_pa), "peak P_c {} at spark {}", c.peak_pc_pa, c.t_spark_s);
+    }
+    for c in &cycles[..10] {
+        assert_eq!(c.pumped, Some(true), "cycle {} did not pump", c.index);
+        assert!(c.pumped_mass_kg.unwrap_or(0.0) > 0.0, "cycle {} delivered nothing", c.index);
+    }
+    // The injection falls from 0.040 s while the engine pumps, and settles near the paper's.
+    assert_eq!(cycles[0].injection_duration_s, 0.040);
+    for w in cycles[..8].windows(2) {
+        assert!(w[1].injection_duration_s < w[0].injection_duration_s, "not falling at cycle {}", w[1].index);
+    }
+    let tail: Vec<f64> = cycles.iter().rev().take(5).map(|c| c.injection_duration_s).collect();
+    let mean = tail.iter().sum::<f64>() / 5.0;
+    assert!((mean / 0.027 - 1.0).abs() < 0.10, "settled injection {mean} s");
+    assert_eq!(s.converged_injection_duration_s, Some(mean));
+    // The controller's columns are in the trace.
+    for col in ["pp_sensor_pa", "injector_open", "exhaust_open", "spark", "pe_pa", "pp_pa", "ve_m3", "xv_m", "xev_m"] {
+        assert!(m.trace.get(col).is_some(), "missing {col}");
+    }
+    // The last cycle is still running: what is not known is null.
+    let last = cycles.last().unwrap();
+    assert!(last.period_s.is_none() && last.pumped_mass_kg.is_none());
+}
+
+#[test]
+fn same_seed_same_bytes_other_seed_other_noise() {
+    let (a_s, a) = run_builtin("closed-loop", &["simulation.t_end_s=0.2"]);
+    let (b_s, b) = run_builtin("closed-loop", &["simulation.t_end_s=0.2"]);
+    let (_, c) = run_builtin("closed-loop", &["simulation.t_end_s=0.2", "sensors.seed=7"]);
+    assert_eq!(a.trace, b.trace);
+    assert_eq!(a.events, b.events);
+    assert_eq!(a_s.solver, b_s.solver);
+    assert_ne!(a.trace.get("pp_sensor_pa"), c.trace.get("pp_sensor_pa"));
+    // The noise is on the sensed pressure only: the true pressure before the first spark agrees.
+    let t = a.trace.get("t_s").unwrap();
+    let k = t.iter().position(|&t| t >= 0.03).unwrap();
+    assert_eq!(a.trace.get("pp_pa").unwrap()[..k], c.trace.get("pp_pa").unwrap()[..k]);
+}
