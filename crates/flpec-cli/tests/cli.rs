@@ -100,3 +100,22 @@ fn params_output_is_a_valid_scenario_and_list_names_the_builtins() {
         assert!(list.lines().any(|l| l.starts_with(name)), "{list}");
     }
 }
+
+#[test]
+fn a_run_that_cannot_complete_exits_1_and_marks_its_outputs() {
+    let d = temp_dir("fail");
+    let out = d.join("cl");
+    // A minimum step larger than the piston impact needs: the integrator must give up.
+    let o = flpec(&["run", "closed-loop", "--out", out.to_str().unwrap(), "--quiet", "--set", "simulation.min_step_s=1e-5"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("t = ") && stderr.contains("incomplete"), "{stderr}");
+    assert!(!stderr.contains("panicked"));
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"complete\": false"), "{summary}");
+    assert!(summary.contains("step size underflow"));
+    let events = std::fs::read_to_string(out.join("events.csv")).unwrap();
+    assert!(events.lines().last().unwrap().contains("run_incomplete"));
+    let svg = std::fs::read_to_string(out.join("plots").join("fig8_closed_loop.svg")).unwrap();
+    assert!(svg.contains("INCOMPLETE"));
+}

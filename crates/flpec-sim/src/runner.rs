@@ -96,6 +96,7 @@ pub fn run(scenario: &Scenario, recorders: &mut [&mut dyn Recorder]) -> Result<S
         rtol: s.rtol,
         atol: s.atol,
         max_step_s: if s.max_step_s > 0.0 { s.max_step_s } else { f64::INFINITY },
+        min_step_s: s.min_step_s,
         ..Options::default()
     };
     let mut solver = Solver::new(&engine, options, 0.0, &y).map_err(SimError::Start)?;
@@ -158,6 +159,13 @@ pub fn run(scenario: &Scenario, recorders: &mut [&mut dyn Recorder]) -> Result<S
         recorders,
     };
     let failure = run.integrate().err();
+    if let Some(f) = &failure {
+        // Mark what was written as partial, in the event log too.
+        let t = run.solver.t();
+        for r in run.recorders.iter_mut() {
+            r.event(t, "run_incomplete", &f.to_string())?;
+        }
+    }
     let summary = run.summary(failure, wall.elapsed().as_secs_f64());
     for r in run.recorders.iter_mut() {
         r.finish(&summary)?;

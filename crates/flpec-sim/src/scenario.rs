@@ -70,6 +70,10 @@ pub struct SimulationSettings {
     pub method: String,
     /// Largest step [s]. Default: unbounded (`0` = unbounded).
     pub max_step_s: f64,
+    /// Smallest step [s] a rejection may shrink to before the run stops with an error (steps
+    /// shortened to land on events and sample instants are exempt). Default 0: only round-off
+    /// limits it.
+    pub min_step_s: f64,
 }
 
 impl Default for SimulationSettings {
@@ -81,6 +85,7 @@ impl Default for SimulationSettings {
             output_interval_s: 1e-4,
             method: "dopri5".into(),
             max_step_s: 0.0,
+            min_step_s: 0.0,
         }
     }
 }
@@ -427,6 +432,9 @@ impl Scenario {
         }
         if !(s.max_step_s.is_finite() && s.max_step_s >= 0.0) {
             return Err(ScenarioError::range("", "simulation.max_step_s", s.max_step_s, ">= 0 (0 = unbounded)"));
+        }
+        if !(s.min_step_s.is_finite() && s.min_step_s >= 0.0 && (s.max_step_s == 0.0 || s.min_step_s < s.max_step_s)) {
+            return Err(ScenarioError::range("", "simulation.min_step_s", s.min_step_s, ">= 0 and below simulation.max_step_s"));
         }
         self.method()?;
         let sc = &self.schedule;

@@ -1,0 +1,92 @@
+//! Speed of the three scenarios: wall time per simulated second, steps, right-hand-side
+//! evaluations and events, for each method, with outputs on (trace.csv, events.csv,
+//! summary.json written to a temporary folder) and off (no recorder at all).
+//!
+//! ```sh
+//! cargo run --release -p flpec-sim --example bench            # the table
+//! cargo run --release -p flpec-sim --example bench -- profile  # where the closed loop's steps go
+//! ```
+//! Figures are medians of several runs; this machine is shared, so compare ratios.
+
+use std::time::Instant;
+
+use flpec_sim::output::run_to_dir;
+use flpec_sim::record::Recorder;
+use flpec_sim::{run, Scenario};
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
+}
+
+/// Counts accepted steps per time bin.
+struct StepProfile {
+    bin_s: f64,
+    counts: Vec<u64>,
+}
+
+impl Recorder for StepProfile {
+    fn progress(&mut self, t_s: f64, _t_end_s: f64) {
+        let i = (t_s / self.bin_s) as usize;
+        if i >= self.counts.len() {
+            self.counts.resize(i + 1, 0);
+        }
+        self.counts[i] += 1;
+    }
+}
+
+fn main() {
+    if std::env::args().any(|a| a == "profile") {
+        for method in ["dopri5", "rodas4"] {
+            let s = Scenario::load("closed-loop", &[format!("simulation.method={method}"), "simulation.t_end_s=0.2".into()]).unwrap();
+            let mut p = StepProfile { bin_s: 0.002, counts: vec![] };
+            let mut m = flpec_sim::record::Memory::default();
+            let summary = run(&s, &mut [&mut p, &mut m]).unwrap();
+            println!("{method}: steps per 2 ms over the first 0.2 s (events for orientation)");
+            for (i, c) in p.counts.iter().enumerate() {
+                let (a, b) = (i as f64 * p.bin_s, (i + 1) as f64 * p.bin_s);
+                let ev: Vec<&str> = m.events.iter().filter(|e| e.0 >= a && e.0 < b).map(|e| e.1.as_str()).collect();
+                println!("  {:6.1} ms {:5} {}", a * 1e3, c, ev.join(" "));
+            }
+            println!("  total {} steps", summary.solver.steps);
+        }
+        return;
+    }
+    let runs = 7;
+    println!("{:<16} {:<7} {:<8} {:>10} {:>12} {:>8} {:>9} {:>7} {:>12}", "scenario", "method", "outputs", "wall [ms]", "ms per sim s", "steps", "rhs", "events", "us per step");
+    let dir = std::env::temp_dir().join(format!("flpec-bench-{}", std::process::id()));
+    for name in ["injection", "open-combustion", "closed-loop"] {
+        for method in ["dopri5", "rodas4"] {
+            let s = Scenario::load(name, &[format!("simulation.method={method}")]).unwrap();
+            for outputs in [false, true] {
+                let mut times = Vec::new();
+                let mut last = None;
+                for _ in 0..runs {
+                    let t0 = Instant::now();
+                    let summary = if outputs {
+                        run_to_dir(&s, &dir, false, &mut []).unwrap().summary
+                    } else {
+                        run(&s, &mut []).unwrap()
+                    };
+                    times.push(t0.elapsed().as_secs_f64());
+                    last = Some(summary);
+                }
+                let sm = last.unwrap();
+                let wall = median(times);
+                println!(
+                    "{:<16} {:<7} {:<8} {:>10.2} {:>12.1} {:>8} {:>9} {:>7} {:>12.2}",
+                    name,
+                    method,
+                    if outputs { "on" } else { "off" },
+                    wall * 1e3,
+                    wall * 1e3 / s.simulation.t_end_s,
+                    sm.solver.steps,
+                    sm.solver.rhs_evaluations,
+                    sm.solver.events,
+                    wall * 1e6 / sm.solver.steps as f64
+                );
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
