@@ -30,13 +30,25 @@ impl Lu {
     }
 
     /// Set `self.a` to `c I - J` for a row-major `J` (the Rosenbrock iteration matrix).
+    #[cfg(test)]
     pub(crate) fn set_shifted_negative(&mut self, c: f64, jac_row_major: &[f64]) {
         let n = self.n;
-        for i in 0..n {
-            for j in 0..n {
-                self.a[j * n + i] = -jac_row_major[i * n + j];
+        let col_major: Vec<f64> = (0..n * n).map(|k| jac_row_major[(k % n) * n + k / n]).collect();
+        let idx: Vec<usize> = (0..n).collect();
+        self.set_shifted_negative_gathered(c, &col_major, n, &idx);
+    }
+
+    /// Set `self.a` to `c I - J[idx, idx]`: the rows and columns `idx` (of length `self.n`)
+    /// of a column-major `n_full x n_full` matrix `J` (`jac[j * n_full + i] = J_ij`).
+    pub(crate) fn set_shifted_negative_gathered(&mut self, c: f64, jac_col_major: &[f64], n_full: usize, idx: &[usize]) {
+        let n = self.n;
+        debug_assert_eq!(idx.len(), n);
+        for (j, (&gj, a_col)) in idx.iter().zip(self.a.chunks_exact_mut(n.max(1))).enumerate() {
+            let col = &jac_col_major[gj * n_full..(gj + 1) * n_full];
+            for (a, &gi) in a_col.iter_mut().zip(idx) {
+                *a = -col[gi];
             }
-            self.a[i * n + i] += c;
+            a_col[j] += c;
         }
     }
 

@@ -167,6 +167,93 @@ fn first_non_finite(a: &[f64], b: &[f64]) -> usize {
     a.iter().zip(b).position(|(x, y)| !x.is_finite() || !y.is_finite()).unwrap_or(0)
 }
 
+/// The split of the states into dynamic ones `D` and quadratures `Q`
+/// ([`System::is_quadrature`]) for the Rosenbrock linear algebra: `W = I/(h gamma) - J` is
+/// `[[W_DD, 0], [-J_QD, I/(h gamma)]]`, so `W x = b` is `W_DD x_D = b_D` (the LU of `W_DD`),
+/// then `x_Q = h gamma (b_Q + J_QD x_D)`.
+#[derive(Clone, Debug)]
+struct Blocks {
+    /// Indices of the dynamic states, ascending.
+    dynamic: Vec<usize>,
+    /// Indices of the quadrature states, ascending.
+    quadrature: Vec<usize>,
+    /// `dynamic == 0..dynamic.len()`: `x_D` is solved in place, without gather and scatter.
+    contiguous: bool,
+    /// `J_QD`, column-major (`quadrature.len()` rows, `dynamic.len()` columns), gathered after
+    /// each Jacobian.
+    jac_qd: Vec<f64>,
+    /// The gathered `b_D`, then `x_D` (unless `contiguous`).
+    x_d: Vec<f64>,
+    /// `b_Q + J_QD x_D` (unless `contiguous`).
+    s_q: Vec<f64>,
+}
+
+impl Blocks {
+    fn new<S: System + ?Sized>(sys: &S, n: usize, rosenbrock: bool) -> Blocks {
+        let (quadrature, dynamic): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| sys.is_quadrature(i));
+        let contiguous = dynamic.iter().enumerate().all(|(k, &i)| k == i);
+        let (nd, nq) = if rosenbrock { (dynamic.len(), quadrature.len()) } else { (0, 0) };
+        let general = if contiguous { 0 } else { 1 };
+        Blocks { contiguous, jac_qd: vec![0.0; nq * nd], x_d: vec![0.0; general * nd], s_q: vec![0.0; general * nq], dynamic, quadrature }
+    }
+
+    /// Gather `J_QD` from the column-major `n x n` Jacobian.
+    fn gather(&mut self, jac: &[f64], n: usize) {
+        let nq = self.quadrature.len();
+        if nq == 0 {
+            return;
+        }
+        for (&j, out) in self.dynamic.iter().zip(self.jac_qd.chunks_exact_mut(nq)) {
+            let col = &jac[j * n..(j + 1) * n];
+            for (x, &q) in out.iter_mut().zip(&self.quadrature) {
+                *x = col[q];
+            }
+        }
+    }
+
+    /// Solve `W x = b` in place, `lu` holding the factorised `W_DD`, `hg = h gamma`.
+    fn solve(&mut self, lu: &Lu, hg: f64, b: &mut [f64]) {
+        if self.contiguous {
+            // `D = 0..nd`, hence `Q = nd..n`, in order.
+            let (b_d, b_q) = b.split_at_mut(self.dynamic.len());
+            lu.solve(b_d);
+            quadrature_update(&self.jac_qd, hg, b_d, b_q);
+        } else {
+            for (x, &i) in self.x_d.iter_mut().zip(&self.dynamic) {
+                *x = b[i];
+            }
+            lu.solve(&mut self.x_d);
+            for (x, &i) in self.x_d.iter().zip(&self.dynamic) {
+                b[i] = *x;
+            }
+            for (s, &q) in self.s_q.iter_mut().zip(&self.quadrature) {
+                *s = b[q];
+            }
+            quadrature_update(&self.jac_qd, hg, &self.x_d, &mut self.s_q);
+            for (s, &q) in self.s_q.iter().zip(&self.quadrature) {
+                b[q] = *s;
+            }
+        }
+    }
+}
+
+/// `b_q <- h gamma (b_q + J_QD x_d)`, `J_QD` column-major (column by column: axpy form).
+#[inline]
+fn quadrature_update(jac_qd: &[f64], hg: f64, x_d: &[f64], b_q: &mut [f64]) {
+    let nq = b_q.len();
+    if nq == 0 {
+        return;
+    }
+    for (col, &x) in jac_qd.chunks_exact(nq).zip(x_d) {
+        for (b, &a) in b_q.iter_mut().zip(col) {
+            *b += a * x;
+        }
+    }
+    for b in b_q {
+        *b *= hg;
+    }
+}
+
 /// An integrator for one [`System`], advanced one step per call of [`Solver::step`].
 ///
 /// It owns every buffer it needs (sized in [`Solver::new`]): a step allocates nothing. It is
@@ -202,8 +289,17 @@ pub struct Solver {
     dense_h: f64,
     /// Coefficients of the continuous extension, `5 n`.
     dense: Vec<f64>,
+    /// `J = df/dy`, column-major `n x n` (`jac[j * n + i] = df_i/dy_j`); the quadrature
+    /// columns are zero (never written).
     jac: Vec<f64>,
+    /// The row-major Jacobian of [`System::jacobian`] (`n x n` for Rodas4).
+    jac_row_major: Vec<f64>,
     dfdt: Vec<f64>,
+    /// `df/dt` is zero ([`System::is_autonomous`]): the stages skip it.
+    dfdt_zero: bool,
+    /// The dynamic/quadrature split of the Rosenbrock linear algebra.
+    blocks: Blocks,
+    /// LU of `W_DD`, the dynamic block of the iteration matrix.
     lu: Lu,
     jac_current: bool,
     // Step-size controller state.
@@ -266,6 +362,9 @@ impl Solver {
             *a = options.atol * scale;
         }
         let k_chatter = options.chatter_max_events;
+        let rosenbrock = options.method == Method::Rodas4;
+        let blocks = Blocks::new(sys, n, rosenbrock);
+        let nd = blocks.dynamic.len();
         let mut s = Solver {
             n,
             m,
@@ -286,9 +385,12 @@ impl Solver {
             dense_t0: t0,
             dense_h: 0.0,
             dense: vec![0.0; 5 * n],
-            jac: if options.method == Method::Rodas4 { vec![0.0; n * n] } else { Vec::new() },
+            jac: if rosenbrock { vec![0.0; n * n] } else { Vec::new() },
+            jac_row_major: if rosenbrock { vec![0.0; n * n] } else { Vec::new() },
             dfdt: vec![0.0; n],
-            lu: Lu::new(if options.method == Method::Rodas4 { n } else { 0 }),
+            dfdt_zero: false,
+            lu: Lu::new(if rosenbrock { nd } else { 0 }),
+            blocks,
             jac_current: false,
             facold: 1e-4,
             h_acc: 0.0,
@@ -712,15 +814,23 @@ impl Solver {
         self.stats.jacobian_evaluations += 1;
         let hn = self.h_next;
         let fd_err = |cause| OdeError::NonPhysical { t, h: hn, during: "finite-difference Jacobian", cause };
-        match sys.jacobian(t, &self.y, &mut self.jac) {
-            Some(Ok(())) => {}
+        match sys.jacobian(t, &self.y, &mut self.jac_row_major) {
+            Some(Ok(())) => {
+                // Transposed, the dynamic columns only.
+                for &j in &self.blocks.dynamic {
+                    for (i, x) in self.jac[j * n..(j + 1) * n].iter_mut().enumerate() {
+                        *x = self.jac_row_major[i * n + j];
+                    }
+                }
+            }
             Some(Err(cause)) => return Err(OdeError::NonPhysical { t, h: self.h_next, during: "Jacobian", cause }),
             None => {
                 // Forward differences, column by column, backward if the forward point is
                 // non-physical. The increment is `sqrt(eps) max(|y_j|, scale_j)` (Dennis &
-                // Schnabel), with the state's tolerance scale as its typical magnitude.
+                // Schnabel), with the state's tolerance scale as its typical magnitude. Only
+                // the dynamic columns: a quadrature's column is zero.
                 self.y_stage.copy_from_slice(&self.y);
-                for j in 0..n {
+                for &j in &self.blocks.dynamic {
                     let yj = self.y[j];
                     let delta = EPS.sqrt() * yj.abs().max(self.scales[j]);
                     self.y_stage[j] = yj + delta;
@@ -732,26 +842,27 @@ impl Solver {
                             return Err(fd_err(first));
                         }
                     }
-                    for i in 0..n {
-                        self.jac[i * n + j] = (self.f_new[i] - self.f[i]) / d;
+                    for ((x, fd), f) in self.jac[j * n..(j + 1) * n].iter_mut().zip(&self.f_new).zip(&self.f) {
+                        *x = (fd - f) / d;
                     }
                     self.y_stage[j] = yj;
                 }
             }
         }
-        if let Some(idx) = self.jac.iter().position(|v| !v.is_finite()) {
-            let (i, j) = (idx / n, idx % n);
+        let bad = self.jac.iter().fold(false, |bad, v| bad | !v.is_finite());
+        if bad {
+            let (i, j) = (0..n * n).map(|idx| (idx / n, idx % n)).find(|&(i, j)| !self.jac[j * n + i].is_finite()).unwrap_or((0, 0));
             return Err(OdeError::NonFinite {
                 t,
                 h: self.h_next,
                 quantity: "Jacobian entry",
-                index: idx,
+                index: i * n + j,
                 name: format!("d({})/d({})", sys.state_name(i), sys.state_name(j)),
             });
         }
-        if sys.is_autonomous() {
-            self.dfdt.fill(0.0);
-        } else {
+        self.blocks.gather(&self.jac, n);
+        self.dfdt_zero = sys.is_autonomous();
+        if !self.dfdt_zero {
             let delta = (EPS * t.abs().max(1e-5)).sqrt();
             let mut d = (t + delta) - t;
             if let Err(first) = rhs(sys, &mut self.stats, t + d, &self.y, &mut self.f_new) {
@@ -779,21 +890,31 @@ impl Solver {
             self.compute_jacobian(sys)?;
             self.jac_current = true;
         }
-        self.lu.set_shifted_negative(1.0 / (h * GAMMA), &self.jac);
+        let hg = h * GAMMA;
+        self.lu.set_shifted_negative_gathered(1.0 / hg, &self.jac, n, &self.blocks.dynamic);
         self.stats.lu_factorisations += 1;
         if self.lu.factor().is_err() {
             return Ok(Err(Rejection::Singular));
         }
         let [k1, k2, k3, k4, k5, k6] = split6(&mut self.k, n);
-        let (y, f0, ys, dy, st, lu, ft) = (&self.y, &self.f, &mut self.y_stage, &mut self.y_new, &mut self.stats, &self.lu, &self.dfdt);
+        let (y, f0, ys, dy, st, lu, blk) = (&self.y, &self.f, &mut self.y_stage, &mut self.y_new, &mut self.stats, &self.lu, &mut self.blocks);
+        // `+ h d_i df/dt` comes last in each stage's right-hand side, so skipping it when
+        // `df/dt = 0` changes nothing.
+        let ft = (!self.dfdt_zero).then_some(&self.dfdt[..]);
+        let add_dfdt = |k: &mut [f64], hd: f64| {
+            if let Some(ft) = ft {
+                for (ki, fi) in k.iter_mut().zip(ft) {
+                    *ki += hd * fi;
+                }
+            }
+        };
         let (hd1, hd2, hd3, hd4) = (h * D1, h * D2, h * D3, h * D4);
         let hi = 1.0 / h;
         let np = Rejection::NonPhysical;
         // Stage 1.
-        for i in 0..n {
-            k1[i] = f0[i] + hd1 * ft[i];
-        }
-        lu.solve(k1);
+        k1.copy_from_slice(f0);
+        add_dfdt(k1, hd1);
+        blk.solve(lu, hg, k1);
         // Stage 2.
         for i in 0..n {
             ys[i] = y[i] + A21 * k1[i];
@@ -802,9 +923,10 @@ impl Solver {
             return Ok(Err(np(e)));
         }
         for i in 0..n {
-            k2[i] = dy[i] + hi * (C21 * k1[i]) + hd2 * ft[i];
+            k2[i] = dy[i] + hi * (C21 * k1[i]);
         }
-        lu.solve(k2);
+        add_dfdt(k2, hd2);
+        blk.solve(lu, hg, k2);
         // Stage 3.
         for i in 0..n {
             ys[i] = y[i] + A31 * k1[i] + A32 * k2[i];
@@ -813,9 +935,10 @@ impl Solver {
             return Ok(Err(np(e)));
         }
         for i in 0..n {
-            k3[i] = dy[i] + hi * (C31 * k1[i] + C32 * k2[i]) + hd3 * ft[i];
+            k3[i] = dy[i] + hi * (C31 * k1[i] + C32 * k2[i]);
         }
-        lu.solve(k3);
+        add_dfdt(k3, hd3);
+        blk.solve(lu, hg, k3);
         // Stage 4.
         for i in 0..n {
             ys[i] = y[i] + A41 * k1[i] + A42 * k2[i] + A43 * k3[i];
@@ -824,9 +947,10 @@ impl Solver {
             return Ok(Err(np(e)));
         }
         for i in 0..n {
-            k4[i] = dy[i] + hi * (C41 * k1[i] + C42 * k2[i] + C43 * k3[i]) + hd4 * ft[i];
+            k4[i] = dy[i] + hi * (C41 * k1[i] + C42 * k2[i] + C43 * k3[i]);
         }
-        lu.solve(k4);
+        add_dfdt(k4, hd4);
+        blk.solve(lu, hg, k4);
         // Stage 5.
         for i in 0..n {
             ys[i] = y[i] + A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i];
@@ -837,7 +961,7 @@ impl Solver {
         for i in 0..n {
             k5[i] = dy[i] + hi * (C51 * k1[i] + C52 * k2[i] + C53 * k3[i] + C54 * k4[i]);
         }
-        lu.solve(k5);
+        blk.solve(lu, hg, k5);
         // Stage 6: the embedded solution, then the solution.
         for i in 0..n {
             ys[i] += k5[i];
@@ -848,7 +972,7 @@ impl Solver {
         for i in 0..n {
             k6[i] = dy[i] + hi * (C61 * k1[i] + C62 * k2[i] + C63 * k3[i] + C64 * k4[i] + C65 * k5[i]);
         }
-        lu.solve(k6);
+        blk.solve(lu, hg, k6);
         let y_new = dy;
         for i in 0..n {
             y_new[i] = ys[i] + k6[i];

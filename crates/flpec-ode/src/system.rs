@@ -87,4 +87,26 @@ pub trait System {
     fn is_autonomous(&self) -> bool {
         false
     }
+
+    /// Whether state `i` is a *quadrature*: no derivative depends on it (a bookkeeping
+    /// integral such as the mass or energy through a boundary), so column `i` of the Jacobian
+    /// `df/dy` is zero. Queried once per state in [`crate::Solver::new`], not validated.
+    ///
+    /// The Rosenbrock method then neither differentiates along these states (one
+    /// right-hand-side evaluation fewer per quadrature and Jacobian) nor factorises their part
+    /// of the iteration matrix: with the other (dynamic) states `D` and the quadratures `Q`,
+    /// `W = I/(h gamma) - J` is block lower-triangular, `[[W_DD, 0], [-J_QD, I/(h gamma)]]`,
+    /// so only `W_DD` is factorised and `x_Q = h gamma (b_Q + J_QD x_D)`. The rows `J_QD` are
+    /// kept, so the result is that of the full linear solve (to round-off); the error test
+    /// still covers every state. An analytic [`System::jacobian`]'s entries in quadrature
+    /// columns are ignored. The default, `false`, is always correct.
+    ///
+    /// Linear invariants: a Rosenbrock method conserves `c . y` (with `c . f = 0`, e.g. the
+    /// mass in the chambers plus the mass through the boundaries) only if the Jacobian
+    /// respects it, `c^T J = 0`. Exactly zero quadrature columns satisfy it exactly on `Q`,
+    /// and the kept rows `J_QD` carry it on `D` as well as the full matrix does; integrating
+    /// the quadratures separately (dropping `J_QD`) would not.
+    fn is_quadrature(&self, _i: usize) -> bool {
+        false
+    }
 }

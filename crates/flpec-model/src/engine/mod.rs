@@ -673,6 +673,10 @@ impl System for Engine {
         true // inputs change only between integration segments
     }
 
+    fn is_quadrature(&self, i: usize) -> bool {
+        i >= self.layout.accumulators
+    }
+
     fn absolute_tolerance_scale(&self, i: usize) -> f64 {
         self.layout.scales.get(i).copied().unwrap_or(1.0)
     }
