@@ -143,7 +143,8 @@ fn main() -> Result<(), Box<dyn Error>> {
                 // a run loop settles whatever comes.
                 let t = solver.t();
                 y.copy_from_slice(solver.y());
-                engine.settle(&mut y).map_err(|e| e.to_string())?;
+                let fired: Vec<usize> = solver.located_events().iter().map(|e| e.index).collect();
+                engine.settle_after_events(&mut y, &fired).map_err(|e| e.to_string())?;
                 solver.reset(&engine, t, &y)?;
             }
             StepOutcome::StopTime => break,

@@ -64,7 +64,8 @@ impl Run {
                 StepOutcome::Event => {
                     let t = self.solver.t();
                     self.y.copy_from_slice(self.solver.y());
-                    self.settle(t);
+                    let fired: Vec<usize> = self.solver.located_events().iter().map(|e| e.index).collect();
+                    self.settle(t, &fired);
                     self.solver.reset(&self.engine, t, &self.y).unwrap();
                 }
                 StepOutcome::StopTime => break,
@@ -86,12 +87,12 @@ impl Run {
             self.fuel_energy_j += s.charge_energy_j;
             self.sparks.push(s);
         }
-        self.settle(t);
+        self.settle(t, &[]);
         self.solver.reset(&self.engine, t, &self.y).unwrap();
     }
 
-    fn settle(&mut self, t: f64) {
-        let settled = self.engine.settle(&mut self.y).unwrap_or_else(|e| panic!("t = {t}: {e}"));
+    fn settle(&mut self, t: f64, fired: &[usize]) {
+        let settled = self.engine.settle_after_events(&mut self.y, fired).unwrap_or_else(|e| panic!("t = {t}: {e}"));
         for tr in settled {
             self.transitions.push((t, tr, self.y.clone()));
         }

@@ -55,9 +55,22 @@ fn main() {
     let runs = 7;
     println!("{:<16} {:<7} {:<8} {:>10} {:>12} {:>8} {:>9} {:>7} {:>12}", "scenario", "method", "outputs", "wall [ms]", "ms per sim s", "steps", "rhs", "events", "us per step");
     let dir = std::env::temp_dir().join(format!("flpec-bench-{}", std::process::id()));
-    for name in ["injection", "open-combustion", "closed-loop"] {
-        for method in ["dopri5", "rodas4"] {
-            let s = Scenario::load(name, &[format!("simulation.method={method}")]).unwrap();
+    let variants: [(&str, &str, &[&str]); 8] = [
+        ("injection", "dopri5", &[]),
+        ("injection", "rodas4", &[]),
+        ("open-combustion", "dopri5", &[]),
+        ("open-combustion", "rodas4", &[]),
+        ("closed-loop", "dopri5", &[]),
+        ("closed-loop", "rodas4", &[]),
+        ("closed-loop", "dopri5", &["simulation.land_on_samples=true"]),
+        ("closed-loop", "rodas4", &["simulation.land_on_samples=true"]),
+    ];
+    for (name, method, extra) in variants {
+        {
+            let mut sets = vec![format!("simulation.method={method}")];
+            sets.extend(extra.iter().map(|s| s.to_string()));
+            let s = Scenario::load(name, &sets).unwrap();
+            let label = if extra.is_empty() { name.to_string() } else { format!("{name}*") };
             for outputs in [false, true] {
                 let mut times = Vec::new();
                 let mut last = None;
@@ -75,7 +88,7 @@ fn main() {
                 let wall = median(times);
                 println!(
                     "{:<16} {:<7} {:<8} {:>10.2} {:>12.1} {:>8} {:>9} {:>7} {:>12.2}",
-                    name,
+                    label,
                     method,
                     if outputs { "on" } else { "off" },
                     wall * 1e3,
@@ -88,5 +101,6 @@ fn main() {
             }
         }
     }
+    println!("* steps landed on every 0.1 ms sample instant instead of reading samples from the dense output");
     let _ = std::fs::remove_dir_all(&dir);
 }

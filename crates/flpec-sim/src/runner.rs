@@ -18,7 +18,7 @@ use flpec_ode::{OdeError, Options, Solver, StepOutcome};
 use crate::record::Recorder;
 use crate::scenario::{Kind, Scenario, ScenarioError};
 use crate::sensors::Sensors;
-use crate::summary::{CombustionSummary, CycleSummary, SolverSummary, Summary};
+use crate::summary::{CombustionSummary, CycleSummary, Performance, SolverSummary, Summary};
 
 /// Why a run could not start.
 #[derive(Debug, thiserror::Error)]
@@ -205,7 +205,12 @@ impl From<std::io::Error> for Failure {
 impl RunLoop<'_, '_> {
     fn integrate(&mut self) -> Result<(), Failure> {
         self.process_instants()?;
+        let land = self.scenario.simulation.land_on_samples;
         while self.solver.t() < self.t_end {
+            if land {
+                let ts = (self.next_sample as f64 * self.dt_sample).min(self.t_end);
+                self.solver.set_stop_time(ts)?;
+            }
             let outcome = self.solver.step(&self.engine)?;
             if self.process_instants()? {
                 continue; // rolled back to a sample instant where a command changed
@@ -214,8 +219,8 @@ impl RunLoop<'_, '_> {
             if let StepOutcome::Event = outcome {
                 let t = self.solver.t();
                 self.y.copy_from_slice(self.solver.y());
-                let transitions = self.settle(t)?;
-                let _ = transitions;
+                let fired: Vec<usize> = self.solver.located_events().iter().map(|e| e.index).collect();
+                self.settle(t, &fired)?;
                 self.solver.reset(&self.engine, t, &self.y)?;
             }
             let t = self.solver.t();
@@ -223,17 +228,20 @@ impl RunLoop<'_, '_> {
                 r.progress(t, self.t_end);
             }
             if let StepOutcome::StopTime = outcome {
-                break;
+                if self.solver.t() >= self.t_end {
+                    break;
+                }
             }
         }
         Ok(())
     }
 
-    /// Settle the plant's modes at `t` on `self.y`, log transitions and book them.
-    fn settle(&mut self, t: f64) -> Result<Vec<Transition>, Failure> {
+    /// Settle the plant's modes at `t` on `self.y` (`fired`: the event functions located
+    /// here), log transitions and book them.
+    fn settle(&mut self, t: f64, fired: &[usize]) -> Result<Vec<Transition>, Failure> {
         let transitions = self
             .engine
-            .settle(&mut self.y)
+            .settle_after_events(&mut self.y, fired)
             .map_err(|e| Failure::NonPhysical { t, what: e.to_string() })?;
         for tr in &transitions {
             let detail = match tr.impact_velocity {
@@ -383,7 +391,7 @@ impl RunLoop<'_, '_> {
                 r.event(t, "spark", &detail)?;
             }
         }
-        self.settle(t)?;
+        self.settle(t, &[])?;
         self.solver.reset(&self.engine, t, &self.y)?;
         self.command_restarts += 1;
         Ok(true)
@@ -468,6 +476,20 @@ impl RunLoop<'_, '_> {
         };
         let _ = closed;
         let st = self.solver.stats();
+        let sc = self.scenario;
+        let isothermal_work_j = reservoir_end
+            * sc.gas.r_j_per_kg_k
+            * sc.ambient.temperature_k
+            * (sc.supply.pressure_pa / sc.ambient.pressure_pa).ln();
+        let performance = Performance {
+            pumped_mass_kg: reservoir_end,
+            fuel_energy_j: self.fuel_energy_j,
+            supply_mass_used_kg: balance.mass.supply_in_kg,
+            isothermal_work_j,
+            isothermal_efficiency: if self.fuel_energy_j > 0.0 { isothermal_work_j / self.fuel_energy_j } else { 0.0 },
+            net_delivered_kg: reservoir_end - balance.mass.supply_in_kg,
+            spark_rate_hz: if t_reached > 0.0 { n as f64 / t_reached } else { 0.0 },
+        };
         Summary {
             scenario: self.scenario.name.clone(),
             kind: self.scenario.kind.as_str().into(),
@@ -492,6 +514,7 @@ impl RunLoop<'_, '_> {
             cycles,
             converged_injection_duration_s: converged,
             pumped_mass_kg: reservoir_end,
+            performance,
         }
     }
 }

@@ -74,6 +74,10 @@ pub struct SimulationSettings {
     /// shortened to land on events and sample instants are exempt). Default 0: only round-off
     /// limits it.
     pub min_step_s: f64,
+    /// Land a step on every sensor sample instant instead of reading the samples from the
+    /// integrator's dense output. Default `false`: dense output is as accurate (it is of the
+    /// method's order) and the benchmark shows it several times cheaper.
+    pub land_on_samples: bool,
 }
 
 impl Default for SimulationSettings {
@@ -86,6 +90,7 @@ impl Default for SimulationSettings {
             method: "dopri5".into(),
             max_step_s: 0.0,
             min_step_s: 0.0,
+            land_on_samples: false,
         }
     }
 }

@@ -80,7 +80,7 @@ impl NoiseChannel {
     }
 
     /// The next filtered noise value [Pa] (one per sample instant, in order).
-    pub fn next(&mut self) -> f64 {
+    pub fn next_value(&mut self) -> f64 {
         match &self.white {
             Some(n) => {
                 let w = n.sample(&mut self.rng);
@@ -108,7 +108,7 @@ impl Sensors {
 
     /// Sensed `(P_c, P_e, P_p)` [Pa] from the true ones, advancing each channel one sample.
     pub fn sample(&mut self, pc_pa: f64, pe_pa: f64, pp_pa: f64) -> (f64, f64, f64) {
-        (pc_pa + self.c.next(), pe_pa + self.e.next(), pp_pa + self.p.next())
+        (pc_pa + self.c.next_value(), pe_pa + self.e.next_value(), pp_pa + self.p.next_value())
     }
 }
 
@@ -145,7 +145,7 @@ mod tests {
         // And an actual stream has that standard deviation.
         let mut ch = NoiseChannel::new(2000.0, 1000.0, 10_000.0, 1, 3);
         let n = 200_000;
-        let v: Vec<f64> = (0..n).map(|_| ch.next()).collect();
+        let v: Vec<f64> = (0..n).map(|_| ch.next_value()).collect();
         let mean = v.iter().sum::<f64>() / n as f64;
         let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
         assert!((var.sqrt() / s - 1.0).abs() < 0.02);
@@ -156,7 +156,7 @@ mod tests {
         let mut a = NoiseChannel::new(2000.0, 1000.0, 10_000.0, 1, 3);
         let mut b = NoiseChannel::new(2000.0, 1000.0, 10_000.0, 1, 3);
         let mut c = NoiseChannel::new(2000.0, 1000.0, 10_000.0, 7, 3);
-        let (va, vb, vc): (Vec<f64>, Vec<f64>, Vec<f64>) = (0..100).map(|_| (a.next(), b.next(), c.next())).fold(
+        let (va, vb, vc): (Vec<f64>, Vec<f64>, Vec<f64>) = (0..100).map(|_| (a.next_value(), b.next_value(), c.next_value())).fold(
             (vec![], vec![], vec![]),
             |mut acc, (x, y, z)| {
                 acc.0.push(x);

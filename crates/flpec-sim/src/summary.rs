@@ -78,6 +78,27 @@ pub struct CycleSummary {
     pub peak_pc_pa: f64,
 }
 
+/// What the device delivered for the fuel it burned, over the whole run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Performance {
+    /// Air delivered to the reservoir [kg].
+    pub pumped_mass_kg: f64,
+    /// `sum E_c` [J].
+    pub fuel_energy_j: f64,
+    /// Mixture taken from the supply [kg] (on the device it comes from the reservoir itself).
+    pub supply_mass_used_kg: f64,
+    /// Isothermal compression work of the delivered air from the atmosphere to the reservoir,
+    /// `m r T_atm ln(P_s / P_atm)` [J]: the least work any compressor could have spent on it.
+    pub isothermal_work_j: f64,
+    /// `isothermal_work_j / fuel_energy_j` [-].
+    pub isothermal_efficiency: f64,
+    /// Net air delivered, `pumped - supply used` [kg]: positive when the compressor makes more
+    /// compressed gas than its own injector consumes.
+    pub net_delivered_kg: f64,
+    /// Sparks per second over the run [Hz].
+    pub spark_rate_hz: f64,
+}
+
 /// Whole-run balances, `summary.json` keys `mass_balance` and `energy_balance`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
@@ -111,4 +132,6 @@ pub struct Summary {
     pub converged_injection_duration_s: Option<f64>,
     /// Mass delivered to the reservoir over the run [kg].
     pub pumped_mass_kg: f64,
+    /// Delivered air against fuel burned.
+    pub performance: Performance,
 }

@@ -109,3 +109,23 @@ fn same_seed_same_bytes_other_seed_other_noise() {
     let k = t.iter().position(|&t| t >= 0.03).unwrap();
     assert_eq!(a.trace.get("pp_pa").unwrap()[..k], c.trace.get("pp_pa").unwrap()[..k]);
 }
+
+#[test]
+fn closed_loop_does_not_depend_on_the_method_or_a_tolerance_nudge() {
+    // Regression: the root finder can land exactly on F_net = 0 at the valve's lift-off; the
+    // reset map once kept the valve latched there (rodas4 at rtol 0.97e-6 burned cycle 0 in a
+    // closed chamber). Every method and tolerance must see the same engine.
+    let mut converged = Vec::new();
+    for method in ["dopri5", "rodas4"] {
+        for rtol in ["0.97e-6", "1e-6", "3e-6"] {
+            let (s, _) = run_builtin("closed-loop", &[&format!("simulation.method={method}"), &format!("simulation.rtol={rtol}")]);
+            let cycles = s.cycles.as_ref().unwrap();
+            assert_eq!(cycles.len(), 20, "{method} {rtol}");
+            assert!(cycles.iter().all(|c| c.recovery.is_none()), "{method} {rtol}: a recovery");
+            assert!(s.combustion.iter().all(|c| c.valve_liftoff_s.is_some()), "{method} {rtol}: a valve stayed latched");
+            converged.push(s.converged_injection_duration_s.unwrap());
+        }
+    }
+    let (lo, hi) = converged.iter().fold((f64::MAX, f64::MIN), |(a, b), &c| (a.min(c), b.max(c)));
+    assert!(hi - lo < 1e-4, "converged injection spread {lo}..{hi} s");
+}

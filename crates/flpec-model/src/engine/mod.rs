@@ -33,7 +33,7 @@ use flpec_ode::{Direction, NonPhysical, System};
 use crate::combustion::HeatRelease;
 use crate::flow::{CheckValve, FlowLaw};
 use crate::gas::{ControlVolume, Gas};
-use crate::mechanics::{CombustionValve, Contact, ExhaustValve, LiquidPiston, Settled};
+use crate::mechanics::{CombustionValve, Contact, Crossed, ExhaustValve, LiquidPiston, Settled};
 use crate::params::{ChargeBasis, PlantParams};
 use crate::ModelError;
 use layout::acc;
@@ -530,10 +530,19 @@ impl Engine {
         Spark { t_s, charge_kg, charge_energy_j: self.charge_energy_j, chamber_mass_kg }
     }
 
-    /// The reset map: make every part's mode consistent with state `y` (lift off a stop when
-    /// the net force points away, stop inelastically at a stop that is reached), editing `y`
-    /// and booking impact losses. Returns the transitions (at most one per part).
+    /// The reset map after a change of inputs (no event located): make every part's mode
+    /// consistent with state `y` (lift off a stop when the net force points away, stop
+    /// inelastically at a stop that is reached), editing `y` and booking impact losses.
+    /// Returns the transitions (at most one per part).
     pub fn settle(&mut self, y: &mut [f64]) -> Result<Vec<Transition>, NonPhysical> {
+        self.settle_after_events(y, &[])
+    }
+
+    /// The reset map at a located event: as [`Engine::settle`], with `fired` the indices of the
+    /// event functions whose crossing the integrator located here
+    /// ([`flpec_ode::Solver::located_events`]). A located crossing is taken as having happened
+    /// even where the root finder landed exactly on zero.
+    pub fn settle_after_events(&mut self, y: &mut [f64], fired: &[usize]) -> Result<Vec<Transition>, NonPhysical> {
         let mut out = Vec::new();
         for part in [Part::CombustionValve, Part::Piston, Part::ExhaustValve] {
             let Some(i) = self.index_of(part) else { continue };
@@ -553,7 +562,11 @@ impl Engine {
                 }
             };
             let from = self.contact(part);
-            let s: Settled = travel.settle(from, y[i], y[i + 1], force);
+            let crossed = Crossed {
+                lower: fired.iter().any(|&k| self.events.get(k) == Some(&(part, 0))),
+                upper: fired.iter().any(|&k| self.events.get(k) == Some(&(part, 1))),
+            };
+            let s: Settled = travel.settle(from, y[i], y[i + 1], force, crossed);
             y[i] = s.position;
             y[i + 1] = s.velocity;
             self.set_contact(part, s.contact);

@@ -65,20 +65,19 @@ impl CombustionValve {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mechanics::Contact;
+    use crate::mechanics::{Contact, Crossed};
 
     #[test]
     fn lifts_off_exactly_at_latch_plus_em_force() {
-        let mut params = CombustionValveParams::default();
-        params.em_force_n = 15.0;
+        let params = CombustionValveParams { em_force_n: 15.0, ..Default::default() };
         let v = CombustionValve { params };
         let pe = 101_325.0;
         let threshold = pe + (120.0 + 15.0) / v.head_area_m2();
         let t = v.travel();
         let below = v.net_force_n(0.0, threshold * (1.0 - 1e-9), pe);
         let above = v.net_force_n(0.0, threshold * (1.0 + 1e-9), pe);
-        assert_eq!(t.settle(Contact::Lower, 0.0, 0.0, below).contact, Contact::Lower);
-        assert_eq!(t.settle(Contact::Lower, 0.0, 0.0, above).contact, Contact::Free);
+        assert_eq!(t.settle(Contact::Lower, 0.0, 0.0, below, Crossed::default()).contact, Contact::Lower);
+        assert_eq!(t.settle(Contact::Lower, 0.0, 0.0, above, Crossed::default()).contact, Contact::Free);
     }
 
     #[test]
