@@ -39,36 +39,101 @@ fn create(path: &Path) -> io::Result<BufWriter<File>> {
 /// Writes `trace.csv`: `t_s` then one column per quantity, units in the headers. Numbers are
 /// written with the shortest representation that round-trips (ryu), so equal runs give
 /// byte-identical files.
+///
+/// Formatting and writing run on a thread of their own, fed in batches of rows, so that on a
+/// machine with two cores the trace costs the simulation almost nothing; the rows arrive in
+/// order through one channel, so the file is the same as a sequential writer's.
 pub struct TraceCsv {
-    out: BufWriter<File>,
-    line: String,
-    number: ryu::Buffer,
+    path: PathBuf,
+    file: Option<BufWriter<File>>,
+    width: usize,
+    batch: Vec<f64>,
+    sender: Option<std::sync::mpsc::SyncSender<Vec<f64>>>,
+    writer: Option<std::thread::JoinHandle<io::Result<()>>>,
 }
 
+/// Rows per batch handed to the writer thread.
+const TRACE_BATCH_ROWS: usize = 256;
+
 impl TraceCsv {
-    /// Create `path`.
+    /// Create `path` (the writer thread starts with the header).
     pub fn create(path: &Path) -> io::Result<Self> {
-        Ok(TraceCsv { out: create(path)?, line: String::with_capacity(1024), number: ryu::Buffer::new() })
+        Ok(TraceCsv {
+            path: path.to_path_buf(),
+            file: Some(create(path)?),
+            width: 0,
+            batch: Vec::new(),
+            sender: None,
+            writer: None,
+        })
     }
+
+    fn send(&mut self, batch: Vec<f64>) -> io::Result<()> {
+        match self.sender.as_ref().map(|s| s.send(batch)) {
+            Some(Ok(())) => Ok(()),
+            // The thread has stopped: its own error is returned by `finish`.
+            _ => self.join(),
+        }
+    }
+
+    fn join(&mut self) -> io::Result<()> {
+        drop(self.sender.take());
+        match self.writer.take() {
+            Some(w) => match w.join() {
+                Ok(result) => result.map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", self.path.display()))),
+                Err(_) => Err(io::Error::other(format!("{}: the trace writer panicked", self.path.display()))),
+            },
+            None => Ok(()),
+        }
+    }
+}
+
+/// The writer thread: batches of rows, `width` values each, formatted and written in order.
+fn write_trace(mut out: BufWriter<File>, width: usize, receiver: std::sync::mpsc::Receiver<Vec<f64>>) -> io::Result<()> {
+    let mut number = ryu::Buffer::new();
+    let mut line = String::with_capacity(1 << 12);
+    for batch in receiver {
+        for row in batch.chunks(width.max(1)) {
+            line.clear();
+            for (i, v) in row.iter().enumerate() {
+                if i > 0 {
+                    line.push(',');
+                }
+                line.push_str(if v.is_finite() { number.format_finite(*v) } else { "nan" });
+            }
+            line.push('\n');
+            out.write_all(line.as_bytes())?;
+        }
+    }
+    out.flush()
 }
 
 impl Recorder for TraceCsv {
     fn start(&mut self, columns: &[String]) -> io::Result<()> {
-        writeln!(self.out, "{}", columns.join(","))
+        let mut file = self.file.take().ok_or_else(|| io::Error::other("trace.csv started twice"))?;
+        writeln!(file, "{}", columns.join(","))?;
+        self.width = columns.len();
+        self.batch.reserve(self.width * TRACE_BATCH_ROWS);
+        let (sender, receiver) = std::sync::mpsc::sync_channel::<Vec<f64>>(16);
+        let width = self.width;
+        self.writer = Some(std::thread::spawn(move || write_trace(file, width, receiver)));
+        self.sender = Some(sender);
+        Ok(())
     }
     fn row(&mut self, values: &[f64]) -> io::Result<()> {
-        self.line.clear();
-        for (i, v) in values.iter().enumerate() {
-            if i > 0 {
-                self.line.push(',');
-            }
-            self.line.push_str(if v.is_finite() { self.number.format_finite(*v) } else { "nan" });
+        self.batch.extend_from_slice(values);
+        if self.batch.len() >= self.width * TRACE_BATCH_ROWS {
+            let full = std::mem::replace(&mut self.batch, Vec::with_capacity(self.width * TRACE_BATCH_ROWS));
+            self.send(full)?;
         }
-        self.line.push('\n');
-        self.out.write_all(self.line.as_bytes())
+        Ok(())
     }
     fn finish(&mut self, _summary: &Summary) -> io::Result<()> {
-        self.out.flush()
+        if !self.batch.is_empty() {
+            let rest = std::mem::take(&mut self.batch);
+            self.send(rest)?;
+        }
+        self.join()
     }
 }
 

@@ -64,9 +64,10 @@ pub struct SimulationSettings {
     pub atol: f64,
     /// Interval of `trace.csv` rows [s]. Default 1e-4.
     pub output_interval_s: f64,
-    /// Integration method: `"dopri5"` (Dormand-Prince 5(4)) or `"rodas4"` (L-stable
-    /// Rosenbrock). Default `"dopri5"`: on this plant it is 2x faster at rtol 1e-6 (see the
-    /// benchmark `cargo run --release -p flpec-sim --example bench`).
+    /// Integration method: `"rodas4"` (L-stable Rosenbrock) or `"dopri5"` (Dormand-Prince
+    /// 5(4)). Default `"rodas4"`: on the closed loop it takes 4.6x fewer steps and about 15 %
+    /// less time than Dormand-Prince at rtol 1e-6, which is stability-bound by the dead
+    /// volumes (see `cargo run --release -p flpec-sim --example bench`).
     pub method: String,
     /// Largest step [s]. Default: unbounded (`0` = unbounded).
     pub max_step_s: f64,
@@ -87,7 +88,7 @@ impl Default for SimulationSettings {
             rtol: 1e-6,
             atol: 1e-6,
             output_interval_s: 1e-4,
-            method: "dopri5".into(),
+            method: "rodas4".into(),
             max_step_s: 0.0,
             min_step_s: 0.0,
             land_on_samples: false,

@@ -612,29 +612,7 @@ impl Engine {
         let ev = self.evaluate(y)?;
         out.clear();
         let heat = y[self.layout.accumulators + acc::HEAT_RELEASED];
-        for name in &self.output_names {
-            out.push(match *name {
-                "pc_pa" => ev.pc_pa,
-                "tc_k" => ev.tc_k,
-                "pe_pa" => ev.pe_pa,
-                "te_k" => ev.te_k,
-                "pp_pa" => ev.pp_pa,
-                "tp_k" => ev.tp_k,
-                "ve_m3" => ev.ve_m3,
-                "ve_dot_m3_per_s" => ev.ve_rate_m3_per_s,
-                "xv_m" => ev.xv_m,
-                "xev_m" => ev.xev_m,
-                "q_j" => ev.q_j,
-                "qdot_w" => ev.qdot_c_w,
-                "heat_released_j" => heat,
-                "mdot_inj_kg_per_s" => ev.mdot_inj,
-                "mdot_1_kg_per_s" => ev.mdot_1,
-                "mdot_2_kg_per_s" => ev.mdot_2,
-                "mdot_3_kg_per_s" => ev.mdot_3,
-                "mdot_4_kg_per_s" => ev.mdot_4,
-                _ => ev.mdot_5,
-            });
-        }
+        out.extend(self.output_names.iter().map(|name| output_value(name, &ev, heat)));
         Ok(())
     }
 
@@ -670,6 +648,32 @@ impl Engine {
             e += 0.5 * self.params.exhaust_valve.mass_kg * y[i + 1].powi(2) + self.exhaust_valve.spring_energy_j(y[i]);
         }
         e
+    }
+}
+
+/// The value of output `name` (one of [`Engine::output_names`]).
+fn output_value(name: &str, ev: &Evaluation, heat_released_j: f64) -> f64 {
+    // Names are compared by their first bytes: a handful of comparisons per value.
+    match name {
+        "pc_pa" => ev.pc_pa,
+        "tc_k" => ev.tc_k,
+        "pe_pa" => ev.pe_pa,
+        "te_k" => ev.te_k,
+        "pp_pa" => ev.pp_pa,
+        "tp_k" => ev.tp_k,
+        "ve_m3" => ev.ve_m3,
+        "ve_dot_m3_per_s" => ev.ve_rate_m3_per_s,
+        "xv_m" => ev.xv_m,
+        "xev_m" => ev.xev_m,
+        "q_j" => ev.q_j,
+        "qdot_w" => ev.qdot_c_w,
+        "heat_released_j" => heat_released_j,
+        "mdot_inj_kg_per_s" => ev.mdot_inj,
+        "mdot_1_kg_per_s" => ev.mdot_1,
+        "mdot_2_kg_per_s" => ev.mdot_2,
+        "mdot_3_kg_per_s" => ev.mdot_3,
+        "mdot_4_kg_per_s" => ev.mdot_4,
+        _ => ev.mdot_5,
     }
 }
 
