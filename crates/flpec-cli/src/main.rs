@@ -4,6 +4,9 @@
 //! value out of range); 1 the simulation could not complete (what was written is marked
 //! incomplete in `summary.json`).
 
+// Doc comments here are clap's help text, written for a terminal, not for rustdoc.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
+
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;

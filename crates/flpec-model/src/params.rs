@@ -12,9 +12,9 @@ use crate::ModelError;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Ambient {
-    /// `P_atm` [Pa], absolute. Default 101325.
+    /// `P_atm` \[Pa\], absolute. Default 101325.
     pub pressure_pa: f64,
-    /// `T_atm` [K]. Default 298.
+    /// `T_atm` \[K\]. Default 298.
     pub temperature_k: f64,
 }
 impl Default for Ambient {
@@ -27,9 +27,9 @@ impl Default for Ambient {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Supply {
-    /// `P_s` [Pa], absolute. Default 653000 (80 psig).
+    /// `P_s` \[Pa\], absolute. Default 653000 (80 psig).
     pub pressure_pa: f64,
-    /// `T_s` [K]. Default 298.
+    /// `T_s` \[K\]. Default 298.
     pub temperature_k: f64,
 }
 impl Default for Supply {
@@ -42,17 +42,17 @@ impl Default for Supply {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GasSection {
-    /// `gamma_c` [-] of the combustion chamber's gas. Default 1.30.
+    /// `gamma_c` \[-\] of the combustion chamber's gas. Default 1.30.
     pub gamma_c: f64,
-    /// `gamma_e` [-] of the expansion chamber's gas. Default 1.30.
+    /// `gamma_e` \[-\] of the expansion chamber's gas. Default 1.30.
     pub gamma_e: f64,
-    /// `gamma_p` [-] of the pump chamber's gas (air). Default 1.40.
+    /// `gamma_p` \[-\] of the pump chamber's gas (air). Default 1.40.
     pub gamma_p: f64,
-    /// `gamma` [-] of the atmosphere (air). Default 1.40.
+    /// `gamma` \[-\] of the atmosphere (air). Default 1.40.
     pub gamma_atmosphere: f64,
-    /// `gamma` [-] of the air/fuel mixture from the supply. Default 1.30.
+    /// `gamma` \[-\] of the air/fuel mixture from the supply. Default 1.30.
     pub gamma_supply: f64,
-    /// `r` [J/(kg K)], the specific gas constant of every gas. Default 287.
+    /// `r` \[J/(kg K)\], the specific gas constant of every gas. Default 287.
     pub r_j_per_kg_k: f64,
 }
 impl Default for GasSection {
@@ -72,7 +72,7 @@ impl Default for GasSection {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CombustionChamber {
-    /// `V_c` [m^3]. Default 8.5e-6.
+    /// `V_c` \[m^3\]. Default 8.5e-6.
     pub volume_m3: f64,
 }
 impl Default for CombustionChamber {
@@ -85,7 +85,7 @@ impl Default for CombustionChamber {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FixedOrifice {
-    /// `Cd a` [m^2], discharge coefficient times geometric area.
+    /// `Cd a` \[m^2\], discharge coefficient times geometric area.
     pub cd_area_m2: f64,
 }
 
@@ -93,7 +93,7 @@ pub struct FixedOrifice {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Injector {
-    /// `Cd a_inj` [m^2]. Default 6.5e-7 (fitted in the paper's figure 5).
+    /// `Cd a_inj` \[m^2\]. Default 6.5e-7 (fitted in the paper's figure 5).
     pub cd_area_m2: f64,
 }
 impl Default for Injector {
@@ -106,7 +106,7 @@ impl Default for Injector {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BreatheIn {
-    /// `Cd a_1` [m^2]. Default 1.0e-5.
+    /// `Cd a_1` \[m^2\]. Default 1.0e-5.
     pub cd_area_m2: f64,
 }
 impl Default for BreatheIn {
@@ -129,13 +129,13 @@ pub enum ChargeBasis {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Combustion {
-    /// `dH_r` [J/kg of stoichiometric mixture], (11). Default 2.787e6.
+    /// `dH_r` \[J/kg of stoichiometric mixture\], (11). Default 2.787e6.
     pub heating_value_j_per_kg: f64,
-    /// `K` [1/s], the pre-exponential factor of the rate (18). Default 2.14e4.
+    /// `K` \[1/s\], the pre-exponential factor of the rate (18). Default 2.14e4.
     pub k_per_s: f64,
-    /// `A` [K], the activation temperature of the rate (18). Default 2200.
+    /// `A` \[K\], the activation temperature of the rate (18). Default 2200.
     pub a_k: f64,
-    /// `xi` [-], the damping ratio of the second-order law (17); `>= 1`. Default 1.0.
+    /// `xi` \[-\], the damping ratio of the second-order law (17); `>= 1`. Default 1.0.
     pub damping_ratio: f64,
     /// Charge basis of `E_c`. Default `injected_mass`.
     pub charge_basis: ChargeBasis,
@@ -156,21 +156,21 @@ impl Default for Combustion {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CombustionValveParams {
-    /// `r_v` [m], head radius. Default 6.35e-3.
+    /// `r_v` \[m\], head radius. Default 6.35e-3.
     pub head_radius_m: f64,
-    /// `r_v,stem` [m], stem radius. Default 2.0e-3.
+    /// `r_v,stem` \[m\], stem radius. Default 2.0e-3.
     pub stem_radius_m: f64,
-    /// `x_v,max` [m], lift stop. Default 3.0e-3.
+    /// `x_v,max` \[m\], lift stop. Default 3.0e-3.
     pub max_lift_m: f64,
-    /// `m_cv` [kg]. Default 0.015.
+    /// `m_cv` \[kg\]. Default 0.015.
     pub mass_kg: f64,
-    /// `F_M0` [N], the latch force on the seat. Default 120.
+    /// `F_M0` \[N\], the latch force on the seat. Default 120.
     pub latch_force_n: f64,
-    /// `delta_M` [m], the gap over which the latch force falls to a quarter. Default 0.5e-3.
+    /// `delta_M` \[m\], the gap over which the latch force falls to a quarter. Default 0.5e-3.
     pub latch_decay_m: f64,
-    /// `F_EM` [N], the electromagnet's closing force. Default 0.
+    /// `F_EM` \[N\], the electromagnet's closing force. Default 0.
     pub em_force_n: f64,
-    /// `Cd_2` [-]. Default 0.7.
+    /// `Cd_2` \[-\]. Default 0.7.
     pub cd: f64,
 }
 impl Default for CombustionValveParams {
@@ -192,23 +192,23 @@ impl Default for CombustionValveParams {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ExhaustValveParams {
-    /// `r_ex` [m], head radius. Default 5.0e-3.
+    /// `r_ex` \[m\], head radius. Default 5.0e-3.
     pub head_radius_m: f64,
-    /// `r_ex,stem` [m], stem radius. Default 1.5e-3.
+    /// `r_ex,stem` \[m\], stem radius. Default 1.5e-3.
     pub stem_radius_m: f64,
-    /// `x_ev,max` [m], lift stop. Default 3.0e-3.
+    /// `x_ev,max` \[m\], lift stop. Default 3.0e-3.
     pub max_lift_m: f64,
-    /// `m_ev` [kg]. Default 0.010.
+    /// `m_ev` \[kg\]. Default 0.010.
     pub mass_kg: f64,
-    /// `k_ev` [N/m], return spring. Default 2000.
+    /// `k_ev` \[N/m\], return spring. Default 2000.
     pub spring_n_per_m: f64,
-    /// `x_ev0` [m], spring pre-compression. Default 5.0e-3.
+    /// `x_ev0` \[m\], spring pre-compression. Default 5.0e-3.
     pub preload_m: f64,
-    /// `b_ev` [N s/m], viscous friction. Default 2.0.
+    /// `b_ev` \[N s/m\], viscous friction. Default 2.0.
     pub damping_n_s_per_m: f64,
-    /// `F_sol,on` [N], the solenoid's opening force while commanded on. Default 40.
+    /// `F_sol,on` \[N\], the solenoid's opening force while commanded on. Default 40.
     pub solenoid_force_n: f64,
-    /// `Cd_3` [-]. Default 0.7.
+    /// `Cd_3` \[-\]. Default 0.7.
     pub cd: f64,
 }
 impl Default for ExhaustValveParams {
@@ -231,19 +231,19 @@ impl Default for ExhaustValveParams {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PistonParams {
-    /// `A` [m^2], the piston's cross-section. Default 2.5e-3.
+    /// `A` \[m^2\], the piston's cross-section. Default 2.5e-3.
     pub area_m2: f64,
-    /// `M` [kg], the liquid slug's mass. Default 0.5.
+    /// `M` \[kg\], the liquid slug's mass. Default 0.5.
     pub mass_kg: f64,
-    /// `k` [N/m], the diaphragms' stiffness. Default 8000.
+    /// `k` \[N/m\], the diaphragms' stiffness. Default 8000.
     pub stiffness_n_per_m: f64,
-    /// `zeta` [-], damping ratio; `b = 2 zeta sqrt(k M)`. Default 0.2155 (50 % overshoot).
+    /// `zeta` \[-\], damping ratio; `b = 2 zeta sqrt(k M)`. Default 0.2155 (50 % overshoot).
     pub damping_ratio: f64,
-    /// `V_e,rlx` [m^3], expansion volume with the diaphragms unstretched. Default 5e-6.
+    /// `V_e,rlx` \[m^3\], expansion volume with the diaphragms unstretched. Default 5e-6.
     pub relaxed_volume_m3: f64,
-    /// `V_e,min` [m^3], end stop. Default 1e-6.
+    /// `V_e,min` \[m^3\], end stop. Default 1e-6.
     pub min_volume_m3: f64,
-    /// `V_e,max` [m^3], end stop. Default 135e-6.
+    /// `V_e,max` \[m^3\], end stop. Default 135e-6.
     pub max_volume_m3: f64,
 }
 impl Default for PistonParams {
@@ -264,13 +264,13 @@ impl Default for PistonParams {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PumpParams {
-    /// `V_p,dead` [m^3]: `V_p = V_p,dead + V_e,max - V_e`. Default 1.1e-5.
+    /// `V_p,dead` \[m^3\]: `V_p = V_p,dead + V_e,max - V_e`. Default 1.1e-5.
     pub dead_volume_m3: f64,
-    /// `Cd a_4` [m^2] of the inlet check valve. Default 1.0e-4.
+    /// `Cd a_4` \[m^2\] of the inlet check valve. Default 1.0e-4.
     pub inlet_cd_area_m2: f64,
-    /// `Cd a_5` [m^2] of the outlet check valve. Default 6.0e-5.
+    /// `Cd a_5` \[m^2\] of the outlet check valve. Default 6.0e-5.
     pub outlet_cd_area_m2: f64,
-    /// Cracking pressure [Pa] of both check valves. Default 0.
+    /// Cracking pressure \[Pa\] of both check valves. Default 0.
     pub cracking_pa: f64,
 }
 impl Default for PumpParams {

@@ -22,7 +22,7 @@ pub trait Recorder {
     fn event(&mut self, _t_s: f64, _event: &str, _detail: &str) -> io::Result<()> {
         Ok(())
     }
-    /// Simulated time reached [s] (called after every step).
+    /// Simulated time reached \[s\] (called after every step).
     fn progress(&mut self, _t_s: f64, _t_end_s: f64) {}
     /// The run is over (complete or not).
     fn finish(&mut self, _summary: &Summary) -> io::Result<()> {

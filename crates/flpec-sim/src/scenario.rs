@@ -55,23 +55,23 @@ impl Kind {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationSettings {
-    /// End time [s]. Default 1.0.
+    /// End time \[s\]. Default 1.0.
     pub t_end_s: f64,
-    /// Relative tolerance [-] of the integrator. Default 1e-6.
+    /// Relative tolerance \[-\] of the integrator. Default 1e-6.
     pub rtol: f64,
-    /// Absolute tolerance [-], relative to each state's nominal magnitude (the engine states
+    /// Absolute tolerance \[-\], relative to each state's nominal magnitude (the engine states
     /// it: e.g. 1e-5 kg for a chamber's mass). Default 1e-6.
     pub atol: f64,
-    /// Interval of `trace.csv` rows [s]. Default 1e-4.
+    /// Interval of `trace.csv` rows \[s\]. Default 1e-4.
     pub output_interval_s: f64,
     /// Integration method: `"rodas4"` (L-stable Rosenbrock) or `"dopri5"` (Dormand-Prince
     /// 5(4)). Default `"rodas4"`: on the closed loop it takes 4.6x fewer steps and about 15 %
     /// less time than Dormand-Prince at rtol 1e-6, which is stability-bound by the dead
     /// volumes (see `cargo run --release -p flpec-sim --example bench`).
     pub method: String,
-    /// Largest step [s]. Default: unbounded (`0` = unbounded).
+    /// Largest step \[s\]. Default: unbounded (`0` = unbounded).
     pub max_step_s: f64,
-    /// Smallest step [s] a rejection may shrink to before the run stops with an error (steps
+    /// Smallest step \[s\] a rejection may shrink to before the run stops with an error (steps
     /// shortened to land on events and sample instants are exempt). Default 0: only round-off
     /// limits it.
     pub min_step_s: f64,
@@ -100,11 +100,11 @@ impl Default for SimulationSettings {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Schedule {
-    /// Injector opens [s]. Default 0.
+    /// Injector opens \[s\]. Default 0.
     pub injection_start_s: f64,
-    /// Injector open for [s]. Default 0.040.
+    /// Injector open for \[s\]. Default 0.040.
     pub injection_duration_s: f64,
-    /// Spark time [s]; absent: no spark.
+    /// Spark time \[s\]; absent: no spark.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spark_s: Option<f64>,
 }
@@ -119,14 +119,14 @@ impl Default for Schedule {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorSettings {
-    /// Sample rate [Hz] of the sensors and the controller. Default 10000.
+    /// Sample rate \[Hz\] of the sensors and the controller. Default 10000.
     pub sample_rate_hz: f64,
-    /// Standard deviation [Pa] of the white noise per sample on `P_p`, before the filter.
+    /// Standard deviation \[Pa\] of the white noise per sample on `P_p`, before the filter.
     /// Default 2000.
     pub pump_noise_std_pa: f64,
-    /// The same on `P_c` and `P_e` (independent streams) [Pa]. Default 0.
+    /// The same on `P_c` and `P_e` (independent streams) \[Pa\]. Default 0.
     pub chamber_noise_std_pa: f64,
-    /// Bandwidth [Hz] of the second-order Butterworth low-pass. Default 1000.
+    /// Bandwidth \[Hz\] of the second-order Butterworth low-pass. Default 1000.
     pub noise_bandwidth_hz: f64,
     /// Seed of the ChaCha8 generator. Default 1.
     pub seed: u64,
@@ -148,25 +148,25 @@ impl Default for SensorSettings {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerSettings {
-    /// `T_d(0)` [s]. Default 0.040.
+    /// `T_d(0)` \[s\]. Default 0.040.
     pub initial_injection_s: f64,
-    /// `L_small` [s/Pa] of (25). Default 6e-8.
+    /// `L_small` \[s/Pa\] of (25). Default 6e-8.
     pub small_gain_s_per_pa: f64,
-    /// `L_large` [s/Pa] of (25). Default 1e-7.
+    /// `L_large` \[s/Pa\] of (25). Default 1e-7.
     pub large_gain_s_per_pa: f64,
-    /// Lower bound of `T_d` [s]. Default 0.005.
+    /// Lower bound of `T_d` \[s\]. Default 0.005.
     pub injection_min_s: f64,
-    /// Upper bound of `T_d` [s]. Default 0.080.
+    /// Upper bound of `T_d` \[s\]. Default 0.080.
     pub injection_max_s: f64,
-    /// Exhaust open time [s]; absent: the cycle's injection duration.
+    /// Exhaust open time \[s\]; absent: the cycle's injection duration.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub exhaust_duration_s: Option<f64>,
-    /// Detection hysteresis [Pa]; absent: 3 x the filtered noise standard deviation.
+    /// Detection hysteresis \[Pa\]; absent: 3 x the filtered noise standard deviation.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub detection_hysteresis_pa: Option<f64>,
-    /// Timeout [s] for an expected event. Default 0.060.
+    /// Timeout \[s\] for an expected event. Default 0.060.
     pub timeout_s: f64,
-    /// Rise of `P_p` above its value at the spark that arms the no-pump end of stroke [Pa].
+    /// Rise of `P_p` above its value at the spark that arms the no-pump end of stroke \[Pa\].
     /// Default 20000.
     pub no_pump_arming_pa: f64,
 }

@@ -19,7 +19,7 @@ pub struct Butterworth2 {
 }
 
 impl Butterworth2 {
-    /// Cut-off `fc_hz` [Hz] at sample rate `fs_hz` [Hz] (`0 < fc < fs/2`).
+    /// Cut-off `fc_hz` \[Hz\] at sample rate `fs_hz` \[Hz\] (`0 < fc < fs/2`).
     pub fn new(fc_hz: f64, fs_hz: f64) -> Self {
         let k = (std::f64::consts::PI * fc_hz / fs_hz).tan();
         let q = std::f64::consts::FRAC_1_SQRT_2;
@@ -41,7 +41,7 @@ impl Butterworth2 {
     }
 }
 
-/// Standard deviation [Pa] of white noise of `std_pa` per sample after the filter:
+/// Standard deviation \[Pa\] of white noise of `std_pa` per sample after the filter:
 /// `std_pa sqrt(sum h_k^2)` over the filter's impulse response.
 pub fn filtered_noise_std_pa(std_pa: f64, bandwidth_hz: f64, sample_rate_hz: f64) -> f64 {
     let mut f = Butterworth2::new(bandwidth_hz, sample_rate_hz);
@@ -67,7 +67,7 @@ pub struct NoiseChannel {
 }
 
 impl NoiseChannel {
-    /// A channel of white std `std_pa` [Pa] (0: silent), filtered at `bandwidth_hz`, sampled at
+    /// A channel of white std `std_pa` \[Pa\] (0: silent), filtered at `bandwidth_hz`, sampled at
     /// `sample_rate_hz`, from `seed` and stream number `stream` (independent channels).
     pub fn new(std_pa: f64, bandwidth_hz: f64, sample_rate_hz: f64, seed: u64, stream: u64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -79,7 +79,7 @@ impl NoiseChannel {
         }
     }
 
-    /// The next filtered noise value [Pa] (one per sample instant, in order).
+    /// The next filtered noise value \[Pa\] (one per sample instant, in order).
     pub fn next_value(&mut self) -> f64 {
         match &self.white {
             Some(n) => {
@@ -106,7 +106,7 @@ impl Sensors {
         Sensors { c: ch(s.chamber_noise_std_pa, 1), e: ch(s.chamber_noise_std_pa, 2), p: ch(s.pump_noise_std_pa, 3) }
     }
 
-    /// Sensed `(P_c, P_e, P_p)` [Pa] from the true ones, advancing each channel one sample.
+    /// Sensed `(P_c, P_e, P_p)` \[Pa\] from the true ones, advancing each channel one sample.
     pub fn sample(&mut self, pc_pa: f64, pe_pa: f64, pp_pa: f64) -> (f64, f64, f64) {
         (pc_pa + self.c.next_value(), pe_pa + self.e.next_value(), pp_pa + self.p.next_value())
     }

@@ -28,23 +28,23 @@ pub struct SolverSummary {
 /// One combustion, from its spark to the next spark or the end of the run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct CombustionSummary {
-    /// Spark time [s].
+    /// Spark time \[s\].
     pub t_spark_s: f64,
-    /// Charge mass `E_c` was computed from [kg].
+    /// Charge mass `E_c` was computed from \[kg\].
     pub charge_kg: f64,
-    /// `E_c` [J].
+    /// `E_c` \[J\].
     pub ec_j: f64,
-    /// Effective heat released into the chamber, `int Qdot_c` [J].
+    /// Effective heat released into the chamber, `int Qdot_c` \[J\].
     pub heat_released_j: f64,
-    /// Highest `P_c` [Pa] (on the sample grid and at step ends).
+    /// Highest `P_c` \[Pa\] (on the sample grid and at step ends).
     pub peak_pc_pa: f64,
-    /// When `P_c` peaked [s].
+    /// When `P_c` peaked \[s\].
     pub t_peak_pc_s: f64,
-    /// First lift-off of the combustion valve after the spark [s].
+    /// First lift-off of the combustion valve after the spark \[s\].
     pub valve_liftoff_s: Option<f64>,
-    /// First seating of the combustion valve after lift-off [s].
+    /// First seating of the combustion valve after lift-off \[s\].
     pub valve_seat_s: Option<f64>,
-    /// Largest lift [m].
+    /// Largest lift \[m\].
     pub max_valve_lift_m: f64,
 }
 
@@ -53,49 +53,49 @@ pub struct CombustionSummary {
 pub struct CycleSummary {
     /// Cycle index (0 at the first spark).
     pub index: u32,
-    /// Spark time [s].
+    /// Spark time \[s\].
     pub t_spark_s: f64,
-    /// Time to the next spark [s]; `null` while running.
+    /// Time to the next spark \[s\]; `null` while running.
     pub period_s: Option<f64>,
-    /// Injection that fuelled this cycle's spark [s].
+    /// Injection that fuelled this cycle's spark \[s\].
     pub injection_duration_s: f64,
-    /// `max P_p` seen by the controller (sensed) [Pa].
+    /// `max P_p` seen by the controller (sensed) \[Pa\].
     pub max_pp_pa: Option<f64>,
-    /// `P_e` at the end of pumping (sensed) [Pa].
+    /// `P_e` at the end of pumping (sensed) \[Pa\].
     pub pe_at_pump_end_pa: Option<f64>,
     /// The controller's verdict: pumping seen (`max P_p > P_s + h`).
     pub pumped: Option<bool>,
-    /// Mass the plant actually delivered to the reservoir in this cycle [kg]; `null` while
+    /// Mass the plant actually delivered to the reservoir in this cycle \[kg\]; `null` while
     /// running.
     pub pumped_mass_kg: Option<f64>,
-    /// `T_d(k+1)` computed from this cycle by (24) [s].
+    /// `T_d(k+1)` computed from this cycle by (24) \[s\].
     pub next_injection_s: Option<f64>,
-    /// End of the power stroke [s].
+    /// End of the power stroke \[s\].
     pub t_end_of_stroke_s: Option<f64>,
     /// Why the controller recovered, if it did.
     pub recovery: Option<String>,
-    /// Peak `P_c` of this cycle's combustion [Pa].
+    /// Peak `P_c` of this cycle's combustion \[Pa\].
     pub peak_pc_pa: f64,
 }
 
 /// What the device delivered for the fuel it burned, over the whole run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Performance {
-    /// Air delivered to the reservoir [kg].
+    /// Air delivered to the reservoir \[kg\].
     pub pumped_mass_kg: f64,
-    /// `sum E_c` [J].
+    /// `sum E_c` \[J\].
     pub fuel_energy_j: f64,
-    /// Mixture taken from the supply [kg] (on the device it comes from the reservoir itself).
+    /// Mixture taken from the supply \[kg\] (on the device it comes from the reservoir itself).
     pub supply_mass_used_kg: f64,
     /// Isothermal compression work of the delivered air from the atmosphere to the reservoir,
-    /// `m r T_atm ln(P_s / P_atm)` [J]: the least work any compressor could have spent on it.
+    /// `m r T_atm ln(P_s / P_atm)` \[J\]: the least work any compressor could have spent on it.
     pub isothermal_work_j: f64,
-    /// `isothermal_work_j / fuel_energy_j` [-].
+    /// `isothermal_work_j / fuel_energy_j` \[-\].
     pub isothermal_efficiency: f64,
-    /// Net air delivered, `pumped - supply used` [kg]: positive when the compressor makes more
+    /// Net air delivered, `pumped - supply used` \[kg\]: positive when the compressor makes more
     /// compressed gas than its own injector consumes.
     pub net_delivered_kg: f64,
-    /// Sparks per second over the run [Hz].
+    /// Sparks per second over the run \[Hz\].
     pub spark_rate_hz: f64,
 }
 
@@ -110,13 +110,13 @@ pub struct Summary {
     pub complete: bool,
     /// Why it stopped early.
     pub failure: Option<String>,
-    /// The end time asked for [s].
+    /// The end time asked for \[s\].
     pub t_end_s: f64,
-    /// The time reached [s].
+    /// The time reached \[s\].
     pub t_reached_s: f64,
     /// Integrator statistics.
     pub solver: SolverSummary,
-    /// Wall time of the simulation [s] (the only field that differs between identical runs).
+    /// Wall time of the simulation \[s\] (the only field that differs between identical runs).
     pub wall_time_s: f64,
     /// Mass balance over the run.
     pub mass_balance: MassBalance,
@@ -127,10 +127,10 @@ pub struct Summary {
     /// Every controller cycle (closed loop only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cycles: Option<Vec<CycleSummary>>,
-    /// Mean injection duration of the last five cycles [s] (closed loop only).
+    /// Mean injection duration of the last five cycles \[s\] (closed loop only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub converged_injection_duration_s: Option<f64>,
-    /// Mass delivered to the reservoir over the run [kg].
+    /// Mass delivered to the reservoir over the run \[kg\].
     pub pumped_mass_kg: f64,
     /// Delivered air against fuel burned.
     pub performance: Performance,

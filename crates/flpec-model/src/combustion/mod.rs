@@ -1,43 +1,43 @@
 //! Combustion heat release, paper (11)-(18) as MODEL.md 3 states it.
 //!
 //! At a spark the charge's energy is `E_c = dH_r m_charge` (11). The cumulative heat
-//! potential `q(t)` [J] then follows the second-order law (17),
+//! potential `q(t)` \[J\] then follows the second-order law (17),
 //! `q'' + 2 xi w_c q' + w_c^2 q = w_c^2 E_c`, `q(t_s) = q'(t_s) = 0`, with the
-//! temperature-dependent rate (18) `w_c = K exp(-A / T_c)` [1/s]. The heat released into the
-//! chamber is `Qdot_c = q' min(1, m_c / m_c(t_s))` [W]: charge that left the chamber unburned
+//! temperature-dependent rate (18) `w_c = K exp(-A / T_c)` \[1/s\]. The heat released into the
+//! chamber is `Qdot_c = q' min(1, m_c / m_c(t_s))` \[W\]: charge that left the chamber unburned
 //! releases nothing.
 
 /// The heat-release law and its parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HeatRelease {
-    /// `dH_r` [J/kg of mixture], (11).
+    /// `dH_r` \[J/kg of mixture\], (11).
     pub heating_value_j_per_kg: f64,
-    /// `K` [1/s], (18).
+    /// `K` \[1/s\], (18).
     pub k_per_s: f64,
-    /// `A` [K], (18).
+    /// `A` \[K\], (18).
     pub a_k: f64,
-    /// `xi` [-], `>= 1`, (17).
+    /// `xi` \[-\], `>= 1`, (17).
     pub damping_ratio: f64,
 }
 
 impl HeatRelease {
-    /// (11): `E_c = dH_r m_charge` [J] for a charge of `charge_kg` [kg] of mixture.
+    /// (11): `E_c = dH_r m_charge` \[J\] for a charge of `charge_kg` \[kg\] of mixture.
     pub fn charge_energy_j(&self, charge_kg: f64) -> f64 {
         self.heating_value_j_per_kg * charge_kg
     }
 
-    /// (18): the rate `w_c = K exp(-A / T_c)` [1/s] at chamber temperature `t_c_k` [K].
+    /// (18): the rate `w_c = K exp(-A / T_c)` \[1/s\] at chamber temperature `t_c_k` \[K\].
     pub fn rate_per_s(&self, t_c_k: f64) -> f64 {
         self.k_per_s * (-self.a_k / t_c_k).exp()
     }
 
-    /// (17): `q''` [J/s^2] given `q` [J], `q'` [W], the charge energy `E_c` [J] and `T_c` [K].
+    /// (17): `q''` \[J/s^2\] given `q` \[J\], `q'` \[W\], the charge energy `E_c` \[J\] and `T_c` \[K\].
     pub fn heat_acceleration(&self, q_j: f64, q_dot_w: f64, charge_energy_j: f64, t_c_k: f64) -> f64 {
         let w = self.rate_per_s(t_c_k);
         w * w * (charge_energy_j - q_j) - 2.0 * self.damping_ratio * w * q_dot_w
     }
 
-    /// The heat released into the chamber `Qdot_c = q' min(1, m_c / m_c(t_s))` [W] (MODEL.md 3).
+    /// The heat released into the chamber `Qdot_c = q' min(1, m_c / m_c(t_s))` \[W\] (MODEL.md 3).
     /// Before the first spark (`chamber_mass_at_spark_kg <= 0`) nothing is released.
     pub fn released_heat_rate_w(q_dot_w: f64, chamber_mass_kg: f64, chamber_mass_at_spark_kg: f64) -> f64 {
         if chamber_mass_at_spark_kg <= 0.0 {

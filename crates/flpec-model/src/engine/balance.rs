@@ -5,54 +5,54 @@ use serde::Serialize;
 use super::layout::acc;
 use super::Engine;
 
-/// Mass balance [kg]: `held(t) - held(0) - (in - out)`.
+/// Mass balance \[kg\]: `held(t) - held(0) - (in - out)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct MassBalance {
-    /// Mass held in the gas volumes at the start [kg].
+    /// Mass held in the gas volumes at the start \[kg\].
     pub held_initial_kg: f64,
-    /// Mass held at the end [kg].
+    /// Mass held at the end \[kg\].
     pub held_final_kg: f64,
-    /// In from the supply [kg].
+    /// In from the supply \[kg\].
     pub supply_in_kg: f64,
-    /// Net in from the atmosphere [kg] (negative: net exhausted).
+    /// Net in from the atmosphere \[kg\] (negative: net exhausted).
     pub atmosphere_in_kg: f64,
-    /// Out to the reservoir [kg].
+    /// Out to the reservoir \[kg\].
     pub reservoir_out_kg: f64,
-    /// The residual [kg].
+    /// The residual \[kg\].
     pub residual_kg: f64,
     /// `|residual|` over the largest term.
     pub relative: f64,
 }
 
-/// First-law balance [J] of the whole device (gases, piston, valves):
+/// First-law balance \[J\] of the whole device (gases, piston, valves):
 /// `stored(t) - stored(0) = H_supply + H_atmosphere - H_reservoir + Q - D - L + W`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct EnergyBalance {
-    /// `sum E_c` of the sparks so far [J] (the fuel's energy; not a term of the balance).
+    /// `sum E_c` of the sparks so far \[J\] (the fuel's energy; not a term of the balance).
     pub fuel_energy_j: f64,
-    /// Heat released by combustion [J].
+    /// Heat released by combustion \[J\].
     pub heat_released_j: f64,
-    /// Enthalpy in from the supply [J].
+    /// Enthalpy in from the supply \[J\].
     pub supply_enthalpy_in_j: f64,
-    /// Net enthalpy in from the atmosphere [J].
+    /// Net enthalpy in from the atmosphere \[J\].
     pub atmosphere_enthalpy_in_j: f64,
-    /// Enthalpy out to the reservoir [J].
+    /// Enthalpy out to the reservoir \[J\].
     pub reservoir_enthalpy_out_j: f64,
-    /// Dissipated by the piston's damping [J].
+    /// Dissipated by the piston's damping \[J\].
     pub piston_damping_j: f64,
-    /// Dissipated by the exhaust valve's friction [J].
+    /// Dissipated by the exhaust valve's friction \[J\].
     pub exhaust_valve_damping_j: f64,
-    /// Kinetic energy lost in inelastic impacts (piston end stops, valve seats and stops) [J].
+    /// Kinetic energy lost in inelastic impacts (piston end stops, valve seats and stops) \[J\].
     pub impact_losses_j: f64,
-    /// Work of the gas pressures on the valves [J] (the model neglects their swept volume).
+    /// Work of the gas pressures on the valves \[J\] (the model neglects their swept volume).
     pub valve_pressure_work_j: f64,
-    /// Work of the solenoid and the electromagnet [J].
+    /// Work of the solenoid and the electromagnet \[J\].
     pub actuator_work_j: f64,
-    /// Stored energy at the start [J].
+    /// Stored energy at the start \[J\].
     pub stored_initial_j: f64,
-    /// Stored energy at the end [J].
+    /// Stored energy at the end \[J\].
     pub stored_final_j: f64,
-    /// The residual [J].
+    /// The residual \[J\].
     pub residual_j: f64,
     /// `|residual|` over the largest term.
     pub relative: f64,

@@ -5,31 +5,31 @@ use super::Configuration;
 /// Offsets of the bookkeeping integrals after [`Layout::accumulators`]. Each is the integral
 /// since `t = 0` of the rate named, in SI units.
 pub mod acc {
-    /// Mass in from the supply through the injector [kg].
+    /// Mass in from the supply through the injector \[kg\].
     pub const SUPPLY_MASS: usize = 0;
-    /// Enthalpy in from the supply [J].
+    /// Enthalpy in from the supply \[J\].
     pub const SUPPLY_ENTHALPY: usize = 1;
     /// Net mass in from the atmosphere (breathe-in, pump inlet, exhaust backflow minus exhaust;
-    /// in the open-chamber test also the combustion valve) [kg].
+    /// in the open-chamber test also the combustion valve) \[kg\].
     pub const ATMOSPHERE_MASS: usize = 2;
-    /// Net enthalpy in from the atmosphere [J].
+    /// Net enthalpy in from the atmosphere \[J\].
     pub const ATMOSPHERE_ENTHALPY: usize = 3;
-    /// Mass delivered to the reservoir through the outlet check valve [kg].
+    /// Mass delivered to the reservoir through the outlet check valve \[kg\].
     pub const RESERVOIR_MASS: usize = 4;
-    /// Enthalpy delivered to the reservoir [J].
+    /// Enthalpy delivered to the reservoir \[J\].
     pub const RESERVOIR_ENTHALPY: usize = 5;
-    /// Heat released by combustion into chamber c, `int Qdot_c` [J].
+    /// Heat released by combustion into chamber c, `int Qdot_c` \[J\].
     pub const HEAT_RELEASED: usize = 6;
-    /// Energy dissipated by the piston's damping [J].
+    /// Energy dissipated by the piston's damping \[J\].
     pub const PISTON_DAMPING: usize = 7;
-    /// Energy dissipated by the exhaust valve's friction [J].
+    /// Energy dissipated by the exhaust valve's friction \[J\].
     pub const EXHAUST_VALVE_DAMPING: usize = 8;
-    /// Work of the gas pressures on both valves [J] (their swept volumes are neglected, so
+    /// Work of the gas pressures on both valves \[J\] (their swept volumes are neglected, so
     /// this work enters the valves without leaving the gas: a modelling idealisation).
     pub const VALVE_PRESSURE_WORK: usize = 9;
-    /// Work of the solenoid and the electromagnet on the valves [J].
+    /// Work of the solenoid and the electromagnet on the valves \[J\].
     pub const ACTUATOR_WORK: usize = 10;
-    /// Kinetic energy lost in inelastic impacts [J] (incremented by the reset map, not
+    /// Kinetic energy lost in inelastic impacts \[J\] (incremented by the reset map, not
     /// integrated: its rate is zero).
     pub const IMPACT_LOSSES: usize = 11;
     /// Number of accumulators.
@@ -58,19 +58,19 @@ pub mod acc {
 pub struct Layout {
     /// Number of states.
     pub dimension: usize,
-    /// Chamber c: mass [kg] at `c`, internal energy [J] at `c + 1`.
+    /// Chamber c: mass \[kg\] at `c`, internal energy \[J\] at `c + 1`.
     pub c: usize,
-    /// Heat potential `q` [J] at `q`, `q'` [W] at `q + 1`.
+    /// Heat potential `q` \[J\] at `q`, `q'` \[W\] at `q + 1`.
     pub q: usize,
-    /// Combustion valve: lift [m], velocity [m/s].
+    /// Combustion valve: lift \[m\], velocity \[m/s\].
     pub combustion_valve: Option<usize>,
-    /// Chamber e: mass [kg], internal energy [J].
+    /// Chamber e: mass \[kg\], internal energy \[J\].
     pub e: Option<usize>,
-    /// Chamber p: mass [kg], internal energy [J].
+    /// Chamber p: mass \[kg\], internal energy \[J\].
     pub p: Option<usize>,
-    /// Piston: `V_e` [m^3], `V_e'` [m^3/s].
+    /// Piston: `V_e` \[m^3\], `V_e'` \[m^3/s\].
     pub piston: Option<usize>,
-    /// Exhaust valve: lift [m], velocity [m/s].
+    /// Exhaust valve: lift \[m\], velocity \[m/s\].
     pub exhaust_valve: Option<usize>,
     /// First of the [`acc`] bookkeeping integrals.
     pub accumulators: usize,

@@ -2,7 +2,7 @@
 //! need, as one [`flpec_ode::System`].
 //!
 //! # State
-//! Each gas volume is integrated as its conserved pair (mass [kg], internal energy [J]);
+//! Each gas volume is integrated as its conserved pair (mass \[kg\], internal energy \[J\]);
 //! pressure and temperature are derived ([`Evaluation`]). Integrating conserved quantities makes
 //! the mass balance a linear invariant of the ODE, which every Runge-Kutta and Rosenbrock method
 //! keeps to round-off; the equations are (5)-(6) rewritten, not changed. The piston is
@@ -93,7 +93,7 @@ pub struct Transition {
     pub to: Contact,
     /// Velocity before an inelastic impact (position unit per second), if one happened.
     pub impact_velocity: Option<f64>,
-    /// Kinetic energy lost in that impact [J].
+    /// Kinetic energy lost in that impact \[J\].
     pub impact_loss_j: f64,
 }
 
@@ -113,72 +113,72 @@ impl Transition {
 /// What a spark started.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Spark {
-    /// Spark time [s].
+    /// Spark time \[s\].
     pub t_s: f64,
-    /// Charge mass the energy was computed from [kg].
+    /// Charge mass the energy was computed from \[kg\].
     pub charge_kg: f64,
-    /// `E_c` [J].
+    /// `E_c` \[J\].
     pub charge_energy_j: f64,
-    /// `m_c(t_s)` [kg].
+    /// `m_c(t_s)` \[kg\].
     pub chamber_mass_kg: f64,
 }
 
 /// Every derived quantity at one state: pressures, temperatures, flows, forces.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Evaluation {
-    /// `P_c` [Pa].
+    /// `P_c` \[Pa\].
     pub pc_pa: f64,
-    /// `T_c` [K].
+    /// `T_c` \[K\].
     pub tc_k: f64,
-    /// `P_e` [Pa] (the atmosphere without an expansion chamber).
+    /// `P_e` \[Pa\] (the atmosphere without an expansion chamber).
     pub pe_pa: f64,
-    /// `T_e` [K].
+    /// `T_e` \[K\].
     pub te_k: f64,
-    /// `P_p` [Pa] (the atmosphere without a pump).
+    /// `P_p` \[Pa\] (the atmosphere without a pump).
     pub pp_pa: f64,
-    /// `T_p` [K].
+    /// `T_p` \[K\].
     pub tp_k: f64,
-    /// `V_e` [m^3].
+    /// `V_e` \[m^3\].
     pub ve_m3: f64,
-    /// `V_e'` [m^3/s] (zero at a stop).
+    /// `V_e'` \[m^3/s\] (zero at a stop).
     pub ve_rate_m3_per_s: f64,
-    /// `V_p` [m^3].
+    /// `V_p` \[m^3\].
     pub vp_m3: f64,
-    /// Combustion valve lift [m] and velocity [m/s].
+    /// Combustion valve lift \[m\] and velocity \[m/s\].
     pub xv_m: f64,
-    /// Combustion valve velocity [m/s].
+    /// Combustion valve velocity \[m/s\].
     pub xv_rate_m_per_s: f64,
-    /// Exhaust valve lift [m].
+    /// Exhaust valve lift \[m\].
     pub xev_m: f64,
-    /// Exhaust valve velocity [m/s].
+    /// Exhaust valve velocity \[m/s\].
     pub xev_rate_m_per_s: f64,
-    /// Heat potential `q` [J].
+    /// Heat potential `q` \[J\].
     pub q_j: f64,
-    /// `q'` [W].
+    /// `q'` \[W\].
     pub q_rate_w: f64,
-    /// Heat released into c, `Qdot_c` [W].
+    /// Heat released into c, `Qdot_c` \[W\].
     pub qdot_c_w: f64,
-    /// Mass flows [kg/s], in the directions of the module docs.
+    /// Mass flows \[kg/s\], in the directions of the module docs.
     pub mdot_inj: f64,
-    /// `mdot_1` [kg/s].
+    /// `mdot_1` \[kg/s\].
     pub mdot_1: f64,
-    /// `mdot_2` [kg/s].
+    /// `mdot_2` \[kg/s\].
     pub mdot_2: f64,
-    /// `mdot_3` [kg/s].
+    /// `mdot_3` \[kg/s\].
     pub mdot_3: f64,
-    /// `mdot_4` [kg/s].
+    /// `mdot_4` \[kg/s\].
     pub mdot_4: f64,
-    /// `mdot_5` [kg/s].
+    /// `mdot_5` \[kg/s\].
     pub mdot_5: f64,
-    /// Enthalpy flow with `mdot_2` [W].
+    /// Enthalpy flow with `mdot_2` \[W\].
     pub hdot_2_w: f64,
-    /// Enthalpy flow with `mdot_3` [W].
+    /// Enthalpy flow with `mdot_3` \[W\].
     pub hdot_3_w: f64,
-    /// Net opening force on the combustion valve [N].
+    /// Net opening force on the combustion valve \[N\].
     pub combustion_valve_force_n: f64,
-    /// Net opening force on the exhaust valve [N].
+    /// Net opening force on the exhaust valve \[N\].
     pub exhaust_valve_force_n: f64,
-    /// Net force of (23) on the piston [N m^2].
+    /// Net force of (23) on the piston \[N m^2\].
     pub piston_force: f64,
 }
 
@@ -192,11 +192,11 @@ pub struct Engine {
     combustion_valve_contact: Contact,
     piston_contact: Contact,
     exhaust_valve_contact: Contact,
-    /// `E_c` of the current combustion [J] (0 before the first spark).
+    /// `E_c` of the current combustion \[J\] (0 before the first spark).
     charge_energy_j: f64,
-    /// `m_c(t_s)` [kg] of the current combustion (0 before the first spark).
+    /// `m_c(t_s)` \[kg\] of the current combustion (0 before the first spark).
     chamber_mass_at_spark_kg: f64,
-    /// Supply mass integral at the previous spark [kg].
+    /// Supply mass integral at the previous spark \[kg\].
     injected_at_last_spark_kg: f64,
     // Derived constants.
     gas_c: ControlVolume,
@@ -314,11 +314,11 @@ impl Engine {
             Part::ExhaustValve => self.exhaust_valve_contact,
         }
     }
-    /// Kinetic energy lost in inelastic impacts up to state `y` [J].
+    /// Kinetic energy lost in inelastic impacts up to state `y` \[J\].
     pub fn impact_losses_j(&self, y: &[f64]) -> f64 {
         y[self.layout.accumulators + acc::IMPACT_LOSSES]
     }
-    /// `E_c` of the combustion under way [J] (0 before the first spark).
+    /// `E_c` of the combustion under way \[J\] (0 before the first spark).
     pub fn charge_energy_j(&self) -> f64 {
         self.charge_energy_j
     }
@@ -354,7 +354,7 @@ impl Engine {
         y
     }
 
-    /// `V_p = V_p,dead + V_e,max - V_e` [m^3].
+    /// `V_p = V_p,dead + V_e,max - V_e` \[m^3\].
     pub fn pump_volume_m3(&self, ve_m3: f64) -> f64 {
         self.params.pump.dead_volume_m3 + self.params.piston.max_volume_m3 - ve_m3
     }
@@ -595,7 +595,7 @@ impl Engine {
         }
     }
 
-    /// The pressures a sensor would see: `(P_c, P_e, P_p)` [Pa], exact (noise is added by the
+    /// The pressures a sensor would see: `(P_c, P_e, P_p)` \[Pa\], exact (noise is added by the
     /// caller). Without an expansion or pump chamber, `P_atm` stands in.
     pub fn sensed_pressures(&self, y: &[f64]) -> Result<(f64, f64, f64), NonPhysical> {
         let ev = self.evaluate(y)?;
@@ -616,23 +616,23 @@ impl Engine {
         Ok(())
     }
 
-    /// Mass delivered to the reservoir so far [kg].
+    /// Mass delivered to the reservoir so far \[kg\].
     pub fn reservoir_mass_out_kg(&self, y: &[f64]) -> f64 {
         y[self.layout.accumulators + acc::RESERVOIR_MASS]
     }
 
-    /// Heat released so far [J].
+    /// Heat released so far \[J\].
     pub fn heat_released_j(&self, y: &[f64]) -> f64 {
         y[self.layout.accumulators + acc::HEAT_RELEASED]
     }
 
-    /// Mass held in the gas volumes [kg].
+    /// Mass held in the gas volumes \[kg\].
     pub fn mass_held_kg(&self, y: &[f64]) -> f64 {
         let l = &self.layout;
         y[l.c] + l.e.map_or(0.0, |i| y[i]) + l.p.map_or(0.0, |i| y[i])
     }
 
-    /// Energy stored [J]: internal energy of the gases, kinetic and spring energy of the
+    /// Energy stored \[J\]: internal energy of the gases, kinetic and spring energy of the
     /// piston, kinetic and potential (latch, spring) energy of the valves.
     pub fn stored_energy_j(&self, y: &[f64]) -> f64 {
         let l = &self.layout;

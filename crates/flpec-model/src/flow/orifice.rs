@@ -16,13 +16,13 @@ use crate::gas::Gas;
 /// `C_1`, `C_2`, `P_cr` are (8)-(10) with the upstream `gamma` and `r`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlowLaw {
-    /// `C_1` [sqrt(kg K / J)], (8).
+    /// `C_1` \[sqrt(kg K / J)\], (8).
     pub c1: f64,
-    /// `C_2` [sqrt(kg K / J)], (9).
+    /// `C_2` \[sqrt(kg K / J)\], (9).
     pub c2: f64,
-    /// `P_cr` [-], the critical pressure ratio, (10).
+    /// `P_cr` \[-\], the critical pressure ratio, (10).
     pub critical_ratio: f64,
-    /// `x_0` [-], the regularisation band as a fraction of the upstream pressure.
+    /// `x_0` \[-\], the regularisation band as a fraction of the upstream pressure.
     pub band: f64,
     inv_gamma: f64,
     k: f64,
@@ -69,7 +69,7 @@ impl FlowLaw {
                 - r.powf(self.inv_gamma) * self.k * r.powf(self.k - 1.0) / (2.0 * s))
     }
 
-    /// The flux function `phi(r)` [sqrt(kg K / J)]: `0` for `r >= 1`, as described above.
+    /// The flux function `phi(r)` \[sqrt(kg K / J)\]: `0` for `r >= 1`, as described above.
     pub fn flux(&self, ratio: f64) -> f64 {
         if ratio >= 1.0 {
             return 0.0;
@@ -95,8 +95,8 @@ impl FlowLaw {
         }
     }
 
-    /// One-way mass flow [kg/s] `>= 0` through effective area `cd_area_m2` [m^2] from an
-    /// upstream gas at `p_up_pa` [Pa], `t_up_k` [K] to a downstream pressure `p_down_pa` [Pa];
+    /// One-way mass flow \[kg/s\] `>= 0` through effective area `cd_area_m2` \[m^2\] from an
+    /// upstream gas at `p_up_pa` \[Pa\], `t_up_k` \[K\] to a downstream pressure `p_down_pa` \[Pa\];
     /// zero when `p_down_pa >= p_up_pa`.
     pub fn mass_flow_kg_per_s(&self, cd_area_m2: f64, p_up_pa: f64, t_up_k: f64, p_down_pa: f64) -> f64 {
         if p_up_pa <= p_down_pa || cd_area_m2 <= 0.0 {
@@ -105,7 +105,7 @@ impl FlowLaw {
         cd_area_m2 * p_up_pa / t_up_k.sqrt() * self.flux(p_down_pa / p_up_pa)
     }
 
-    /// Two-way mass flow [kg/s], positive from port a to port b. Each direction uses its own
+    /// Two-way mass flow \[kg/s\], positive from port a to port b. Each direction uses its own
     /// upstream gas law: `self` when a is upstream, `law_b` when b is.
     pub fn two_way_kg_per_s(
         &self,
@@ -126,14 +126,14 @@ impl FlowLaw {
 /// cracking pressure; it then flows as an orifice into `P_d + P_crack`. Never flows backwards.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CheckValve {
-    /// `Cd a` [m^2].
+    /// `Cd a` \[m^2\].
     pub cd_area_m2: f64,
-    /// Cracking pressure [Pa], `>= 0`.
+    /// Cracking pressure \[Pa\], `>= 0`.
     pub cracking_pa: f64,
 }
 
 impl CheckValve {
-    /// Mass flow [kg/s] `>= 0` from upstream to downstream.
+    /// Mass flow \[kg/s\] `>= 0` from upstream to downstream.
     pub fn mass_flow_kg_per_s(&self, law: &FlowLaw, p_up_pa: f64, t_up_k: f64, p_down_pa: f64) -> f64 {
         law.mass_flow_kg_per_s(self.cd_area_m2, p_up_pa, t_up_k, p_down_pa + self.cracking_pa)
     }

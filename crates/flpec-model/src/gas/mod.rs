@@ -2,40 +2,40 @@
 //!
 //! A control volume's pressure and temperature follow (5) and (6) with every mass flow
 //! positive **into** the volume and the enthalpy of each flow carried at its upstream
-//! `cp T`. The assembled engine integrates the equivalent conserved pair (mass `m` [kg],
-//! internal energy `U = m cv T` [J]) so that mass is conserved to round-off by any
+//! `cp T`. The assembled engine integrates the equivalent conserved pair (mass `m` \[kg\],
+//! internal energy `U = m cv T` \[J\]) so that mass is conserved to round-off by any
 //! Runge-Kutta or Rosenbrock method (a linear invariant); [`ControlVolume`] converts both ways.
 
 /// Constant properties of one ideal gas.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Gas {
-    /// `gamma` [-], the ratio of specific heats, `> 1`.
+    /// `gamma` \[-\], the ratio of specific heats, `> 1`.
     pub gamma: f64,
-    /// `r` [J/(kg K)], the specific gas constant.
+    /// `r` \[J/(kg K)\], the specific gas constant.
     pub r_j_per_kg_k: f64,
 }
 
 impl Gas {
-    /// `cv = r / (gamma - 1)` [J/(kg K)].
+    /// `cv = r / (gamma - 1)` \[J/(kg K)\].
     pub fn cv_j_per_kg_k(&self) -> f64 {
         self.r_j_per_kg_k / (self.gamma - 1.0)
     }
-    /// `cp = gamma cv` [J/(kg K)].
+    /// `cp = gamma cv` \[J/(kg K)\].
     pub fn cp_j_per_kg_k(&self) -> f64 {
         self.gamma * self.cv_j_per_kg_k()
     }
-    /// Specific enthalpy `cp T` [J/kg] at temperature `t_k` [K].
+    /// Specific enthalpy `cp T` \[J/kg\] at temperature `t_k` \[K\].
     pub fn enthalpy_j_per_kg(&self, t_k: f64) -> f64 {
         self.cp_j_per_kg_k() * t_k
     }
 }
 
-/// A thermodynamic state of gas at a port: pressure [Pa], temperature [K] and its properties.
+/// A thermodynamic state of gas at a port: pressure \[Pa\], temperature \[K\] and its properties.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GasState {
-    /// Absolute pressure [Pa].
+    /// Absolute pressure \[Pa\].
     pub pressure_pa: f64,
-    /// Temperature [K].
+    /// Temperature \[K\].
     pub temperature_k: f64,
     /// Which gas.
     pub gas: Gas,
@@ -49,28 +49,28 @@ pub struct ControlVolume {
 }
 
 impl ControlVolume {
-    /// Mass `m = P V / (r T)` [kg].
+    /// Mass `m = P V / (r T)` \[kg\].
     pub fn mass_kg(&self, pressure_pa: f64, volume_m3: f64, temperature_k: f64) -> f64 {
         pressure_pa * volume_m3 / (self.gas.r_j_per_kg_k * temperature_k)
     }
 
-    /// Internal energy `U = m cv T` [J].
+    /// Internal energy `U = m cv T` \[J\].
     pub fn internal_energy_j(&self, mass_kg: f64, temperature_k: f64) -> f64 {
         mass_kg * self.gas.cv_j_per_kg_k() * temperature_k
     }
 
-    /// Temperature `T = U / (m cv)` [K] from the conserved pair.
+    /// Temperature `T = U / (m cv)` \[K\] from the conserved pair.
     pub fn temperature_k(&self, mass_kg: f64, internal_energy_j: f64) -> f64 {
         internal_energy_j / (mass_kg * self.gas.cv_j_per_kg_k())
     }
 
-    /// Pressure `P = (gamma - 1) U / V` [Pa] from the internal energy and volume.
+    /// Pressure `P = (gamma - 1) U / V` \[Pa\] from the internal energy and volume.
     pub fn pressure_pa(&self, internal_energy_j: f64, volume_m3: f64) -> f64 {
         (self.gas.gamma - 1.0) * internal_energy_j / volume_m3
     }
 
-    /// (5): `dP/dt` [Pa/s] given the net enthalpy inflow `sum mdot_i cp_up,i T_up,i` [W]
-    /// (positive into the volume), the heat input `Qdot` [W] and the volume rate [m^3/s].
+    /// (5): `dP/dt` \[Pa/s\] given the net enthalpy inflow `sum mdot_i cp_up,i T_up,i` \[W\]
+    /// (positive into the volume), the heat input `Qdot` \[W\] and the volume rate \[m^3/s\].
     pub fn pressure_rate(
         &self,
         pressure_pa: f64,
@@ -84,8 +84,8 @@ impl ControlVolume {
             / volume_m3
     }
 
-    /// (6): `dT/dt` [K/s] given the net mass inflow [kg/s], the net enthalpy inflow [W], the
-    /// heat input [W] and the volume rate [m^3/s].
+    /// (6): `dT/dt` \[K/s\] given the net mass inflow \[kg/s\], the net enthalpy inflow \[W\], the
+    /// heat input \[W\] and the volume rate \[m^3/s\].
     #[allow(clippy::too_many_arguments)]
     pub fn temperature_rate(
         &self,

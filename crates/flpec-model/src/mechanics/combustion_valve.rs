@@ -4,7 +4,7 @@ use std::f64::consts::PI;
 
 /// The magnetically latched combustion valve between chambers c and e, (19)-(20).
 ///
-/// Lift `x_v` [m] in `[0, x_v,max]`, positive opening. Equation of motion (MODEL.md 4):
+/// Lift `x_v` \[m\] in `[0, x_v,max]`, positive opening. Equation of motion (MODEL.md 4):
 /// `m_cv x_v'' = (P_c - P_e) A_cv - F_M(x_v) - F_EM`, with the latch
 /// `F_M(x) = F_M0 / (1 + x / delta_M)^2` acting to close (the paper's sign in (19) read as a
 /// magnitude). On its seat it lifts off exactly when `(P_c - P_e) A_cv > F_M0 + F_EM`.
@@ -15,47 +15,47 @@ pub struct CombustionValve {
 }
 
 impl CombustionValve {
-    /// `A_cv = pi r_v^2` [m^2], the head area the pressures act on.
+    /// `A_cv = pi r_v^2` \[m^2\], the head area the pressures act on.
     pub fn head_area_m2(&self) -> f64 {
         PI * self.params.head_radius_m.powi(2)
     }
 
-    /// The travel `[0, x_v,max]` [m].
+    /// The travel `[0, x_v,max]` \[m\].
     pub fn travel(&self) -> Travel {
         Travel { lower: 0.0, upper: self.params.max_lift_m }
     }
 
-    /// Latch force `F_M(x)` [N], closing, falling with the gap.
+    /// Latch force `F_M(x)` \[N\], closing, falling with the gap.
     pub fn latch_force_n(&self, lift_m: f64) -> f64 {
         let p = &self.params;
         p.latch_force_n / (1.0 + lift_m / p.latch_decay_m).powi(2)
     }
 
-    /// Potential energy [J] of the latch, `int_0^x F_M = F_M0 delta_M (1 - 1/(1 + x/delta_M))`.
+    /// Potential energy \[J\] of the latch, `int_0^x F_M = F_M0 delta_M (1 - 1/(1 + x/delta_M))`.
     pub fn latch_energy_j(&self, lift_m: f64) -> f64 {
         let p = &self.params;
         p.latch_force_n * p.latch_decay_m * (1.0 - 1.0 / (1.0 + lift_m / p.latch_decay_m))
     }
 
-    /// Net opening force [N], (19): `(P_c - P_e) A_cv - F_M(x) - F_EM`.
+    /// Net opening force \[N\], (19): `(P_c - P_e) A_cv - F_M(x) - F_EM`.
     pub fn net_force_n(&self, lift_m: f64, pc_pa: f64, pe_pa: f64) -> f64 {
         (pc_pa - pe_pa) * self.head_area_m2() - self.latch_force_n(lift_m) - self.params.em_force_n
     }
 
-    /// Force of the gas pressures alone [N], `(P_c - P_e) A_cv` (its work is booked in the
+    /// Force of the gas pressures alone \[N\], `(P_c - P_e) A_cv` (its work is booked in the
     /// energy balance: the model neglects the valve's swept volume).
     pub fn pressure_force_n(&self, pc_pa: f64, pe_pa: f64) -> f64 {
         (pc_pa - pe_pa) * self.head_area_m2()
     }
 
-    /// Geometric flow area (20) [m^2]: `min(2 pi r_v x_v, pi (r_v^2 - r_stem^2))`.
+    /// Geometric flow area (20) \[m^2\]: `min(2 pi r_v x_v, pi (r_v^2 - r_stem^2))`.
     pub fn flow_area_m2(&self, lift_m: f64) -> f64 {
         let p = &self.params;
         (2.0 * PI * p.head_radius_m * lift_m.max(0.0))
             .min(PI * (p.head_radius_m.powi(2) - p.stem_radius_m.powi(2)))
     }
 
-    /// The lift above which the area saturates, `(r_v^2 - r_stem^2) / (2 r_v)` [m].
+    /// The lift above which the area saturates, `(r_v^2 - r_stem^2) / (2 r_v)` \[m\].
     pub fn saturation_lift_m(&self) -> f64 {
         let p = &self.params;
         (p.head_radius_m.powi(2) - p.stem_radius_m.powi(2)) / (2.0 * p.head_radius_m)

@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 /// The solenoid exhaust valve between chamber e and the atmosphere, (21)-(22) as corrected
 /// in MODEL.md 5.
 ///
-/// Lift `x_ev` [m] in `[0, x_ev,max]`, positive opening **into** e. Equation of motion:
+/// Lift `x_ev` \[m\] in `[0, x_ev,max]`, positive opening **into** e. Equation of motion:
 /// `m_ev x_ev'' = (P_atm - P_e) A_ev - k_ev (x_ev + x_ev0) - b_ev x_ev' + F_sol`, with
 /// `A_ev = pi r_ex^2` (the paper's `A_ev^2` is a typo) and `F_sol = F_sol,on` while commanded.
 #[derive(Clone, Debug, PartialEq)]
@@ -15,17 +15,17 @@ pub struct ExhaustValve {
 }
 
 impl ExhaustValve {
-    /// `A_ev = pi r_ex^2` [m^2].
+    /// `A_ev = pi r_ex^2` \[m^2\].
     pub fn head_area_m2(&self) -> f64 {
         PI * self.params.head_radius_m.powi(2)
     }
 
-    /// The travel `[0, x_ev,max]` [m].
+    /// The travel `[0, x_ev,max]` \[m\].
     pub fn travel(&self) -> Travel {
         Travel { lower: 0.0, upper: self.params.max_lift_m }
     }
 
-    /// Solenoid force [N]: `F_sol,on` when `on`, else 0.
+    /// Solenoid force \[N\]: `F_sol,on` when `on`, else 0.
     pub fn solenoid_force_n(&self, on: bool) -> f64 {
         if on {
             self.params.solenoid_force_n
@@ -34,12 +34,12 @@ impl ExhaustValve {
         }
     }
 
-    /// Pressure force [N], `(P_atm - P_e) A_ev`, opening when positive.
+    /// Pressure force \[N\], `(P_atm - P_e) A_ev`, opening when positive.
     pub fn pressure_force_n(&self, pe_pa: f64, patm_pa: f64) -> f64 {
         (patm_pa - pe_pa) * self.head_area_m2()
     }
 
-    /// Net opening force (21) [N] at lift `x` [m], velocity `v` [m/s].
+    /// Net opening force (21) \[N\] at lift `x` \[m\], velocity `v` \[m/s\].
     pub fn net_force_n(&self, lift_m: f64, velocity_m_per_s: f64, pe_pa: f64, patm_pa: f64, solenoid_on: bool) -> f64 {
         let p = &self.params;
         self.pressure_force_n(pe_pa, patm_pa) - p.spring_n_per_m * (lift_m + p.preload_m)
@@ -47,17 +47,17 @@ impl ExhaustValve {
             + self.solenoid_force_n(solenoid_on)
     }
 
-    /// Spring energy [J], `k_ev (x + x_ev0)^2 / 2`.
+    /// Spring energy \[J\], `k_ev (x + x_ev0)^2 / 2`.
     pub fn spring_energy_j(&self, lift_m: f64) -> f64 {
         0.5 * self.params.spring_n_per_m * (lift_m + self.params.preload_m).powi(2)
     }
 
-    /// Power dissipated by viscous friction [W], `b_ev x'^2`.
+    /// Power dissipated by viscous friction \[W\], `b_ev x'^2`.
     pub fn damping_power_w(&self, velocity_m_per_s: f64) -> f64 {
         self.params.damping_n_s_per_m * velocity_m_per_s * velocity_m_per_s
     }
 
-    /// Geometric flow area (22) [m^2]: `min(2 pi r_ex x_ev, pi (r_ex^2 - r_ex,stem^2))`.
+    /// Geometric flow area (22) \[m^2\]: `min(2 pi r_ex x_ev, pi (r_ex^2 - r_ex,stem^2))`.
     pub fn flow_area_m2(&self, lift_m: f64) -> f64 {
         let p = &self.params;
         (2.0 * PI * p.head_radius_m * lift_m.max(0.0))

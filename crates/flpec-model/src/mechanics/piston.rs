@@ -1,11 +1,11 @@
 use super::Travel;
 use crate::params::PistonParams;
 
-/// The liquid piston, (23), written in the expansion volume `V_e` [m^3]:
+/// The liquid piston, (23), written in the expansion volume `V_e` \[m^3\]:
 /// `M V_e'' = (P_e - P_p) A^2 - k (V_e - V_e,rlx) - b V_e'`, `V_e` in `[V_e,min, V_e,max]`
-/// (inelastic end stops), `b = 2 zeta sqrt(k M)` [N s/m].
+/// (inelastic end stops), `b = 2 zeta sqrt(k M)` \[N s/m\].
 ///
-/// The "net force" of this part is the right-hand side above [N m^2]; energies divide by
+/// The "net force" of this part is the right-hand side above \[N m^2\]; energies divide by
 /// `A^2`: kinetic `M V_e'^2 / (2 A^2)`, spring `k (V_e - V_e,rlx)^2 / (2 A^2)`, damping power
 /// `b V_e'^2 / A^2`.
 #[derive(Clone, Debug, PartialEq)]
@@ -15,17 +15,17 @@ pub struct LiquidPiston {
 }
 
 impl LiquidPiston {
-    /// `b = 2 zeta sqrt(k M)` [N s/m].
+    /// `b = 2 zeta sqrt(k M)` \[N s/m\].
     pub fn damping_n_s_per_m(&self) -> f64 {
         2.0 * self.params.damping_ratio * (self.params.stiffness_n_per_m * self.params.mass_kg).sqrt()
     }
 
-    /// The travel `[V_e,min, V_e,max]` [m^3].
+    /// The travel `[V_e,min, V_e,max]` \[m^3\].
     pub fn travel(&self) -> Travel {
         Travel { lower: self.params.min_volume_m3, upper: self.params.max_volume_m3 }
     }
 
-    /// Right-hand side of (23) [N m^2].
+    /// Right-hand side of (23) \[N m^2\].
     pub fn net_force(&self, ve_m3: f64, ve_rate_m3_per_s: f64, pe_pa: f64, pp_pa: f64) -> f64 {
         let p = &self.params;
         (pe_pa - pp_pa) * p.area_m2 * p.area_m2
@@ -33,38 +33,38 @@ impl LiquidPiston {
             - self.damping_n_s_per_m() * ve_rate_m3_per_s
     }
 
-    /// `V_e''` [m^3/s^2].
+    /// `V_e''` \[m^3/s^2\].
     pub fn volume_acceleration(&self, ve_m3: f64, ve_rate_m3_per_s: f64, pe_pa: f64, pp_pa: f64) -> f64 {
         self.net_force(ve_m3, ve_rate_m3_per_s, pe_pa, pp_pa) / self.params.mass_kg
     }
 
-    /// Kinetic energy [J].
+    /// Kinetic energy \[J\].
     pub fn kinetic_energy_j(&self, ve_rate_m3_per_s: f64) -> f64 {
         0.5 * self.params.mass_kg * ve_rate_m3_per_s.powi(2) / self.params.area_m2.powi(2)
     }
 
-    /// Spring energy [J] of the diaphragms.
+    /// Spring energy \[J\] of the diaphragms.
     pub fn spring_energy_j(&self, ve_m3: f64) -> f64 {
         0.5 * self.params.stiffness_n_per_m * (ve_m3 - self.params.relaxed_volume_m3).powi(2)
             / self.params.area_m2.powi(2)
     }
 
-    /// Power dissipated by damping [W].
+    /// Power dissipated by damping \[W\].
     pub fn damping_power_w(&self, ve_rate_m3_per_s: f64) -> f64 {
         self.damping_n_s_per_m() * ve_rate_m3_per_s.powi(2) / self.params.area_m2.powi(2)
     }
 
-    /// Undamped natural frequency `sqrt(k/M)` [rad/s].
+    /// Undamped natural frequency `sqrt(k/M)` \[rad/s\].
     pub fn natural_frequency_rad_per_s(&self) -> f64 {
         (self.params.stiffness_n_per_m / self.params.mass_kg).sqrt()
     }
 
-    /// Damped frequency `sqrt(k/M) sqrt(1 - zeta^2)` [rad/s] (`zeta < 1`).
+    /// Damped frequency `sqrt(k/M) sqrt(1 - zeta^2)` \[rad/s\] (`zeta < 1`).
     pub fn damped_frequency_rad_per_s(&self) -> f64 {
         self.natural_frequency_rad_per_s() * (1.0 - self.params.damping_ratio.powi(2)).sqrt()
     }
 
-    /// Overshoot of the step response [-], `exp(-zeta pi / sqrt(1 - zeta^2))`.
+    /// Overshoot of the step response \[-\], `exp(-zeta pi / sqrt(1 - zeta^2))`.
     pub fn step_overshoot(&self) -> f64 {
         let z = self.params.damping_ratio;
         (-z * std::f64::consts::PI / (1.0 - z * z).sqrt()).exp()

@@ -72,9 +72,9 @@ impl Columns {
 pub struct CyclePoint {
     /// Cycle number, from 0.
     pub index: u32,
-    /// Time of the cycle's spark [s].
+    /// Time of the cycle's spark \[s\].
     pub t_spark_s: f64,
-    /// Air/fuel injection duration commanded for the cycle [s].
+    /// Air/fuel injection duration commanded for the cycle \[s\].
     pub injection_duration_s: f64,
     /// Whether the cycle pumped air into the reservoir; `None` while not yet known (a cycle
     /// still running at the end of the run).
@@ -93,9 +93,9 @@ pub struct PlotInput<'a> {
     pub trace: &'a Columns,
     /// Controller cycles (empty without a controller).
     pub cycles: &'a [CyclePoint],
-    /// Reservoir (supply) pressure P_s [Pa], the reference line of the pump chamber plot.
+    /// Reservoir (supply) pressure P_s \[Pa\], the reference line of the pump chamber plot.
     pub supply_pressure_pa: f64,
-    /// Atmospheric pressure P_atm [Pa].
+    /// Atmospheric pressure P_atm \[Pa\].
     pub atmosphere_pressure_pa: f64,
     /// `false` when the run stopped part-way: every figure's title then says
     /// `INCOMPLETE RUN (stopped at t = ... s)`.
