@@ -144,6 +144,9 @@ impl Default for SensorSettings {
     }
 }
 
+/// The least default detection hysteresis \[Pa\] (a noiseless sensor).
+pub const MIN_DEFAULT_HYSTERESIS_PA: f64 = 500.0;
+
 /// `[controller]`: the pressure-based iterative controller (MODEL.md 9).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -161,7 +164,9 @@ pub struct ControllerSettings {
     /// Exhaust open time \[s\]; absent: the cycle's injection duration.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub exhaust_duration_s: Option<f64>,
-    /// Detection hysteresis \[Pa\]; absent: 3 x the filtered noise standard deviation.
+    /// Detection hysteresis \[Pa\]; absent: 3 x the filtered noise standard deviation of
+    /// `P_p`, and at least 500 Pa (so that a noiseless sensor still has a threshold above the
+    /// plant's own ripple).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub detection_hysteresis_pa: Option<f64>,
     /// Timeout \[s\] for an expected event. Default 0.060.
@@ -495,11 +500,12 @@ impl Scenario {
     pub fn controller_config(&self) -> flpec_control::Config {
         let c = &self.controller;
         let h = c.detection_hysteresis_pa.unwrap_or_else(|| {
-            3.0 * crate::sensors::filtered_noise_std_pa(
+            let sigma = crate::sensors::filtered_noise_std_pa(
                 self.sensors.pump_noise_std_pa,
                 self.sensors.noise_bandwidth_hz,
                 self.sensors.sample_rate_hz,
-            )
+            );
+            (3.0 * sigma).max(MIN_DEFAULT_HYSTERESIS_PA)
         });
         flpec_control::Config {
             sample_period_s: 1.0 / self.sensors.sample_rate_hz,

@@ -129,3 +129,20 @@ fn closed_loop_does_not_depend_on_the_method_or_a_tolerance_nudge() {
     let (lo, hi) = converged.iter().fold((f64::MAX, f64::MIN), |(a, b), &c| (a.min(c), b.max(c)));
     assert!(hi - lo < 1e-4, "converged injection spread {lo}..{hi} s");
 }
+
+#[test]
+fn a_noiseless_sensor_runs_with_the_least_default_hysteresis() {
+    let s = Scenario::load("closed-loop", &["sensors.pump_noise_std_pa=0".into()]).unwrap();
+    assert_eq!(s.controller_config().detection_hysteresis_pa, flpec_sim::scenario::MIN_DEFAULT_HYSTERESIS_PA);
+    let (summary, m) = run_builtin("closed-loop", &["sensors.pump_noise_std_pa=0"]);
+    // No noise: the sensed pressure is the true one (to the round-off of the dense output) at
+    // every sample instant; the row at t_end holds the last sample before it.
+    let n = m.trace.get("t_s").unwrap().len();
+    for (sensed, truth) in m.trace.get("pp_sensor_pa").unwrap().iter().zip(m.trace.get("pp_pa").unwrap()).take(n - 1) {
+        assert!((sensed - truth).abs() <= 1e-9 * truth, "{sensed} vs {truth}");
+    }
+    let cycles = summary.cycles.unwrap();
+    assert!(cycles.len() >= 15 && cycles.iter().all(|c| c.recovery.is_none()));
+    let settled = summary.converged_injection_duration_s.unwrap();
+    assert!((settled / 0.027 - 1.0).abs() < 0.10, "{settled}");
+}
