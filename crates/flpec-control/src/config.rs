@@ -65,6 +65,14 @@ pub struct Config {
     /// taken for a stroke. Default `20000`. Allowed `[0, supply_pressure_pa -
     /// atmosphere_pressure_pa]`.
     pub no_pump_arming_pa: f64,
+    /// \[s\] How long `P_p` must stay within [`crate::detect::REST_BAND_PER_HYSTERESIS`] `h`
+    /// for the piston to count as at rest, so that the spark need not wait for a `P_p` minimum
+    /// that will not come (at the defaults the piston stops at `V_e,min` on the return
+    /// stroke). Default `0.020` ([`crate::detect::REST_DURATION_S`]): a 20 Hz bounce stays
+    /// that long near an extremum only if it is a few `h` deep. Shorter sparks sooner after a
+    /// settled return; longer waits more often for a true minimum. Allowed
+    /// `[sample_period_s, timeout_s]`.
+    pub rest_duration_s: f64,
 }
 
 impl Default for Config {
@@ -82,6 +90,7 @@ impl Default for Config {
             detection_hysteresis_pa: 2800.0,
             timeout_s: 0.060,
             no_pump_arming_pa: 20_000.0,
+            rest_duration_s: crate::detect::REST_DURATION_S,
         }
     }
 }
@@ -303,6 +312,15 @@ impl Config {
             span,
             "Pa",
             "max is supply_pressure_pa - atmosphere_pressure_pa",
+        )
+        .run()?;
+        closed(
+            "rest_duration_s",
+            self.rest_duration_s,
+            self.sample_period_s,
+            self.timeout_s,
+            "s",
+            "range is sample_period_s..timeout_s",
         )
         .run()?;
         Ok(())

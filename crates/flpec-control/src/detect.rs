@@ -271,7 +271,8 @@ pub const REST_BAND_PER_HYSTERESIS: f64 = 2.0;
 /// in `P_p` is under about 3 h (8 kPa at the defaults), which no real stroke or bounce is.
 pub const REST_DURATION_S: f64 = 0.020;
 
-/// Tells when `P_p` has stayed within a band of width `band_pa` for [`REST_DURATION_S`]: the
+/// Tells when `P_p` has stayed within a band of width `band_pa` for a duration
+/// ([`crate::Config::rest_duration_s`], default [`REST_DURATION_S`]): the
 /// piston has come to rest (it hit its end stop and stayed, or it never moved), so no minimum
 /// of `V_e` will come, and it is already where it will stay.
 ///
@@ -281,16 +282,18 @@ pub const REST_DURATION_S: f64 = 0.020;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RestDetector {
     band_pa: f64,
+    duration_s: f64,
     since_s: Option<f64>,
     low_pa: f64,
     high_pa: f64,
 }
 
 impl RestDetector {
-    /// A detector for a band of `band_pa` \[Pa\], not started.
-    pub fn new(band_pa: f64) -> Self {
+    /// A detector for a band of `band_pa` \[Pa\] held for `duration_s` \[s\], not started.
+    pub fn new(band_pa: f64, duration_s: f64) -> Self {
         RestDetector {
             band_pa,
+            duration_s,
             since_s: None,
             low_pa: 0.0,
             high_pa: 0.0,
@@ -303,7 +306,7 @@ impl RestDetector {
     }
 
     /// Feeds one finite sample `pp_pa` \[Pa\] at `t_s` \[s\]; `true` once the quiet stretch
-    /// has lasted [`REST_DURATION_S`] (to within half of `sample_period_s`).
+    /// has lasted its duration (to within half of `sample_period_s`).
     pub fn update(&mut self, t_s: f64, pp_pa: f64, sample_period_s: f64) -> bool {
         match self.since_s {
             Some(_) if pp_pa.max(self.high_pa) - pp_pa.min(self.low_pa) <= self.band_pa => {
@@ -317,7 +320,7 @@ impl RestDetector {
             }
         }
         self.since_s
-            .is_some_and(|s| t_s - s >= REST_DURATION_S - 0.5 * sample_period_s)
+            .is_some_and(|s| t_s - s >= self.duration_s - 0.5 * sample_period_s)
     }
 }
 
@@ -375,7 +378,7 @@ mod tests {
 
     #[test]
     fn rest_needs_a_quiet_stretch_of_the_full_duration() {
-        let mut r = RestDetector::new(5600.0);
+        let mut r = RestDetector::new(5600.0, REST_DURATION_S);
         let dt = 1e-4;
         // 5 kPa of wander for 19.9 ms: not yet; at 20 ms: at rest.
         for n in 0..200 {

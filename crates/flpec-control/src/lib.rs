@@ -109,7 +109,7 @@
 //!   `P_p` takes to rise `h`, about `sqrt(2 h / P_p'')`, plus the averaging delay: 1-4 ms for
 //!   bounces of 60-300 kPa.
 //! - **Piston at rest**: if, after the injection, the averaged `P_p` has stayed within
-//!   [`detect::REST_BAND_PER_HYSTERESIS`] `h` for [`detect::REST_DURATION_S`] (20 ms), the
+//!   [`detect::REST_BAND_PER_HYSTERESIS`] `h` for [`Config::rest_duration_s`] (20 ms), the
 //!   piston has stopped (it hit its end stop and stayed there, or a misfire left it still): no
 //!   minimum of `V_e` will come and it sits where it will stay, so the spark fires at once, as
 //!   at start-up, instead of waiting for the timeout. Counted from the end of the stroke, so a

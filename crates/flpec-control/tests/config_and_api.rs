@@ -16,6 +16,7 @@ fn defaults_are_model_section_10_and_validate() {
     assert_eq!(c.detection_hysteresis_pa, 2800.0);
     assert_eq!(c.timeout_s, 0.060);
     assert_eq!(c.no_pump_arming_pa, 20_000.0);
+    assert_eq!(c.rest_duration_s, 0.020);
     assert_eq!(c.validate(), Ok(()));
     assert!((Config::hysteresis_for_noise(930.0) - 2790.0).abs() < 1e-9);
 }
@@ -24,7 +25,7 @@ fn defaults_are_model_section_10_and_validate() {
 #[test]
 fn every_field_is_range_checked_and_named() {
     type Set = fn(&mut Config);
-    let cases: [(&str, Set); 23] = [
+    let cases: [(&str, Set); 26] = [
         ("sample_period_s", |c| c.sample_period_s = 0.0),
         ("sample_period_s", |c| c.sample_period_s = 1e-7),
         ("sample_period_s", |c| c.sample_period_s = f64::NAN),
@@ -58,6 +59,9 @@ fn every_field_is_range_checked_and_named() {
         ("no_pump_arming_pa", |c| c.no_pump_arming_pa = -1.0),
         ("no_pump_arming_pa", |c| c.no_pump_arming_pa = 1e6),
         ("no_pump_arming_pa", |c| c.no_pump_arming_pa = f64::NAN),
+        ("rest_duration_s", |c| c.rest_duration_s = 0.0),
+        ("rest_duration_s", |c| c.rest_duration_s = 0.1),
+        ("rest_duration_s", |c| c.rest_duration_s = f64::NAN),
     ];
     for (field, set) in cases {
         let mut c = Config::default();

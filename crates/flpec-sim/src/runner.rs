@@ -89,7 +89,9 @@ pub fn run(scenario: &Scenario, recorders: &mut [&mut dyn Recorder]) -> Result<S
     let mut engine = Engine::new(scenario.plant(), scenario.kind.configuration())?;
     let mut y = engine.initial_state();
     engine.set_inputs(Inputs::default());
-    let _ = engine.settle(&mut y);
+    // The initial state of paper 4.2 is at rest on every stop: settling changes nothing, but
+    // an initial state that cannot be evaluated is bad input, reported here.
+    engine.settle(&mut y).map_err(|e| SimError::Start(OdeError::NonPhysical { t: 0.0, h: 0.0, during: "initial state", cause: e }))?;
     let s = &scenario.simulation;
     let options = Options {
         method,
@@ -452,7 +454,6 @@ impl RunLoop<'_, '_> {
             c.heat_released_j = heat_next - self.sparks[i].heat_at_spark_j;
             combustion.push(c);
         }
-        let closed = matches!(self.driver, Driver::Controller(_));
         let (cycles, converged) = if let Driver::Controller(c) = &self.driver {
             let mut cycles = std::mem::take(&mut self.cycles);
             if let Some(rec) = c.current_cycle() {
@@ -474,7 +475,6 @@ impl RunLoop<'_, '_> {
         } else {
             (None, None)
         };
-        let _ = closed;
         let st = self.solver.stats();
         let sc = self.scenario;
         let isothermal_work_j = reservoir_end

@@ -174,6 +174,9 @@ pub struct ControllerSettings {
     /// Rise of `P_p` above its value at the spark that arms the no-pump end of stroke \[Pa\].
     /// Default 20000.
     pub no_pump_arming_pa: f64,
+    /// How long `P_p` must stay within 2 h for the piston to count as at rest and the spark to
+    /// fire without waiting for a `P_p` minimum \[s\]. Default 0.020.
+    pub rest_duration_s: f64,
 }
 
 impl Default for ControllerSettings {
@@ -188,6 +191,7 @@ impl Default for ControllerSettings {
             detection_hysteresis_pa: None,
             timeout_s: 0.060,
             no_pump_arming_pa: 20_000.0,
+            rest_duration_s: 0.020,
         }
     }
 }
@@ -520,6 +524,7 @@ impl Scenario {
             detection_hysteresis_pa: h,
             timeout_s: c.timeout_s,
             no_pump_arming_pa: c.no_pump_arming_pa,
+            rest_duration_s: c.rest_duration_s,
         }
     }
 }

@@ -444,7 +444,7 @@ impl Engine {
     }
 
     /// The right-hand side from an evaluation (the body of [`System::derivatives`]).
-    fn rates(&self, y: &[f64], ev: &Evaluation, dydt: &mut [f64]) {
+    fn rates(&self, ev: &Evaluation, dydt: &mut [f64]) {
         let l = &self.layout;
         let prm = &self.params;
         let tatm = prm.ambient.temperature_k;
@@ -503,7 +503,6 @@ impl Engine {
             dydt[a + acc::ACTUATOR_WORK] +=
                 self.exhaust_valve.solenoid_force_n(self.inputs.exhaust_solenoid_on) * ev.xev_rate_m_per_s;
         }
-        let _ = y;
     }
 
     /// Set the actuator inputs. The caller must then call [`Engine::settle`] and restart the
@@ -700,7 +699,7 @@ impl System for Engine {
 
     fn derivatives(&self, _t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), NonPhysical> {
         let ev = self.evaluate(y)?;
-        self.rates(y, &ev, dydt);
+        self.rates(&ev, dydt);
         Ok(())
     }
 
