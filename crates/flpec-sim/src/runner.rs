@@ -47,6 +47,8 @@ enum Driver {
 
 /// Per-spark bookkeeping kept by the run loop.
 struct SparkMark {
+    /// The spark did not ignite (`[faults]`).
+    misfire: bool,
     combustion: CombustionSummary,
     reservoir_at_spark_kg: f64,
     heat_at_spark_j: f64,
@@ -310,7 +312,10 @@ impl RunLoop<'_, '_> {
         self.state_at(t)?;
         let ev = self.engine.evaluate(&self.y).map_err(|e| Failure::NonPhysical { t, what: e.to_string() })?;
         self.track_peaks(t, ev.pc_pa, ev.xv_m);
-        let (pc, pe, pp) = self.sensors.sample(ev.pc_pa, ev.pe_pa, ev.pp_pa);
+        let (pc, pe, mut pp) = self.sensors.sample(ev.pc_pa, ev.pe_pa, ev.pp_pa);
+        if self.scenario.faults.pp_sensor_dead(t) {
+            pp = f64::NAN;
+        }
         self.sensed_pp = pp;
         let k = self.next_sample - 1;
         let mut notes: Vec<(&'static str, String)> = Vec::new();
@@ -372,11 +377,23 @@ impl RunLoop<'_, '_> {
             exhaust_solenoid_on: commands.exhaust_open,
             combustion_valve_held_shut: false,
         });
-        if commands.spark {
+        if commands.spark && self.scenario.faults.misfires(self.sparks.len() as u32) {
+            let a = self.engine.layout().accumulators;
+            self.sparks.push(SparkMark {
+                misfire: true,
+                combustion: CombustionSummary { t_spark_s: t, peak_pc_pa: ev.pc_pa, t_peak_pc_s: t, ..Default::default() },
+                reservoir_at_spark_kg: self.engine.reservoir_mass_out_kg(&self.y),
+                heat_at_spark_j: self.y[a + flpec_model::engine::layout::acc::HEAT_RELEASED],
+            });
+            for r in self.recorders.iter_mut() {
+                r.event(t, "misfire", "spark commanded, no ignition (faults.misfire_sparks)")?;
+            }
+        } else if commands.spark {
             let a = self.engine.layout().accumulators;
             let spark = self.engine.spark(t, &mut self.y);
             self.fuel_energy_j += spark.charge_energy_j;
             self.sparks.push(SparkMark {
+                misfire: false,
                 combustion: CombustionSummary {
                     t_spark_s: t,
                     charge_kg: spark.charge_kg,
@@ -449,7 +466,11 @@ impl RunLoop<'_, '_> {
         let n = self.sparks.len();
         let mut combustion = Vec::with_capacity(n);
         for i in 0..n {
-            let heat_next = self.sparks.get(i + 1).map_or(heat_end, |m| m.heat_at_spark_j);
+            if self.sparks[i].misfire {
+                continue;
+            }
+            // The combustion lasts until the next spark that fires.
+            let heat_next = self.sparks[i + 1..].iter().find(|m| !m.misfire).map_or(heat_end, |m| m.heat_at_spark_j);
             let mut c = self.sparks[i].combustion.clone();
             c.heat_released_j = heat_next - self.sparks[i].heat_at_spark_j;
             combustion.push(c);
@@ -464,6 +485,7 @@ impl RunLoop<'_, '_> {
             for cy in cycles.iter_mut() {
                 let i = cy.index as usize;
                 if let Some(mark) = self.sparks.get(i) {
+                    cy.misfire = mark.misfire;
                     cy.peak_pc_pa = mark.combustion.peak_pc_pa;
                     cy.pumped_mass_kg =
                         self.sparks.get(i + 1).map(|next| next.reservoir_at_spark_kg - mark.reservoir_at_spark_kg);
@@ -488,7 +510,7 @@ impl RunLoop<'_, '_> {
             isothermal_work_j,
             isothermal_efficiency: if self.fuel_energy_j > 0.0 { isothermal_work_j / self.fuel_energy_j } else { 0.0 },
             net_delivered_kg: reservoir_end - balance.mass.supply_in_kg,
-            spark_rate_hz: if t_reached > 0.0 { n as f64 / t_reached } else { 0.0 },
+            spark_rate_hz: if t_reached > 0.0 { combustion.len() as f64 / t_reached } else { 0.0 },
         };
         Summary {
             scenario: self.scenario.name.clone(),
@@ -533,5 +555,6 @@ fn cycle_summary(rec: &flpec_control::CycleRecord) -> CycleSummary {
         t_end_of_stroke_s: rec.t_end_of_stroke_s,
         recovery: rec.recovery.map(|r| r.as_str().to_string()),
         peak_pc_pa: 0.0,
+        misfire: false,
     }
 }

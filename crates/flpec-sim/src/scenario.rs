@@ -14,10 +14,11 @@ use flpec_model::{Configuration, PlantParams};
 use flpec_ode::Method;
 
 /// The built-in scenarios, name and file text (the files under `scenarios/`).
-pub const BUILT_IN: [(&str, &str); 3] = [
+pub const BUILT_IN: [(&str, &str); 4] = [
     ("injection", include_str!("../../../scenarios/injection.toml")),
     ("open-combustion", include_str!("../../../scenarios/open-combustion.toml")),
     ("closed-loop", include_str!("../../../scenarios/closed-loop.toml")),
+    ("misfire", include_str!("../../../scenarios/misfire.toml")),
 ];
 
 /// What a scenario simulates.
@@ -196,6 +197,34 @@ impl Default for ControllerSettings {
     }
 }
 
+/// `[faults]`: what goes wrong on purpose, to see the controller cope (the paper's
+/// conclusion names misfiring as the case its controller lacks).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Faults {
+    /// Indices (0 = the first) of commanded sparks that do not ignite: the charge stays in the
+    /// chamber unburned and counts towards the next spark that fires. Default none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub misfire_sparks: Vec<u32>,
+    /// Start \[s\] of a dropout of the `P_p` sensor: it reads no value (NaN) from here...
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pp_sensor_dropout_start_s: Option<f64>,
+    /// ...until here \[s\] (exclusive).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pp_sensor_dropout_end_s: Option<f64>,
+}
+
+impl Faults {
+    /// Whether commanded spark `index` misfires.
+    pub fn misfires(&self, index: u32) -> bool {
+        self.misfire_sparks.contains(&index)
+    }
+    /// Whether the `P_p` sensor is dead at `t_s`.
+    pub fn pp_sensor_dead(&self, t_s: f64) -> bool {
+        matches!((self.pp_sensor_dropout_start_s, self.pp_sensor_dropout_end_s), (Some(a), Some(b)) if t_s >= a && t_s < b)
+    }
+}
+
 /// A whole scenario file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -255,6 +284,9 @@ pub struct Scenario {
     /// `[controller]`
     #[serde(default)]
     pub controller: ControllerSettings,
+    /// `[faults]`
+    #[serde(default)]
+    pub faults: Faults,
 }
 
 /// Why a scenario could not be loaded. Every message is one line naming the file or flag.
@@ -476,6 +508,19 @@ impl Scenario {
         let nyquist = 0.5 * n.sample_rate_hz;
         if !(n.noise_bandwidth_hz.is_finite() && n.noise_bandwidth_hz > 0.0 && n.noise_bandwidth_hz < nyquist) {
             return Err(ScenarioError::range("", "sensors.noise_bandwidth_hz", n.noise_bandwidth_hz, format!("(0, {nyquist}) (below the Nyquist frequency)")));
+        }
+        let f = &self.faults;
+        match (f.pp_sensor_dropout_start_s, f.pp_sensor_dropout_end_s) {
+            (None, None) => {}
+            (Some(a), Some(b)) if a.is_finite() && b.is_finite() && 0.0 <= a && a < b => {}
+            (a, _) => {
+                return Err(ScenarioError::range(
+                    "",
+                    "faults.pp_sensor_dropout_start_s",
+                    a.map_or("absent".into(), |v| v.to_string()),
+                    ">= 0, with faults.pp_sensor_dropout_end_s after it (both or neither)",
+                ))
+            }
         }
         if self.kind == Kind::ClosedLoop {
             self.controller_config().validate().map_err(|e| {

@@ -76,6 +76,8 @@ pub struct CycleSummary {
     pub recovery: Option<String>,
     /// Peak `P_c` of this cycle's combustion \[Pa\].
     pub peak_pc_pa: f64,
+    /// The cycle's spark did not ignite (`[faults]`).
+    pub misfire: bool,
 }
 
 /// What the device delivered for the fuel it burned, over the whole run.
@@ -95,7 +97,7 @@ pub struct Performance {
     /// Net air delivered, `pumped - supply used` \[kg\]: positive when the compressor makes more
     /// compressed gas than its own injector consumes.
     pub net_delivered_kg: f64,
-    /// Sparks per second over the run \[Hz\].
+    /// Sparks that fired, per second over the run \[Hz\].
     pub spark_rate_hz: f64,
 }
 

@@ -146,3 +146,38 @@ fn a_noiseless_sensor_runs_with_the_least_default_hysteresis() {
     let settled = summary.converged_injection_duration_s.unwrap();
     assert!((settled / 0.027 - 1.0).abs() < 0.10, "{settled}");
 }
+
+#[test]
+fn misfires_and_a_sensor_dropout_are_recovered() {
+    let (s, m) = run_builtin("misfire", &[]);
+    assert_balances(&s);
+    let cycles = s.cycles.as_ref().unwrap();
+    let misfired: Vec<u32> = cycles.iter().filter(|c| c.misfire).map(|c| c.index).collect();
+    assert_eq!(misfired, vec![7, 8]);
+    for c in cycles.iter().filter(|c| c.misfire) {
+        // No stroke follows a misfire: the controller's stroke timeout ends the cycle, with
+        // the no-pump branch of (24), which lengthens the injection.
+        assert_eq!(c.recovery.as_deref(), Some("no_stroke_end_timeout"), "cycle {}", c.index);
+        assert_eq!(c.pumped, Some(false));
+        assert!(c.pumped_mass_kg.unwrap().abs() < 1e-15, "nothing delivered (to round-off)");
+        let (now, next) = (c.injection_duration_s, c.next_injection_s.unwrap());
+        assert!(next > now || next == 0.080, "cycle {}: {now} -> {next} s (lengthened, or at the bound)", c.index);
+    }
+    assert_eq!(s.combustion.len(), cycles.len() - 2, "a misfire burns nothing");
+    assert_eq!(m.events.iter().filter(|e| e.1 == "misfire").count(), 2);
+    // The unburned charge stays in the chamber and is burned by the next spark that fires.
+    let before = s.combustion[6].ec_j;
+    let after = s.combustion[7].ec_j;
+    assert!(after > before * 1.1, "E_c {before} J before the misfires, {after} J after");
+    // The engine comes back: every later complete cycle pumps, through the sensor dropout.
+    let later: Vec<_> = cycles.iter().filter(|c| c.index > 8 && c.period_s.is_some()).collect();
+    assert!(later.len() >= 8);
+    for c in later {
+        assert_eq!(c.pumped, Some(true), "cycle {}", c.index);
+        assert!(c.pumped_mass_kg.unwrap() > 0.0 && c.recovery.is_none(), "cycle {}", c.index);
+    }
+    let t = m.trace.get("t_s").unwrap();
+    let sensed = m.trace.get("pp_sensor_pa").unwrap();
+    let dead: Vec<f64> = t.iter().zip(sensed).filter(|(t, _)| (1.0..1.03).contains(*t)).map(|(_, p)| *p).collect();
+    assert!(!dead.is_empty() && dead.iter().all(|p| p.is_nan()), "the dropout reads no value");
+}
