@@ -110,8 +110,19 @@ pub struct Reference {
     pub color: RGBColor,
 }
 
+/// How lines are handed to the backend.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Strokes {
+    /// One polyline per line (compact; right for SVG, which joins thick lines itself).
+    Polyline,
+    /// One two-point segment per pair of points: plotters' bitmap rasteriser draws thick
+    /// polylines with miter joins that shoot far outside the chart at sharp turns
+    /// (plotters-rs/plotters#549, open); separate segments have no joins.
+    Segments,
+}
+
 /// Draws `fig` on `root` (fills the background first). Errors are the backend's, as text.
-pub fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure) -> Result<(), String>
+pub fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure, strokes: Strokes) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
@@ -131,7 +142,7 @@ where
     }
     let cells = area.split_evenly(fig.grid);
     for (panel, cell) in fig.panels.iter().zip(cells.iter()) {
-        draw_panel(cell, panel).map_err(|e| e.to_string())?;
+        draw_panel(cell, panel, strokes).map_err(|e| e.to_string())?;
     }
     Ok(())
 }
@@ -184,6 +195,7 @@ fn tick_format(span: f64, ticks: usize) -> impl Fn(&f64) -> String {
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
+    strokes: Strokes,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let x_ext = extent(
         panel.lines.iter().flat_map(|l| l.x.iter().copied()).chain(
@@ -284,7 +296,10 @@ fn draw_panel<DB: DrawingBackend>(
             filled: false,
             stroke_width: line.width,
         };
-        let series = chart.draw_series(LineSeries::new(pts, style))?;
+        let series = match strokes {
+            Strokes::Polyline => chart.draw_series(LineSeries::new(pts, style))?,
+            Strokes::Segments => chart.draw_series(pts.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style)))?,
+        };
         if let Some(label) = &line.label {
             series.label(label.as_str()).legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 30, y)], style.stroke_width(3))

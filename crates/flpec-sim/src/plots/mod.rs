@@ -150,7 +150,7 @@ pub fn write_plots(input: &PlotInput, dir: &Path) -> Result<Vec<PathBuf>, PlotEr
         let png = dir.join(format!("{}.png", fig.file_stem));
         {
             let root = BitMapBackend::new(&png, fig.size).into_drawing_area();
-            figure::render(&root, fig)
+            figure::render(&root, fig, figure::Strokes::Segments)
                 .and_then(|()| root.present().map_err(|e| e.to_string()))
                 .map_err(|message| PlotError::Draw {
                     path: png.clone(),
@@ -161,7 +161,7 @@ pub fn write_plots(input: &PlotInput, dir: &Path) -> Result<Vec<PathBuf>, PlotEr
         let svg = dir.join(format!("{}.svg", fig.file_stem));
         {
             let root = SVGBackend::new(&svg, fig.size).into_drawing_area();
-            figure::render(&root, fig)
+            figure::render(&root, fig, figure::Strokes::Polyline)
                 .and_then(|()| root.present().map_err(|e| e.to_string()))
                 .map_err(|message| PlotError::Draw {
                     path: svg.clone(),
