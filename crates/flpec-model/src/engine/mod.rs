@@ -23,6 +23,7 @@
 //! reservoir; two-way flows (`mdot_2`, `mdot_3`) are negative when they reverse.
 
 mod balance;
+mod jacobian;
 pub mod layout;
 
 pub use balance::{Balance, EnergyBalance, MassBalance};
@@ -701,6 +702,14 @@ impl System for Engine {
         let ev = self.evaluate(y)?;
         self.rates(&ev, dydt);
         Ok(())
+    }
+
+    fn jacobian(&self, _t: f64, y: &[f64], jac: &mut [f64]) -> Option<Result<(), NonPhysical>> {
+        match self.jacobian_row_major(y, jac) {
+            Ok(true) => Some(Ok(())),
+            Ok(false) => None,
+            Err(e) => Some(Err(e)),
+        }
     }
 
     fn event_count(&self) -> usize {

@@ -105,6 +105,43 @@ impl FlowLaw {
         cd_area_m2 * p_up_pa / t_up_k.sqrt() * self.flux(p_down_pa / p_up_pa)
     }
 
+    /// `d phi / d r` at `ratio`, of the branch [`FlowLaw::flux`] takes there (one-sided at
+    /// the switches: the branch chosen by the same tests, in the same order): `0` for
+    /// `r >= 1` and while choked, `-(a + 2 b x)` in the band, the subsonic slope otherwise.
+    pub fn flux_derivative(&self, ratio: f64) -> f64 {
+        if ratio >= 1.0 {
+            return 0.0;
+        }
+        let x = 1.0 - ratio;
+        if x < self.band {
+            -(self.quad_a + 2.0 * self.quad_b * x)
+        } else if ratio <= self.critical_ratio {
+            0.0
+        } else {
+            self.subsonic_slope(ratio)
+        }
+    }
+
+    /// The partial derivatives of [`FlowLaw::mass_flow_kg_per_s`] with respect to its
+    /// arguments, `[d/d cd_area_m2, d/d p_up_pa, d/d t_up_k, d/d p_down_pa]` (units: kg/s per
+    /// argument unit), of the branch taken at these arguments (all zero where the flow is zero
+    /// by `p_up_pa <= p_down_pa` or `cd_area_m2 <= 0`).
+    pub fn mass_flow_derivative(&self, cd_area_m2: f64, p_up_pa: f64, t_up_k: f64, p_down_pa: f64) -> [f64; 4] {
+        if p_up_pa <= p_down_pa || cd_area_m2 <= 0.0 {
+            return [0.0; 4];
+        }
+        let r = p_down_pa / p_up_pa;
+        let s = 1.0 / t_up_k.sqrt();
+        let phi = self.flux(r);
+        let dphi = self.flux_derivative(r);
+        [
+            p_up_pa * s * phi,
+            cd_area_m2 * s * (phi - r * dphi),
+            -0.5 * cd_area_m2 * p_up_pa * s * phi / t_up_k,
+            cd_area_m2 * s * dphi,
+        ]
+    }
+
     /// Two-way mass flow \[kg/s\], positive from port a to port b. Each direction uses its own
     /// upstream gas law: `self` when a is upstream, `law_b` when b is.
     pub fn two_way_kg_per_s(
@@ -204,6 +241,33 @@ mod tests {
             prop_assert!(m >= 0.0);
             if p_u <= p_d + crack { prop_assert_eq!(m, 0.0); }
         }
+    }
+
+    #[test]
+    fn mass_flow_derivative_matches_central_differences_on_every_branch() {
+        let l = law();
+        let (a, t) = (2e-6, 450.0);
+        let p_u = 6e5;
+        // Choked, subsonic, in the band; away from the switches.
+        for r in [0.2, 0.7, 0.9, 0.998] {
+            let p_d = r * p_u;
+            let d = l.mass_flow_derivative(a, p_u, t, p_d);
+            let args = [a, p_u, t, p_d];
+            for k in 0..4 {
+                let h = 1e-6 * args[k];
+                let at = |s: f64| {
+                    let mut x = args;
+                    x[k] += s * h;
+                    l.mass_flow_kg_per_s(x[0], x[1], x[2], x[3])
+                };
+                let fd = (at(1.0) - at(-1.0)) / (2.0 * h);
+                let scale = l.mass_flow_kg_per_s(a, p_u, t, p_d) / args[k];
+                assert!((d[k] - fd).abs() <= 1e-6 * scale, "r {r}, argument {k}: {} vs {fd}", d[k]);
+            }
+        }
+        assert_eq!(l.mass_flow_derivative(a, p_u, t, p_u), [0.0; 4]);
+        assert_eq!(l.mass_flow_derivative(0.0, p_u, t, 0.5 * p_u), [0.0; 4]);
+        assert_eq!(l.flux_derivative(0.3), 0.0, "choked");
     }
 
     #[test]
