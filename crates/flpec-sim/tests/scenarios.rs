@@ -181,3 +181,17 @@ fn misfires_and_a_sensor_dropout_are_recovered() {
     let dead: Vec<f64> = t.iter().zip(sensed).filter(|(t, _)| (1.0..1.03).contains(*t)).map(|(_, p)| *p).collect();
     assert!(!dead.is_empty() && dead.iter().all(|p| p.is_nan()), "the dropout reads no value");
 }
+
+#[test]
+fn closed_loop_cost_stays_in_its_band() {
+    // A coarse snapshot of the integrator's cost on the main job (exact counts depend on the
+    // platform's libm, so a band): a change in cost shows up here in review. Measured at
+    // 7 622 steps, 51 305 RHS evaluations and 120 events (rodas4, analytic Jacobian).
+    let (s, _) = run_builtin("closed-loop", &[]);
+    let st = &s.solver;
+    assert_eq!(st.method, "rodas4");
+    assert!((6_500..=8_800).contains(&st.steps), "steps {}", st.steps);
+    assert!((43_000..=60_000).contains(&st.rhs_evaluations), "RHS evaluations {}", st.rhs_evaluations);
+    assert!((100..=140).contains(&st.events), "events {}", st.events);
+    assert!(st.rejected_steps * 5 < st.steps, "rejections {} of {}", st.rejected_steps, st.steps);
+}
