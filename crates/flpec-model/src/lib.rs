@@ -23,6 +23,8 @@ pub mod flow;
 pub mod gas;
 pub mod mechanics;
 pub mod params;
+#[cfg(test)]
+mod test_support;
 
 pub use engine::{Configuration, Engine, Inputs, Part, Spark, Transition};
 pub use params::PlantParams;

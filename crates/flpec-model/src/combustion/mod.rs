@@ -53,21 +53,8 @@ mod tests {
 
     fn integrate(law: &HeatRelease, ec: f64, t_c: f64, t_end: f64, n: usize) -> Vec<(f64, f64)> {
         // RK4 on (q, q') at constant temperature.
-        let h = t_end / n as f64;
-        let f = |y: [f64; 2]| [y[1], law.heat_acceleration(y[0], y[1], ec, t_c)];
-        let mut y = [0.0, 0.0];
-        let mut out = vec![(0.0, 0.0)];
-        for i in 0..n {
-            let k1 = f(y);
-            let k2 = f([y[0] + 0.5 * h * k1[0], y[1] + 0.5 * h * k1[1]]);
-            let k3 = f([y[0] + 0.5 * h * k2[0], y[1] + 0.5 * h * k2[1]]);
-            let k4 = f([y[0] + h * k3[0], y[1] + h * k3[1]]);
-            for j in 0..2 {
-                y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-            }
-            out.push(((i + 1) as f64 * h, y[0]));
-        }
-        out
+        let f = |_t: f64, y: &[f64; 2]| [y[1], law.heat_acceleration(y[0], y[1], ec, t_c)];
+        crate::test_support::rk4([0.0, 0.0], t_end / n as f64, n, f).into_iter().map(|(t, y)| (t, y[0])).collect()
     }
 
     #[test]

@@ -112,24 +112,9 @@ mod tests {
 
     const AIR: Gas = Gas { gamma: 1.4, r_j_per_kg_k: 287.0 };
 
-    /// Integrates (5)-(6) with classical RK4 (small fixed steps) for the tests below.
-    fn rk4<const N: usize>(mut y: [f64; N], h: f64, n: usize, f: impl Fn(f64, &[f64; N]) -> [f64; N]) -> [f64; N] {
-        let mut t = 0.0;
-        for _ in 0..n {
-            let k1 = f(t, &y);
-            let mut y2 = y;
-            for i in 0..N { y2[i] += 0.5 * h * k1[i]; }
-            let k2 = f(t + 0.5 * h, &y2);
-            let mut y3 = y;
-            for i in 0..N { y3[i] += 0.5 * h * k2[i]; }
-            let k3 = f(t + 0.5 * h, &y3);
-            let mut y4 = y;
-            for i in 0..N { y4[i] += h * k3[i]; }
-            let k4 = f(t + h, &y4);
-            for i in 0..N { y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]); }
-            t += h;
-        }
-        y
+    /// Integrates (5)-(6) with classical RK4 (small fixed steps) to the end state.
+    fn rk4<const N: usize>(y: [f64; N], h: f64, n: usize, f: impl Fn(f64, &[f64; N]) -> [f64; N]) -> [f64; N] {
+        crate::test_support::rk4(y, h, n, f).last().map_or(y, |p| p.1)
     }
 
     #[test]

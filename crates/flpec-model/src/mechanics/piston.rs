@@ -77,21 +77,9 @@ mod tests {
 
     /// RK4 of (23) with constant pressures, no stops; returns (t, V_e) samples.
     fn simulate(p: &LiquidPiston, v0: f64, pe: f64, pp: f64, t_end: f64, h: f64) -> Vec<(f64, f64)> {
-        let f = |y: [f64; 2]| [y[1], p.volume_acceleration(y[0], y[1], pe, pp)];
-        let mut y = [v0, 0.0];
+        let f = |_t: f64, y: &[f64; 2]| [y[1], p.volume_acceleration(y[0], y[1], pe, pp)];
         let n = (t_end / h) as usize;
-        let mut out = Vec::with_capacity(n);
-        for i in 0..n {
-            let k1 = f(y);
-            let k2 = f([y[0] + 0.5 * h * k1[0], y[1] + 0.5 * h * k1[1]]);
-            let k3 = f([y[0] + 0.5 * h * k2[0], y[1] + 0.5 * h * k2[1]]);
-            let k4 = f([y[0] + h * k3[0], y[1] + h * k3[1]]);
-            for j in 0..2 {
-                y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-            }
-            out.push(((i + 1) as f64 * h, y[0]));
-        }
-        out
+        crate::test_support::rk4([v0, 0.0], h, n, f).into_iter().skip(1).map(|(t, y)| (t, y[0])).collect()
     }
 
     #[test]
