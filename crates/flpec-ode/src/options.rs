@@ -81,7 +81,10 @@ pub struct Options {
     /// Jacobian) plus an LU, so it is 3-4x faster (2.6 ms against 11.2 ms per simulated 0.1 s
     /// with 10 kHz stops; 7.3 ms for Rodas4 with an analytic Jacobian). Choose
     /// [`Method::Rodas4`] when the stiffness ratio is far larger (Robertson: 443x fewer steps,
-    /// 130x faster) or steps can be long.
+    /// 130x faster), when steps can be long, or when the system gives an analytic Jacobian and
+    /// declares its quadrature states: the FLPEC plant does both, and there Rodas4 takes 4.6x
+    /// fewer steps and about 25 % less time than Dormand-Prince, so flpec's scenarios default to
+    /// it (`simulation.method`).
     pub method: Method,
     /// Relative tolerance [-], in `[0, 1)`. Default `1e-6`. Smaller is more accurate and
     /// costs more steps (about `rtol^(-1/5)` for Dormand-Prince, `rtol^(-1/4)` for Rodas4).
