@@ -318,35 +318,36 @@ impl RunLoop<'_, '_> {
         }
         self.sensed_pp = pp;
         let k = self.next_sample - 1;
-        let mut notes: Vec<(&'static str, String)> = Vec::new();
-        let commands = match &mut self.driver {
-            Driver::Schedule { open_from, open_until, spark_at } => Commands {
-                injector_open: (*open_from..*open_until).contains(&k),
-                spark: *spark_at == Some(k),
-                exhaust_open: false,
-            },
+        let (commands, observed) = match &mut self.driver {
+            Driver::Schedule { open_from, open_until, spark_at } => (
+                Commands {
+                    injector_open: (*open_from..*open_until).contains(&k),
+                    spark: *spark_at == Some(k),
+                    exhaust_open: false,
+                },
+                None,
+            ),
             Driver::Controller(c) => {
                 let out = c.on_sample(&Sample { t_s: t, pc_pa: pc, pe_pa: pe, pp_pa: pp });
-                for e in out.events.iter() {
-                    use flpec_control::Event;
-                    let detail = match e {
-                        Event::EndOfPumping => format!("sensed P_e {pe:.0} Pa, P_p {pp:.0} Pa"),
-                        Event::Recovery => out.events.recovery.map_or(String::new(), |r| r.as_str().to_string()),
-                        _ => String::new(),
-                    };
-                    if !matches!(e, Event::Spark | Event::InjectionStarted | Event::InjectionEnded | Event::ExhaustOpened | Event::ExhaustClosed) {
-                        notes.push((e.as_str(), detail));
-                    }
-                }
                 while let Some(rec) = c.take_completed_cycle() {
                     self.cycles.push(cycle_summary(&rec));
                 }
-                out.commands
+                (out.commands, Some(out.events))
             }
         };
-        for (name, detail) in notes {
+        // What the controller detected (the command edges are logged below, from the commands).
+        for e in observed.iter().flat_map(|o| o.iter()) {
+            use flpec_control::Event;
+            let detail = match e {
+                Event::Spark | Event::InjectionStarted | Event::InjectionEnded | Event::ExhaustOpened | Event::ExhaustClosed => {
+                    continue
+                }
+                Event::EndOfPumping => format!("sensed P_e {pe:.0} Pa, P_p {pp:.0} Pa"),
+                Event::Recovery => observed.and_then(|o| o.recovery).map_or(String::new(), |r| r.as_str().to_string()),
+                _ => String::new(),
+            };
             for r in self.recorders.iter_mut() {
-                r.event(t, name, &detail)?;
+                r.event(t, e.as_str(), &detail)?;
             }
         }
         let changed = commands != self.held;

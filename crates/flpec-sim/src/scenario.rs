@@ -181,18 +181,21 @@ pub struct ControllerSettings {
 }
 
 impl Default for ControllerSettings {
+    /// The controller crate's own defaults (one source of truth); only the hysteresis is left
+    /// to be derived from the sensor noise.
     fn default() -> Self {
+        let c = flpec_control::Config::default();
         Self {
-            initial_injection_s: 0.040,
-            small_gain_s_per_pa: 6e-8,
-            large_gain_s_per_pa: 1e-7,
-            injection_min_s: 0.005,
-            injection_max_s: 0.080,
-            exhaust_duration_s: None,
+            initial_injection_s: c.initial_injection_s,
+            small_gain_s_per_pa: c.small_gain_s_per_pa,
+            large_gain_s_per_pa: c.large_gain_s_per_pa,
+            injection_min_s: c.injection_min_s,
+            injection_max_s: c.injection_max_s,
+            exhaust_duration_s: c.exhaust_duration_s,
             detection_hysteresis_pa: None,
-            timeout_s: 0.060,
-            no_pump_arming_pa: 20_000.0,
-            rest_duration_s: 0.020,
+            timeout_s: c.timeout_s,
+            no_pump_arming_pa: c.no_pump_arming_pa,
+            rest_duration_s: c.rest_duration_s,
         }
     }
 }

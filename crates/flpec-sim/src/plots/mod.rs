@@ -28,6 +28,7 @@ mod paper;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
@@ -148,29 +149,28 @@ pub fn write_plots(input: &PlotInput, dir: &Path) -> Result<Vec<PathBuf>, PlotEr
     let mut written = Vec::with_capacity(2 * figures.len());
     for fig in &figures {
         let png = dir.join(format!("{}.png", fig.file_stem));
-        {
-            let root = BitMapBackend::new(&png, fig.size).into_drawing_area();
-            figure::render(&root, fig, figure::Strokes::Segments)
-                .and_then(|()| root.present().map_err(|e| e.to_string()))
-                .map_err(|message| PlotError::Draw {
-                    path: png.clone(),
-                    message,
-                })?;
-        }
+        draw(&png, BitMapBackend::new(&png, fig.size).into_drawing_area(), fig, figure::Strokes::Segments)?;
         written.push(png);
         let svg = dir.join(format!("{}.svg", fig.file_stem));
-        {
-            let root = SVGBackend::new(&svg, fig.size).into_drawing_area();
-            figure::render(&root, fig, figure::Strokes::Polyline)
-                .and_then(|()| root.present().map_err(|e| e.to_string()))
-                .map_err(|message| PlotError::Draw {
-                    path: svg.clone(),
-                    message,
-                })?;
-        }
+        draw(&svg, SVGBackend::new(&svg, fig.size).into_drawing_area(), fig, figure::Strokes::Polyline)?;
         written.push(svg);
     }
     Ok(written)
+}
+
+/// Renders `fig` on `root` and writes it out, naming `path` in the error.
+fn draw<DB: DrawingBackend>(
+    path: &Path,
+    root: DrawingArea<DB, Shift>,
+    fig: &figure::Figure,
+    strokes: figure::Strokes,
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    figure::render(&root, fig, strokes)
+        .and_then(|()| root.present().map_err(|e| e.to_string()))
+        .map_err(|message| PlotError::Draw { path: path.to_path_buf(), message })
 }
 
 /// Registers the embedded face under [`FONT_FAMILY`] once per process; `false` if it would not
