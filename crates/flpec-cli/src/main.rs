@@ -20,7 +20,11 @@ use flpec_sim::scenario::BUILT_IN;
 use flpec_sim::{Scenario, SimError};
 
 #[derive(Parser)]
-#[command(name = "flpec", version, about = "Simulate and control a free liquid-piston engine compressor")]
+#[command(
+    name = "flpec",
+    version,
+    about = "Simulate and control a free liquid-piston engine compressor"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -93,7 +97,9 @@ fn main() -> ExitCode {
     match cli.command {
         Command::List => {
             for (name, text) in BUILT_IN {
-                let description = Scenario::from_toml(name, text, &[]).map(|s| s.description).unwrap_or_default();
+                let description = Scenario::from_toml(name, text, &[])
+                    .map(|s| s.description)
+                    .unwrap_or_default();
                 println!("{name:<16} {description}");
             }
             ExitCode::SUCCESS
@@ -106,14 +112,22 @@ fn main() -> ExitCode {
             }
             Err(code) => code,
         },
-        Command::Params { scenario, sets } => match load(scenario.as_deref().unwrap_or("closed-loop"), &sets) {
-            Ok(s) => {
-                print!("{}", s.to_toml());
-                ExitCode::SUCCESS
+        Command::Params { scenario, sets } => {
+            match load(scenario.as_deref().unwrap_or("closed-loop"), &sets) {
+                Ok(s) => {
+                    print!("{}", s.to_toml());
+                    ExitCode::SUCCESS
+                }
+                Err(code) => code,
             }
-            Err(code) => code,
-        },
-        Command::Run { scenario, out, sets, no_plots, quiet } => {
+        }
+        Command::Run {
+            scenario,
+            out,
+            sets,
+            no_plots,
+            quiet,
+        } => {
             let s = match load(&scenario, &sets) {
                 Ok(s) => s,
                 Err(code) => return code,
@@ -122,15 +136,23 @@ fn main() -> ExitCode {
             let bar = if quiet || !std::io::stderr().is_terminal() {
                 ProgressBar::hidden()
             } else {
-                let b = ProgressBar::with_draw_target(Some((s.simulation.t_end_s * 1e3) as u64), ProgressDrawTarget::stderr());
+                let b = ProgressBar::with_draw_target(
+                    Some((s.simulation.t_end_s * 1e3) as u64),
+                    ProgressDrawTarget::stderr(),
+                );
                 b.set_style(
-                    ProgressStyle::with_template("{spinner} {msg} [{bar:40}] {pos}/{len} ms simulated ({elapsed})")
-                        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+                    ProgressStyle::with_template(
+                        "{spinner} {msg} [{bar:40}] {pos}/{len} ms simulated ({elapsed})",
+                    )
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
                 );
                 b.set_message(s.name.clone());
                 b
             };
-            let mut progress = Progress { bar: bar.clone(), last_ms: u64::MAX };
+            let mut progress = Progress {
+                bar: bar.clone(),
+                last_ms: u64::MAX,
+            };
             let result = run_to_dir(&s, &dir, !no_plots, &mut [&mut progress]);
             bar.finish_and_clear();
             match result {

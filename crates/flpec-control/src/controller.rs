@@ -139,7 +139,10 @@ impl Controller {
             exhaust: Timer::CLOSED,
             injection_end_s: 0.0,
             stroke: Self::new_stroke(&config),
-            rest: RestDetector::new(REST_BAND_PER_HYSTERESIS * config.detection_hysteresis_pa, config.rest_duration_s),
+            rest: RestDetector::new(
+                REST_BAND_PER_HYSTERESIS * config.detection_hysteresis_pa,
+                config.rest_duration_s,
+            ),
             swing: SwingTracker::new(
                 config.detection_hysteresis_pa,
                 config.atmosphere_pressure_pa,

@@ -41,7 +41,9 @@ impl System for IsolatedPiston {
     }
     fn derivatives(&self, _t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), NonPhysical> {
         dydt[0] = y[1];
-        dydt[1] = self.piston.volume_acceleration(y[0], y[1], self.pressure_pa, self.pressure_pa);
+        dydt[1] = self
+            .piston
+            .volume_acceleration(y[0], y[1], self.pressure_pa, self.pressure_pa);
         Ok(())
     }
     fn event_count(&self) -> usize {
@@ -70,8 +72,12 @@ fn measure(extrema: &[(f64, f64)]) -> (f64, f64) {
 
 fn closed_forms(stiffness_n_per_m: f64, mass_kg: f64, damping_n_s_per_m: f64) -> (f64, f64) {
     let zeta = damping_n_s_per_m / (2.0 * (stiffness_n_per_m * mass_kg).sqrt());
-    let frequency_hz = (stiffness_n_per_m / mass_kg).sqrt() * (1.0 - zeta * zeta).sqrt() / (2.0 * PI);
-    (frequency_hz, (-zeta * PI / (1.0 - zeta * zeta).sqrt()).exp())
+    let frequency_hz =
+        (stiffness_n_per_m / mass_kg).sqrt() * (1.0 - zeta * zeta).sqrt() / (2.0 * PI);
+    (
+        frequency_hz,
+        (-zeta * PI / (1.0 - zeta * zeta).sqrt()).exp(),
+    )
 }
 
 fn main() -> Result<(), Box<dyn Error>> {
@@ -79,15 +85,25 @@ fn main() -> Result<(), Box<dyn Error>> {
     params.pump.inlet_cd_area_m2 = 0.0;
     params.pump.outlet_cd_area_m2 = 0.0;
     params.breathe_in.cd_area_m2 = 0.0;
-    let piston = LiquidPiston { params: params.piston.clone() };
+    let piston = LiquidPiston {
+        params: params.piston.clone(),
+    };
     let pp = &params.piston;
     let displacement_m3 = 20e-6;
     let v0 = pp.relaxed_volume_m3 + displacement_m3;
-    let options = Options { method: Method::DormandPrince5, rtol: 1e-10, atol: 1e-13, ..Options::default() };
+    let options = Options {
+        method: Method::DormandPrince5,
+        rtol: 1e-10,
+        atol: 1e-13,
+        ..Options::default()
+    };
     let (patm, tatm) = (params.ambient.pressure_pa, params.ambient.temperature_k);
 
     // 1. The piston alone: every extremum located as an event.
-    let alone = IsolatedPiston { piston: piston.clone(), pressure_pa: patm };
+    let alone = IsolatedPiston {
+        piston: piston.clone(),
+        pressure_pa: patm,
+    };
     let mut solver = Solver::new(&alone, options.clone(), 0.0, &[v0, 0.0])?;
     solver.set_stop_time(0.2)?;
     let mut alone_extrema = vec![(0.0, v0)];
@@ -103,9 +119,16 @@ fn main() -> Result<(), Box<dyn Error>> {
     let mut engine = Engine::new(params.clone(), Configuration::Device)?;
     let mut y = engine.initial_state();
     let l = engine.layout().clone();
-    let (piston_i, e, p) = (l.piston.ok_or("no piston")?, l.e.ok_or("no e")?, l.p.ok_or("no p")?);
+    let (piston_i, e, p) = (
+        l.piston.ok_or("no piston")?,
+        l.e.ok_or("no e")?,
+        l.p.ok_or("no p")?,
+    );
     y[piston_i] = v0;
-    for (i, gamma, volume) in [(e, params.gas.gamma_e, v0), (p, params.gas.gamma_p, engine.pump_volume_m3(v0))] {
+    for (i, gamma, volume) in [
+        (e, params.gas.gamma_e, v0),
+        (p, params.gas.gamma_p, engine.pump_volume_m3(v0)),
+    ] {
         y[i] = patm * volume / (params.gas.r_j_per_kg_k * tatm);
         y[i + 1] = patm * volume / (gamma - 1.0);
     }
@@ -144,7 +167,9 @@ fn main() -> Result<(), Box<dyn Error>> {
                 let t = solver.t();
                 y.copy_from_slice(solver.y());
                 let fired: Vec<usize> = solver.located_events().iter().map(|e| e.index).collect();
-                engine.settle_after_events(&mut y, &fired).map_err(|e| e.to_string())?;
+                engine
+                    .settle_after_events(&mut y, &fired)
+                    .map_err(|e| e.to_string())?;
                 solver.reset(&engine, t, &y)?;
             }
             StepOutcome::StopTime => break,
@@ -162,7 +187,8 @@ fn main() -> Result<(), Box<dyn Error>> {
     let gas_stiffness = |v: f64| ge * pe(v) * a2 / v + gp * pump(v) * a2 / engine.pump_volume_m3(v);
     let mut v_eq = v0;
     for _ in 0..50 {
-        let force = (pe(v_eq) - pump(v_eq)) * a2 - pp.stiffness_n_per_m * (v_eq - pp.relaxed_volume_m3);
+        let force =
+            (pe(v_eq) - pump(v_eq)) * a2 - pp.stiffness_n_per_m * (v_eq - pp.relaxed_volume_m3);
         v_eq += force / (gas_stiffness(v_eq) + pp.stiffness_n_per_m);
     }
     let k_gas = gas_stiffness(v_eq);
@@ -175,8 +201,14 @@ fn main() -> Result<(), Box<dyn Error>> {
     println!("Liquid piston released at rest from V_e = V_e,rlx + {:.0} cm^3 (M = {} kg, k = {} N/m, zeta = {}, b = {:.3} N s/m)",
         displacement_m3 * 1e6, pp.mass_kg, pp.stiffness_n_per_m, pp.damping_ratio, b);
     println!();
-    println!("{:<44} {:>12} {:>12} {:>12} {:>12}", "", "measured", "closed form", "measured", "closed form");
-    println!("{:<44} {:>12} {:>12} {:>12} {:>12}", "", "f [Hz]", "f [Hz]", "overshoot", "overshoot");
+    println!(
+        "{:<44} {:>12} {:>12} {:>12} {:>12}",
+        "", "measured", "closed form", "measured", "closed form"
+    );
+    println!(
+        "{:<44} {:>12} {:>12} {:>12} {:>12}",
+        "", "f [Hz]", "f [Hz]", "overshoot", "overshoot"
+    );
     println!(
         "{:<44} {:>12.6} {:>12.6} {:>12.6} {:>12.6}",
         "piston alone, P_e = P_p = P_atm, no stops", f_alone, f_alone_cf, r_alone, r_alone_cf

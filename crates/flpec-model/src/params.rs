@@ -19,7 +19,10 @@ pub struct Ambient {
 }
 impl Default for Ambient {
     fn default() -> Self {
-        Self { pressure_pa: 101_325.0, temperature_k: 298.0 }
+        Self {
+            pressure_pa: 101_325.0,
+            temperature_k: 298.0,
+        }
     }
 }
 
@@ -34,7 +37,10 @@ pub struct Supply {
 }
 impl Default for Supply {
     fn default() -> Self {
-        Self { pressure_pa: 653_000.0, temperature_k: 298.0 }
+        Self {
+            pressure_pa: 653_000.0,
+            temperature_k: 298.0,
+        }
     }
 }
 
@@ -295,7 +301,9 @@ pub struct FlowParams {
 }
 impl Default for FlowParams {
     fn default() -> Self {
-        Self { regularisation_band: 0.005 }
+        Self {
+            regularisation_band: 0.005,
+        }
     }
 }
 
@@ -337,12 +345,18 @@ struct Check<'a> {
 
 impl Check<'_> {
     fn new() -> Self {
-        Self { first: None, _p: core::marker::PhantomData }
+        Self {
+            first: None,
+            _p: core::marker::PhantomData,
+        }
     }
     fn fail(&mut self, key: &str, value: f64, allowed: String) {
         if self.first.is_none() {
-            self.first =
-                Some(ModelError::InvalidParameter { key: key.to_string(), value, allowed });
+            self.first = Some(ModelError::InvalidParameter {
+                key: key.to_string(),
+                value,
+                allowed,
+            });
         }
     }
     fn positive(&mut self, key: &str, v: f64) {
@@ -355,7 +369,15 @@ impl Check<'_> {
             self.fail(key, v, ">= 0 and finite".into());
         }
     }
-    fn within(&mut self, key: &str, v: f64, lo: f64, lo_inclusive: bool, hi: f64, hi_inclusive: bool) {
+    fn within(
+        &mut self,
+        key: &str,
+        v: f64,
+        lo: f64,
+        lo_inclusive: bool,
+        hi: f64,
+        hi_inclusive: bool,
+    ) {
         let lo_ok = if lo_inclusive { v >= lo } else { v > lo };
         let hi_ok = if hi_inclusive { v <= hi } else { v < hi };
         if !(v.is_finite() && lo_ok && hi_ok) {
@@ -392,11 +414,17 @@ impl PlantParams {
         c.gamma("gas.gamma_atmosphere", g.gamma_atmosphere);
         c.gamma("gas.gamma_supply", g.gamma_supply);
         c.positive("gas.r_j_per_kg_k", g.r_j_per_kg_k);
-        c.positive("combustion_chamber.volume_m3", self.combustion_chamber.volume_m3);
+        c.positive(
+            "combustion_chamber.volume_m3",
+            self.combustion_chamber.volume_m3,
+        );
         c.non_negative("injector.cd_area_m2", self.injector.cd_area_m2);
         c.non_negative("breathe_in.cd_area_m2", self.breathe_in.cd_area_m2);
         let b = &self.combustion;
-        c.non_negative("combustion.heating_value_j_per_kg", b.heating_value_j_per_kg);
+        c.non_negative(
+            "combustion.heating_value_j_per_kg",
+            b.heating_value_j_per_kg,
+        );
         c.positive("combustion.k_per_s", b.k_per_s);
         c.non_negative("combustion.a_k", b.a_k);
         if !(b.damping_ratio.is_finite() && b.damping_ratio >= 1.0) {
@@ -409,7 +437,12 @@ impl PlantParams {
         let v = &self.combustion_valve;
         c.positive("combustion_valve.head_radius_m", v.head_radius_m);
         c.positive("combustion_valve.stem_radius_m", v.stem_radius_m);
-        c.less("combustion_valve.stem_radius_m", v.stem_radius_m, "combustion_valve.head_radius_m", v.head_radius_m);
+        c.less(
+            "combustion_valve.stem_radius_m",
+            v.stem_radius_m,
+            "combustion_valve.head_radius_m",
+            v.head_radius_m,
+        );
         c.positive("combustion_valve.max_lift_m", v.max_lift_m);
         c.positive("combustion_valve.mass_kg", v.mass_kg);
         c.non_negative("combustion_valve.latch_force_n", v.latch_force_n);
@@ -419,7 +452,12 @@ impl PlantParams {
         let e = &self.exhaust_valve;
         c.positive("exhaust_valve.head_radius_m", e.head_radius_m);
         c.positive("exhaust_valve.stem_radius_m", e.stem_radius_m);
-        c.less("exhaust_valve.stem_radius_m", e.stem_radius_m, "exhaust_valve.head_radius_m", e.head_radius_m);
+        c.less(
+            "exhaust_valve.stem_radius_m",
+            e.stem_radius_m,
+            "exhaust_valve.head_radius_m",
+            e.head_radius_m,
+        );
         c.positive("exhaust_valve.max_lift_m", e.max_lift_m);
         c.positive("exhaust_valve.mass_kg", e.mass_kg);
         c.non_negative("exhaust_valve.spring_n_per_m", e.spring_n_per_m);
@@ -431,19 +469,48 @@ impl PlantParams {
         c.positive("piston.area_m2", p.area_m2);
         c.positive("piston.mass_kg", p.mass_kg);
         c.positive("piston.stiffness_n_per_m", p.stiffness_n_per_m);
-        c.within("piston.damping_ratio", p.damping_ratio, 0.0, true, 10.0, true);
+        c.within(
+            "piston.damping_ratio",
+            p.damping_ratio,
+            0.0,
+            true,
+            10.0,
+            true,
+        );
         c.positive("piston.min_volume_m3", p.min_volume_m3);
         c.positive("piston.relaxed_volume_m3", p.relaxed_volume_m3);
         c.positive("piston.max_volume_m3", p.max_volume_m3);
-        c.less("piston.min_volume_m3", p.min_volume_m3, "piston.max_volume_m3", p.max_volume_m3);
-        c.less("piston.min_volume_m3", p.min_volume_m3, "piston.relaxed_volume_m3", p.relaxed_volume_m3);
-        c.less("piston.relaxed_volume_m3", p.relaxed_volume_m3, "piston.max_volume_m3", p.max_volume_m3);
+        c.less(
+            "piston.min_volume_m3",
+            p.min_volume_m3,
+            "piston.max_volume_m3",
+            p.max_volume_m3,
+        );
+        c.less(
+            "piston.min_volume_m3",
+            p.min_volume_m3,
+            "piston.relaxed_volume_m3",
+            p.relaxed_volume_m3,
+        );
+        c.less(
+            "piston.relaxed_volume_m3",
+            p.relaxed_volume_m3,
+            "piston.max_volume_m3",
+            p.max_volume_m3,
+        );
         let u = &self.pump;
         c.positive("pump.dead_volume_m3", u.dead_volume_m3);
         c.non_negative("pump.inlet_cd_area_m2", u.inlet_cd_area_m2);
         c.non_negative("pump.outlet_cd_area_m2", u.outlet_cd_area_m2);
         c.non_negative("pump.cracking_pa", u.cracking_pa);
-        c.within("flow.regularisation_band", self.flow.regularisation_band, 0.0, false, 0.1, true);
+        c.within(
+            "flow.regularisation_band",
+            self.flow.regularisation_band,
+            0.0,
+            false,
+            0.1,
+            true,
+        );
         match c.first {
             Some(e) => Err(e),
             None => Ok(()),
@@ -469,13 +536,25 @@ mod tests {
         assert!(msg.contains("piston.max_volume_m3"), "{msg}");
         let mut p = PlantParams::default();
         p.combustion.damping_ratio = 0.5;
-        assert!(p.validate().unwrap_err().to_string().contains("combustion.damping_ratio"));
+        assert!(p
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("combustion.damping_ratio"));
         let mut p = PlantParams::default();
         p.gas.gamma_c = 1.0;
-        assert!(p.validate().unwrap_err().to_string().contains("gas.gamma_c"));
+        assert!(p
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("gas.gamma_c"));
         let mut p = PlantParams::default();
         p.combustion_valve.stem_radius_m = 7e-3;
-        assert!(p.validate().unwrap_err().to_string().contains("stem_radius_m"));
+        assert!(p
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("stem_radius_m"));
         let mut p = PlantParams::default();
         p.exhaust_valve.cd = 1.2;
         assert!(p.validate().unwrap_err().to_string().contains("(0, 1]"));

@@ -51,20 +51,36 @@ impl Run {
         let settled = engine.settle(&mut y).expect("physical initial state");
         let transitions = settled.into_iter().map(|tr| (0.0, tr, y.clone())).collect();
         let solver = Solver::new(&engine, options, 0.0, &y).expect("solver starts");
-        Run { engine, solver, y0: y.clone(), y, fuel_energy_j: 0.0, sparks: Vec::new(), transitions }
+        Run {
+            engine,
+            solver,
+            y0: y.clone(),
+            y,
+            fuel_energy_j: 0.0,
+            sparks: Vec::new(),
+            transitions,
+        }
     }
 
     /// Integrate to `t_stop`, settling at every state event; `observe` sees every step's end.
     fn run_to(&mut self, t_stop: f64, mut observe: impl FnMut(&Solver, &Engine)) {
         self.solver.set_stop_time(t_stop).unwrap();
         loop {
-            let outcome = self.solver.step(&self.engine).unwrap_or_else(|e| panic!("{e}"));
+            let outcome = self
+                .solver
+                .step(&self.engine)
+                .unwrap_or_else(|e| panic!("{e}"));
             observe(&self.solver, &self.engine);
             match outcome {
                 StepOutcome::Event => {
                     let t = self.solver.t();
                     self.y.copy_from_slice(self.solver.y());
-                    let fired: Vec<usize> = self.solver.located_events().iter().map(|e| e.index).collect();
+                    let fired: Vec<usize> = self
+                        .solver
+                        .located_events()
+                        .iter()
+                        .map(|e| e.index)
+                        .collect();
                     self.settle(t, &fired);
                     self.solver.reset(&self.engine, t, &self.y).unwrap();
                 }
@@ -92,7 +108,10 @@ impl Run {
     }
 
     fn settle(&mut self, t: f64, fired: &[usize]) {
-        let settled = self.engine.settle_after_events(&mut self.y, fired).unwrap_or_else(|e| panic!("t = {t}: {e}"));
+        let settled = self
+            .engine
+            .settle_after_events(&mut self.y, fired)
+            .unwrap_or_else(|e| panic!("t = {t}: {e}"));
         for tr in settled {
             self.transitions.push((t, tr, self.y.clone()));
         }
@@ -103,17 +122,27 @@ impl Run {
     }
 
     fn transitions_of(&self, part: Part) -> impl Iterator<Item = &(f64, Transition, Vec<f64>)> {
-        self.transitions.iter().filter(move |(_, tr, _)| tr.part == part)
+        self.transitions
+            .iter()
+            .filter(move |(_, tr, _)| tr.part == part)
     }
 }
 
 fn options(method: Method, rtol: f64) -> Options {
     // `atol` well below `rtol` (per state, times its nominal scale), so that `rtol` governs.
-    Options { method, rtol, atol: 1e-3 * rtol, ..Options::default() }
+    Options {
+        method,
+        rtol,
+        atol: 1e-3 * rtol,
+        ..Options::default()
+    }
 }
 
 fn injector_open() -> Inputs {
-    Inputs { injector_open: true, ..Inputs::default() }
+    Inputs {
+        injector_open: true,
+        ..Inputs::default()
+    }
 }
 
 /// The full device with its gas springs closed: pump check valves and breathe-in at zero area.
@@ -128,7 +157,11 @@ fn closed_device_params() -> PlantParams {
 /// Set chamber c to pressure `p_pa` at temperature `t_k` (mass and internal energy).
 fn set_chamber(engine: &Engine, y: &mut [f64], p_pa: f64, t_k: f64) {
     let prm = engine.params();
-    let (gamma, r, v) = (prm.gas.gamma_c, prm.gas.r_j_per_kg_k, prm.combustion_chamber.volume_m3);
+    let (gamma, r, v) = (
+        prm.gas.gamma_c,
+        prm.gas.r_j_per_kg_k,
+        prm.combustion_chamber.volume_m3,
+    );
     let c = engine.layout().c;
     y[c] = p_pa * v / (r * t_k);
     y[c + 1] = p_pa * v / (gamma - 1.0);
@@ -141,11 +174,18 @@ fn set_chamber(engine: &Engine, y: &mut [f64], p_pa: f64, t_k: f64) {
 /// Release the piston from `V_e,rlx + dv` (only `V_e` edited: the gases keep their mass and
 /// internal energy, so `P_e` falls and `P_p` rises at the release) and let it ring for 0.2 s.
 fn closed_ringing(dv_m3: f64, method: Method, rtol: f64) -> (Run, f64, usize) {
-    let mut run =
-        Run::start(closed_device_params(), Configuration::Device, Inputs::default(), options(method, rtol), |e, y| {
+    let mut run = Run::start(
+        closed_device_params(),
+        Configuration::Device,
+        Inputs::default(),
+        options(method, rtol),
+        |e, y| {
             y[e.layout().piston.unwrap()] = e.params().piston.relaxed_volume_m3 + dv_m3;
-        });
-    let piston = LiquidPiston { params: run.engine.params().piston.clone() };
+        },
+    );
+    let piston = LiquidPiston {
+        params: run.engine.params().piston.clone(),
+    };
     let i = run.engine.layout().piston.unwrap();
     // The piston's initial mechanical energy: at rest, all of it in the diaphragms.
     let mechanical_j = piston.kinetic_energy_j(run.y0[i + 1]) + piston.spring_energy_j(run.y0[i]);
@@ -176,24 +216,40 @@ fn closed_device_conserves_mass_and_energy_to_the_integration_tolerance() {
                 let (run, mechanical_j, reversals) = closed_ringing(dv, method, rtol);
                 let b = run.balance();
                 let tag = format!("dV {dv:e} m^3, {method}, rtol {rtol:e}");
-                assert!(reversals >= 6, "{tag}: the piston should ring, {reversals} reversals");
-                assert!(b.energy.piston_damping_j > mechanical_j, "{tag}: it rings down through its damping");
+                assert!(
+                    reversals >= 6,
+                    "{tag}: the piston should ring, {reversals} reversals"
+                );
+                assert!(
+                    b.energy.piston_damping_j > mechanical_j,
+                    "{tag}: it rings down through its damping"
+                );
                 // Nothing crosses a boundary: every flow is exactly zero.
                 assert_eq!(b.mass.supply_in_kg, 0.0, "{tag}");
                 assert_eq!(b.mass.atmosphere_in_kg, 0.0, "{tag}");
                 assert_eq!(b.mass.reservoir_out_kg, 0.0, "{tag}");
                 assert!(b.mass.relative < 1e-12, "{tag}: mass {:e}", b.mass.relative);
-                let impacts =
-                    run.transitions_of(Part::Piston).filter(|(_, tr, _)| tr.impact_velocity.is_some()).count();
+                let impacts = run
+                    .transitions_of(Part::Piston)
+                    .filter(|(_, tr, _)| tr.impact_velocity.is_some())
+                    .count();
                 assert_eq!(impacts > 0, hits_stop, "{tag}: piston impacts {impacts}");
                 assert_eq!(b.energy.impact_losses_j > 0.0, hits_stop, "{tag}");
                 // The valves stay shut (no boundary work either).
-                assert_eq!(run.transitions_of(Part::CombustionValve).count(), 0, "{tag}");
+                assert_eq!(
+                    run.transitions_of(Part::CombustionValve).count(),
+                    0,
+                    "{tag}"
+                );
                 assert_eq!(run.transitions_of(Part::ExhaustValve).count(), 0, "{tag}");
                 let r = b.energy.residual_j / mechanical_j;
                 // Global error at the tolerance: the residual sums the errors of gas internal
                 // energies some 20 times larger than the piston's energy (U_p ~ 35 J).
-                assert!(r.abs() < 100.0 * rtol, "{tag}: energy residual {:e} J = {r:e} E_mech", b.energy.residual_j);
+                assert!(
+                    r.abs() < 100.0 * rtol,
+                    "{tag}: energy residual {:e} J = {r:e} E_mech",
+                    b.energy.residual_j
+                );
                 println!(
                     "{tag}: mass {:.1e}, energy residual {:.2e} J = {r:.2e} E_mech ({mechanical_j:.3} J), impacts {:.3} J",
                     b.mass.relative, b.energy.residual_j, b.energy.impact_losses_j
@@ -227,7 +283,13 @@ fn spark_driven_stroke_closes_both_balances() {
         run.run_to(t_spark, |_, _| {});
         run.apply(Some(Inputs::default()), true);
         run.run_to(t_exhaust, |_, _| {});
-        run.apply(Some(Inputs { exhaust_solenoid_on: true, ..Inputs::default() }), false);
+        run.apply(
+            Some(Inputs {
+                exhaust_solenoid_on: true,
+                ..Inputs::default()
+            }),
+            false,
+        );
         run.run_to(t_exhaust + exhaust_s, |_, _| {});
         run.apply(Some(Inputs::default()), false);
         run.run_to(t_end, |_, _| {});
@@ -239,15 +301,36 @@ fn spark_driven_stroke_closes_both_balances() {
         let a = run.engine.layout().accumulators;
         // (The supply integral is frozen after the injection, up to the round-off of Rodas4's
         // linear solves.)
-        assert!((spark.charge_kg / b.mass.supply_in_kg - 1.0).abs() < 1e-14, "{tag}: {spark:?}");
-        assert!((run.y[a + acc::SUPPLY_MASS] / spark.charge_kg - 1.0).abs() < 1e-14, "{tag}");
-        assert!(spark.charge_energy_j > 50.0, "{tag}: E_c {}", spark.charge_energy_j);
+        assert!(
+            (spark.charge_kg / b.mass.supply_in_kg - 1.0).abs() < 1e-14,
+            "{tag}: {spark:?}"
+        );
+        assert!(
+            (run.y[a + acc::SUPPLY_MASS] / spark.charge_kg - 1.0).abs() < 1e-14,
+            "{tag}"
+        );
+        assert!(
+            spark.charge_energy_j > 50.0,
+            "{tag}: E_c {}",
+            spark.charge_energy_j
+        );
 
         assert!(b.mass.relative < 1e-10, "{tag}: mass {:?}", b.mass);
         let r = b.energy.residual_j / b.energy.fuel_energy_j;
-        assert!(r.abs() < 1e-6, "{tag}: first-law residual {:e} J = {r:e} of the fuel energy", b.energy.residual_j);
-        assert!(b.mass.reservoir_out_kg > 0.0, "{tag}: the pump delivers nothing");
-        assert!(b.energy.heat_released_j > 0.5 * b.energy.fuel_energy_j, "{tag}: {:?}", b.energy);
+        assert!(
+            r.abs() < 1e-6,
+            "{tag}: first-law residual {:e} J = {r:e} of the fuel energy",
+            b.energy.residual_j
+        );
+        assert!(
+            b.mass.reservoir_out_kg > 0.0,
+            "{tag}: the pump delivers nothing"
+        );
+        assert!(
+            b.energy.heat_released_j > 0.5 * b.energy.fuel_energy_j,
+            "{tag}: {:?}",
+            b.energy
+        );
         assert!(b.energy.heat_released_j <= b.energy.fuel_energy_j, "{tag}");
 
         // The combustion valve stays latched through the injection and lifts off after the
@@ -259,16 +342,29 @@ fn spark_driven_stroke_closes_both_balances() {
         assert!(!lift_offs.is_empty(), "{tag}: no lift-off");
         let (t_lift, tr, y_lift) = lift_offs[0];
         assert_eq!(tr.label(), "lift_off");
-        assert!(*t_lift > t_spark, "{tag}: lift-off at {t_lift} before the spark");
+        assert!(
+            *t_lift > t_spark,
+            "{tag}: lift-off at {t_lift} before the spark"
+        );
         let ev = run.engine.evaluate(y_lift).unwrap();
         let latch = run.engine.params().combustion_valve.latch_force_n;
-        let area = std::f64::consts::PI * run.engine.params().combustion_valve.head_radius_m.powi(2);
+        let area =
+            std::f64::consts::PI * run.engine.params().combustion_valve.head_radius_m.powi(2);
         let excess = (ev.pc_pa - ev.pe_pa) * area - latch;
-        assert!(excess.abs() < 1e-6 * latch, "{tag}: lift-off {excess:e} N off the threshold");
+        assert!(
+            excess.abs() < 1e-6 * latch,
+            "{tag}: lift-off {excess:e} N off the threshold"
+        );
         // The exhaust valve lifts only while its solenoid is on.
-        let ex =
-            run.transitions_of(Part::ExhaustValve).find(|(_, tr, _)| tr.label() == "lift_off").expect("exhaust opens");
-        assert!(ex.0 >= t_exhaust && ex.0 < t_exhaust + exhaust_s, "{tag}: exhaust lift-off at {}", ex.0);
+        let ex = run
+            .transitions_of(Part::ExhaustValve)
+            .find(|(_, tr, _)| tr.label() == "lift_off")
+            .expect("exhaust opens");
+        assert!(
+            ex.0 >= t_exhaust && ex.0 < t_exhaust + exhaust_s,
+            "{tag}: exhaust lift-off at {}",
+            ex.0
+        );
         println!(
             "{tag}: E_c {:.3} J, residual {:.2e} J = {r:.2e} of it, mass {:.1e}, reservoir {:.4e} kg, lift-off {t_lift:.6} s, steps {}",
             b.energy.fuel_energy_j, b.energy.residual_j, b.mass.relative, b.mass.reservoir_out_kg, run.solver.stats().steps
@@ -276,7 +372,10 @@ fn spark_driven_stroke_closes_both_balances() {
         delivered.push(b.mass.reservoir_out_kg);
     }
     // The two methods integrate the same stroke.
-    assert!((delivered[0] / delivered[1] - 1.0).abs() < 1e-5, "{delivered:?}");
+    assert!(
+        (delivered[0] / delivered[1] - 1.0).abs() < 1e-5,
+        "{delivered:?}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -288,8 +387,12 @@ fn choked_injection_raises_chamber_pressure_at_the_closed_form_rate() {
     let prm = PlantParams::default();
     let (g, r) = (prm.gas.gamma_c, prm.gas.r_j_per_kg_k);
     let gs = prm.gas.gamma_supply;
-    let (ps, ts, vc, cda) =
-        (prm.supply.pressure_pa, prm.supply.temperature_k, prm.combustion_chamber.volume_m3, prm.injector.cd_area_m2);
+    let (ps, ts, vc, cda) = (
+        prm.supply.pressure_pa,
+        prm.supply.temperature_k,
+        prm.combustion_chamber.volume_m3,
+        prm.injector.cd_area_m2,
+    );
     // (8), (10) with the supply's gas, written out here rather than taken from the crate.
     let c1 = (gs / r * (2.0 / (gs + 1.0)).powf((gs + 1.0) / (gs - 1.0))).sqrt();
     let critical = (2.0 / (gs + 1.0)).powf(gs / (gs - 1.0));
@@ -298,11 +401,19 @@ fn choked_injection_raises_chamber_pressure_at_the_closed_form_rate() {
     let c2 = (2.0 * gs / (r * (gs - 1.0))).sqrt();
     let subsonic_rate = |pc: f64| {
         let x = pc / ps;
-        g * r * ts * cda * c2 * ps / ts.sqrt() * x.powf(1.0 / gs) * (1.0 - x.powf((gs - 1.0) / gs)).sqrt() / vc
+        g * r * ts * cda * c2 * ps / ts.sqrt()
+            * x.powf(1.0 / gs)
+            * (1.0 - x.powf((gs - 1.0) / gs)).sqrt()
+            / vc
     };
 
-    let mut run =
-        Run::start(prm.clone(), Configuration::Chamber, injector_open(), options(Method::Rodas4, 1e-10), |_, _| {});
+    let mut run = Run::start(
+        prm.clone(),
+        Configuration::Chamber,
+        injector_open(),
+        options(Method::Rodas4, 1e-10),
+        |_, _| {},
+    );
     let i_u = run.engine.layout().c + 1;
     // dP_c/dt at the state y, from the engine alone: P_c is linear in the chamber's internal
     // energy, so a central difference of evaluate() along the right-hand side is exact for any
@@ -327,30 +438,48 @@ fn choked_injection_raises_chamber_pressure_at_the_closed_form_rate() {
         let rate = rate_at(&run.engine, &run.y);
         let band_edge = ps * (1.0 - prm.flow.regularisation_band);
         if pc <= critical * ps {
-            assert!((rate / choked_rate - 1.0).abs() < 1e-12, "t {t}: P_c {pc}: {rate} vs {choked_rate}");
+            assert!(
+                (rate / choked_rate - 1.0).abs() < 1e-12,
+                "t {t}: P_c {pc}: {rate} vs {choked_rate}"
+            );
             choked_states += 1;
             samples.push((t, pc));
         } else if pc < band_edge {
             let exact = subsonic_rate(pc);
-            assert!((rate / exact - 1.0).abs() < 1e-12, "t {t}: P_c {pc}: {rate} vs subsonic {exact}");
+            assert!(
+                (rate / exact - 1.0).abs() < 1e-12,
+                "t {t}: P_c {pc}: {rate} vs subsonic {exact}"
+            );
             assert!(rate < choked_rate);
             subsonic_states += 1;
         }
     }
-    println!("choked dP_c/dt = {choked_rate:.6e} Pa/s up to {:.0} Pa", critical * ps);
-    assert!(choked_states >= 10 && subsonic_states >= 5, "{choked_states} choked, {subsonic_states} subsonic");
+    println!(
+        "choked dP_c/dt = {choked_rate:.6e} Pa/s up to {:.0} Pa",
+        critical * ps
+    );
+    assert!(
+        choked_states >= 10 && subsonic_states >= 5,
+        "{choked_states} choked, {subsonic_states} subsonic"
+    );
     // The same rate from the integrated trajectory, as finite differences.
     let (t0, p0) = samples[0];
     for &(t, p) in &samples[1..] {
         let fd = (p - p0) / (t - t0);
-        assert!((fd / choked_rate - 1.0).abs() < 1e-6, "[{t0}, {t}]: {fd} vs {choked_rate}");
+        assert!(
+            (fd / choked_rate - 1.0).abs() < 1e-6,
+            "[{t0}, {t}]: {fd} vs {choked_rate}"
+        );
     }
     // Independently of the chamber's temperature: a hot chamber at the same pressure fills at
     // the same rate while choked.
     let mut y = run.y0.clone();
     set_chamber(&run.engine, &mut y, 2.5e5, 1500.0);
     let rate = rate_at(&run.engine, &y);
-    assert!((rate / choked_rate - 1.0).abs() < 1e-12, "hot chamber: {rate} vs {choked_rate}");
+    assert!(
+        (rate / choked_rate - 1.0).abs() < 1e-12,
+        "hot chamber: {rate} vs {choked_rate}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -366,24 +495,34 @@ fn combustion_valve_lifts_off_exactly_at_the_latch_threshold() {
         let area = std::f64::consts::PI * v.head_radius_m.powi(2);
         // In the open-chamber test the valve discharges to the atmosphere: P_e = P_atm.
         let threshold = prm.ambient.pressure_pa + (v.latch_force_n + em_force_n) / area;
-        for (factor, held_shut, lifts) in
-            [(1.0 - 1e-9, false, false), (1.0 + 1e-9, false, true), (1.0 + 1e-3, true, false)]
-        {
+        for (factor, held_shut, lifts) in [
+            (1.0 - 1e-9, false, false),
+            (1.0 + 1e-9, false, true),
+            (1.0 + 1e-3, true, false),
+        ] {
             let mut engine = Engine::new(prm.clone(), Configuration::OpenChamber).unwrap();
             let mut y = engine.initial_state();
             set_chamber(&engine, &mut y, factor * threshold, 900.0);
             let pc = engine.evaluate(&y).unwrap().pc_pa;
             assert!((pc / (factor * threshold) - 1.0).abs() < 1e-14);
-            engine.set_inputs(Inputs { combustion_valve_held_shut: held_shut, ..Inputs::default() });
+            engine.set_inputs(Inputs {
+                combustion_valve_held_shut: held_shut,
+                ..Inputs::default()
+            });
             let settled = engine.settle(&mut y).unwrap();
-            let tag = format!("F_EM {em_force_n} N, P_c = {factor} threshold, held shut {held_shut}");
+            let tag =
+                format!("F_EM {em_force_n} N, P_c = {factor} threshold, held shut {held_shut}");
             let want = if lifts { Contact::Free } else { Contact::Lower };
             assert_eq!(engine.contact(Part::CombustionValve), want, "{tag}");
             assert_eq!(settled.len(), lifts as usize, "{tag}: {settled:?}");
             if lifts {
                 assert_eq!(settled[0].label(), "lift_off");
                 let i = engine.layout().combustion_valve.unwrap();
-                assert_eq!((y[i], y[i + 1]), (0.0, 0.0), "lifts off from rest on its seat");
+                assert_eq!(
+                    (y[i], y[i + 1]),
+                    (0.0, 0.0),
+                    "lifts off from rest on its seat"
+                );
             }
         }
     }
@@ -398,8 +537,13 @@ fn filling_chamber_lifts_the_valve_at_the_instant_it_crosses_the_threshold() {
     let area = std::f64::consts::PI * prm.combustion_valve.head_radius_m.powi(2);
     let threshold = prm.ambient.pressure_pa + 55.0 / area;
     assert!(threshold < 0.95 * prm.supply.pressure_pa);
-    let mut run =
-        Run::start(prm, Configuration::OpenChamber, injector_open(), options(Method::Rodas4, 1e-9), |_, _| {});
+    let mut run = Run::start(
+        prm,
+        Configuration::OpenChamber,
+        injector_open(),
+        options(Method::Rodas4, 1e-9),
+        |_, _| {},
+    );
     let mut below_until_lift = true;
     let mut lifted = false;
     run.run_to(0.040, |s, e| {
@@ -410,12 +554,25 @@ fn filling_chamber_lifts_the_valve_at_the_instant_it_crosses_the_threshold() {
             lifted = true;
         }
     });
-    assert!(below_until_lift, "a step passed the threshold with the valve still seated");
-    let (t, tr, y) = run.transitions_of(Part::CombustionValve).next().expect("the valve lifts off").clone();
+    assert!(
+        below_until_lift,
+        "a step passed the threshold with the valve still seated"
+    );
+    let (t, tr, y) = run
+        .transitions_of(Part::CombustionValve)
+        .next()
+        .expect("the valve lifts off")
+        .clone();
     assert_eq!((tr.from, tr.to), (Contact::Lower, Contact::Free));
     let pc = run.engine.evaluate(&y).unwrap().pc_pa;
-    println!("lift-off at t = {t:.9} s, P_c / threshold - 1 = {:.1e}", pc / threshold - 1.0);
-    assert!((pc / threshold - 1.0).abs() < 1e-9, "lift-off at t = {t} with P_c {pc} vs {threshold}");
+    println!(
+        "lift-off at t = {t:.9} s, P_c / threshold - 1 = {:.1e}",
+        pc / threshold - 1.0
+    );
+    assert!(
+        (pc / threshold - 1.0).abs() < 1e-9,
+        "lift-off at t = {t} with P_c {pc} vs {threshold}"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -424,12 +581,18 @@ fn filling_chamber_lifts_the_valve_at_the_instant_it_crosses_the_threshold() {
 
 /// The unit suffix of a state name, the longest of those allowed.
 fn unit_of(name: &str) -> Option<&'static str> {
-    ["_m3_per_s", "_m_per_s", "_kg", "_j", "_w", "_m3", "_m"].into_iter().find(|u| name.ends_with(u))
+    ["_m3_per_s", "_m_per_s", "_kg", "_j", "_w", "_m3", "_m"]
+        .into_iter()
+        .find(|u| name.ends_with(u))
 }
 
 #[test]
 fn every_state_has_a_unique_name_with_its_unit() {
-    for configuration in [Configuration::Chamber, Configuration::OpenChamber, Configuration::Device] {
+    for configuration in [
+        Configuration::Chamber,
+        Configuration::OpenChamber,
+        Configuration::Device,
+    ] {
         let mut engine = Engine::new(PlantParams::default(), configuration).unwrap();
         let y = engine.initial_state();
         let l = engine.layout().clone();
@@ -437,12 +600,24 @@ fn every_state_has_a_unique_name_with_its_unit() {
         assert_eq!(l.names.len(), engine.dimension(), "{tag}");
         assert_eq!(l.scales.len(), engine.dimension(), "{tag}");
         assert_eq!(y.len(), engine.dimension(), "{tag}");
-        let names: Vec<&str> = (0..engine.dimension()).map(|i| engine.state_name(i)).collect();
+        let names: Vec<&str> = (0..engine.dimension())
+            .map(|i| engine.state_name(i))
+            .collect();
         assert_eq!(names, l.names, "{tag}");
         for (i, n) in names.iter().enumerate() {
-            assert!(!n.is_empty() && unit_of(n).is_some_and(|u| n.len() > u.len()), "{tag}: state {i} '{n}'");
-            assert_eq!(names.iter().filter(|m| *m == n).count(), 1, "{tag}: '{n}' twice");
-            assert!(l.scales[i] > 0.0 && l.scales[i].is_finite(), "{tag}: scale of {n}");
+            assert!(
+                !n.is_empty() && unit_of(n).is_some_and(|u| n.len() > u.len()),
+                "{tag}: state {i} '{n}'"
+            );
+            assert_eq!(
+                names.iter().filter(|m| *m == n).count(),
+                1,
+                "{tag}: '{n}' twice"
+            );
+            assert!(
+                l.scales[i] > 0.0 && l.scales[i].is_finite(),
+                "{tag}: scale of {n}"
+            );
         }
         // Each quantity carries the unit of what sits at its index.
         let unit = |i: usize| unit_of(names[i]).unwrap();
@@ -459,27 +634,48 @@ fn every_state_has_a_unique_name_with_its_unit() {
             }
         }
         for k in 0..acc::COUNT {
-            let mass = matches!(k, acc::SUPPLY_MASS | acc::ATMOSPHERE_MASS | acc::RESERVOIR_MASS);
+            let mass = matches!(
+                k,
+                acc::SUPPLY_MASS | acc::ATMOSPHERE_MASS | acc::RESERVOIR_MASS
+            );
             expect.push((l.accumulators + k, if mass { "_kg" } else { "_j" }));
         }
-        assert_eq!(expect.len(), engine.dimension(), "{tag}: every state is accounted for");
+        assert_eq!(
+            expect.len(),
+            engine.dimension(),
+            "{tag}: every state is accounted for"
+        );
         for (i, u) in expect {
             assert_eq!(unit(i), u, "{tag}: state {i} '{}'", names[i]);
         }
         // Second-order pairs: the rate is named after its position, and is its derivative.
-        for i in [Some(l.q), l.combustion_valve, l.piston, l.exhaust_valve].into_iter().flatten() {
+        for i in [Some(l.q), l.combustion_valve, l.piston, l.exhaust_valve]
+            .into_iter()
+            .flatten()
+        {
             let (pos, vel) = (names[i], names[i + 1]);
             let stem = pos.strip_suffix(unit(i)).unwrap();
-            assert!(vel.starts_with(&format!("{stem}_dot_")), "{tag}: '{vel}' is not the rate of '{pos}'");
+            assert!(
+                vel.starts_with(&format!("{stem}_dot_")),
+                "{tag}: '{vel}' is not the rate of '{pos}'"
+            );
         }
         // The event functions and the outputs are named too.
-        let events: Vec<&str> = (0..engine.event_count()).map(|i| engine.event_name(i)).collect();
+        let events: Vec<&str> = (0..engine.event_count())
+            .map(|i| engine.event_name(i))
+            .collect();
         for e in &events {
-            assert!(!e.is_empty() && *e != "?" && events.iter().filter(|f| *f == e).count() == 1, "{tag}: {events:?}");
+            assert!(
+                !e.is_empty() && *e != "?" && events.iter().filter(|f| *f == e).count() == 1,
+                "{tag}: {events:?}"
+            );
         }
         let outputs = engine.output_names();
         for o in outputs {
-            assert!(outputs.iter().filter(|p| *p == o).count() == 1, "{tag}: {outputs:?}");
+            assert!(
+                outputs.iter().filter(|p| *p == o).count() == 1,
+                "{tag}: {outputs:?}"
+            );
         }
     }
     // The piston's rate is the derivative of its volume (units agree in the right-hand side).
@@ -502,10 +698,19 @@ fn open_chamber_combustion_reproduces_the_papers_charge_energy() {
     let mut prm = PlantParams::default();
     prm.combustion.charge_basis = ChargeBasis::ChamberMass;
     let dh = prm.combustion.heating_value_j_per_kg;
-    let mut run =
-        Run::start(prm, Configuration::OpenChamber, injector_open(), options(Method::Rodas4, 1e-8), |_, _| {});
+    let mut run = Run::start(
+        prm,
+        Configuration::OpenChamber,
+        injector_open(),
+        options(Method::Rodas4, 1e-8),
+        |_, _| {},
+    );
     run.run_to(0.040, |_, _| {});
-    assert_eq!(run.engine.contact(Part::CombustionValve), Contact::Lower, "latched through the injection");
+    assert_eq!(
+        run.engine.contact(Part::CombustionValve),
+        Contact::Lower,
+        "latched through the injection"
+    );
     run.apply(Some(Inputs::default()), true);
     let spark = run.sparks[0];
     // `E_c = dH_r m_c(t_s)`: all the gas in the chamber.
@@ -518,16 +723,31 @@ fn open_chamber_combustion_reproduces_the_papers_charge_energy() {
         spark.charge_energy_j
     );
 
-    println!("E_c {:.3} J from m_c(t_s) = {:.4e} kg", spark.charge_energy_j, spark.charge_kg);
+    println!(
+        "E_c {:.3} J from m_c(t_s) = {:.4e} kg",
+        spark.charge_energy_j, spark.charge_kg
+    );
     // The combustion then opens the valve and the chamber discharges; both balances close.
     run.run_to(0.060, |_, _| {});
-    assert!(run.transitions_of(Part::CombustionValve).any(|(t, tr, _)| *t > 0.040 && tr.label() == "lift_off"));
+    assert!(run
+        .transitions_of(Part::CombustionValve)
+        .any(|(t, tr, _)| *t > 0.040 && tr.label() == "lift_off"));
     let b = run.balance();
     assert!(b.mass.relative < 1e-10, "{:?}", b.mass);
-    assert!((b.energy.residual_j / b.energy.fuel_energy_j).abs() < 1e-6, "{:?}", b.energy);
-    println!("effective heat release {:.2} J, residual {:.2e} J", b.energy.heat_released_j, b.energy.residual_j);
+    assert!(
+        (b.energy.residual_j / b.energy.fuel_energy_j).abs() < 1e-6,
+        "{:?}",
+        b.energy
+    );
+    println!(
+        "effective heat release {:.2} J, residual {:.2e} J",
+        b.energy.heat_released_j, b.energy.residual_j
+    );
     // Charge leaving unburned releases nothing: the effective heat release is below E_c.
-    assert!(b.energy.heat_released_j < spark.charge_energy_j && b.energy.heat_released_j > 0.5 * spark.charge_energy_j);
+    assert!(
+        b.energy.heat_released_j < spark.charge_energy_j
+            && b.energy.heat_released_j > 0.5 * spark.charge_energy_j
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -547,11 +767,22 @@ fn balance_over_a_window_counts_only_its_own_impacts() {
     );
     run.run_to(0.1, |_, _| {});
     // The piston hit V_e,min on its first return stroke, before the window starts.
-    let (t_impact, tr, _) = run.transitions_of(Part::Piston).next().expect("an impact").clone();
-    assert!(t_impact < 0.1 && tr.impact_loss_j > 1.0, "{t_impact} {tr:?}");
+    let (t_impact, tr, _) = run
+        .transitions_of(Part::Piston)
+        .next()
+        .expect("an impact")
+        .clone();
+    assert!(
+        t_impact < 0.1 && tr.impact_loss_j > 1.0,
+        "{t_impact} {tr:?}"
+    );
     let y_mid = run.y.clone();
     run.run_to(0.2, |_, _| {});
-    assert_eq!(run.transitions_of(Part::Piston).count(), 1, "no impact inside the window");
+    assert_eq!(
+        run.transitions_of(Part::Piston).count(),
+        1,
+        "no impact inside the window"
+    );
     let whole = run.balance();
     assert!(whole.energy.residual_j.abs() < 1e-6, "{:?}", whole.energy);
     let window = run.engine.balance(&y_mid, &run.y, 0.0);

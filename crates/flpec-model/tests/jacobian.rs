@@ -83,7 +83,15 @@ struct Laws {
 
 fn laws(prm: &PlantParams) -> Laws {
     let band = prm.flow.regularisation_band;
-    let law = |gamma| FlowLaw::new(Gas { gamma, r_j_per_kg_k: prm.gas.r_j_per_kg_k }, band);
+    let law = |gamma| {
+        FlowLaw::new(
+            Gas {
+                gamma,
+                r_j_per_kg_k: prm.gas.r_j_per_kg_k,
+            },
+            band,
+        )
+    };
     Laws {
         c: law(prm.gas.gamma_c),
         e: law(prm.gas.gamma_e),
@@ -101,7 +109,12 @@ fn branches(engine: &Engine, laws: &Laws, m_spark: Option<f64>, y: &[f64]) -> Op
     let l = engine.layout();
     let patm = prm.ambient.pressure_pa;
     let mut b = vec![
-        flow_branch(&laws.supply, prm.injector.cd_area_m2, prm.supply.pressure_pa, ev.pc_pa),
+        flow_branch(
+            &laws.supply,
+            prm.injector.cd_area_m2,
+            prm.supply.pressure_pa,
+            ev.pc_pa,
+        ),
         flow_branch(&laws.air, prm.breathe_in.cd_area_m2, patm, ev.pc_pa),
     ];
     if l.combustion_valve.is_some() {
@@ -119,8 +132,18 @@ fn branches(engine: &Engine, laws: &Laws, m_spark: Option<f64>, y: &[f64]) -> Op
     }
     if l.p.is_some() {
         let crack = prm.pump.cracking_pa;
-        b.push(flow_branch(&laws.air, prm.pump.inlet_cd_area_m2, patm, ev.pp_pa + crack));
-        b.push(flow_branch(&laws.p, prm.pump.outlet_cd_area_m2, ev.pp_pa, prm.supply.pressure_pa + crack));
+        b.push(flow_branch(
+            &laws.air,
+            prm.pump.inlet_cd_area_m2,
+            patm,
+            ev.pp_pa + crack,
+        ));
+        b.push(flow_branch(
+            &laws.p,
+            prm.pump.outlet_cd_area_m2,
+            ev.pp_pa,
+            prm.supply.pressure_pa + crack,
+        ));
     }
     if let Some(ms) = m_spark {
         b.push(300 + (y[l.c] / ms < 1.0) as i32);
@@ -129,7 +152,8 @@ fn branches(engine: &Engine, laws: &Laws, m_spark: Option<f64>, y: &[f64]) -> Op
 }
 
 fn engine_area(r: f64, r_stem: f64, x: f64) -> f64 {
-    (2.0 * std::f64::consts::PI * r * x.max(0.0)).min(std::f64::consts::PI * (r * r - r_stem * r_stem))
+    (2.0 * std::f64::consts::PI * r * x.max(0.0))
+        .min(std::f64::consts::PI * (r * r - r_stem * r_stem))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -161,13 +185,27 @@ struct Coverage {
 fn analytic(engine: &Engine, y: &[f64]) -> Vec<f64> {
     let n = y.len();
     let mut jac = vec![f64::NAN; n * n];
-    engine.jacobian(0.0, y, &mut jac).expect("the engine has an analytic Jacobian").expect("physical state");
-    assert!(jac.iter().all(|v| v.is_finite()), "every entry written and finite");
+    engine
+        .jacobian(0.0, y, &mut jac)
+        .expect("the engine has an analytic Jacobian")
+        .expect("physical state");
+    assert!(
+        jac.iter().all(|v| v.is_finite()),
+        "every entry written and finite"
+    );
     jac
 }
 
 /// Compare `jac` (row-major) with central differences at `y`; record into `cov`.
-fn compare(engine: &Engine, laws: &Laws, m_spark: Option<f64>, y: &[f64], jac: &[f64], tag: &str, cov: &mut Coverage) {
+fn compare(
+    engine: &Engine,
+    laws: &Laws,
+    m_spark: Option<f64>,
+    y: &[f64],
+    jac: &[f64],
+    tag: &str,
+    cov: &mut Coverage,
+) {
     let n = y.len();
     let a = engine.layout().accumulators;
     let s: Vec<f64> = (0..n).map(|i| engine.absolute_tolerance_scale(i)).collect();
@@ -195,7 +233,10 @@ fn compare(engine: &Engine, laws: &Laws, m_spark: Option<f64>, y: &[f64], jac: &
             let fd_zero = ok && f[0] == f[1] && f[2] == f[3];
             let an_zero = (0..n).all(|i| jac[i * n + j] == 0.0);
             if !(fd_zero && an_zero) {
-                cov.failures.push(format!("{tag}: column {j} ({}) of an accumulator is not zero", engine.state_name(j)));
+                cov.failures.push(format!(
+                    "{tag}: column {j} ({}) of an accumulator is not zero",
+                    engine.state_name(j)
+                ));
             }
             continue;
         }
@@ -222,7 +263,11 @@ fn compare(engine: &Engine, laws: &Laws, m_spark: Option<f64>, y: &[f64], jac: &
             let rel = if scale > 0.0 { err / scale } else { 0.0 };
             if rel > cov.worst {
                 cov.worst = rel;
-                cov.worst_at = format!("{tag}: d({})/d({})", engine.state_name(i), engine.state_name(j));
+                cov.worst_at = format!(
+                    "{tag}: d({})/d({})",
+                    engine.state_name(i),
+                    engine.state_name(j)
+                );
             }
             if err > TOLERANCE * fd[i].abs() + COLUMN_TOLERANCE * scale + noise {
                 cov.failures.push(format!(
@@ -246,11 +291,24 @@ fn compare(engine: &Engine, laws: &Laws, m_spark: Option<f64>, y: &[f64], jac: &
         Part::Piston => engine.layout().piston.is_some(),
         Part::ExhaustValve => engine.layout().exhaust_valve.is_some(),
     };
-    cov.at_stop += parts.iter().filter(|p| present(p)).any(|&p| engine.contact(p) != Contact::Free) as usize;
-    cov.moving += parts.iter().filter(|p| present(p)).any(|&p| engine.contact(p) == Contact::Free) as usize;
+    cov.at_stop += parts
+        .iter()
+        .filter(|p| present(p))
+        .any(|&p| engine.contact(p) != Contact::Free) as usize;
+    cov.moving += parts
+        .iter()
+        .filter(|p| present(p))
+        .any(|&p| engine.contact(p) == Contact::Free) as usize;
 }
 
-fn check(engine: &Engine, laws: &Laws, m_spark: Option<f64>, y: &[f64], tag: &str, cov: &mut Coverage) {
+fn check(
+    engine: &Engine,
+    laws: &Laws,
+    m_spark: Option<f64>,
+    y: &[f64],
+    tag: &str,
+    cov: &mut Coverage,
+) {
     let jac = analytic(engine, y);
     compare(engine, laws, m_spark, y, &jac, tag, cov);
 }
@@ -275,30 +333,63 @@ impl Run {
         let mut y = engine.initial_state();
         engine.set_inputs(inputs);
         engine.settle(&mut y).unwrap();
-        let options = Options { method: Method::Rodas4, rtol: 1e-8, atol: 1e-11, ..Options::default() };
+        let options = Options {
+            method: Method::Rodas4,
+            rtol: 1e-8,
+            atol: 1e-11,
+            ..Options::default()
+        };
         let solver = Solver::new(&engine, options, 0.0, &y).unwrap();
-        let mut run = Run { engine, solver, y, laws, m_spark: None, cov: Coverage::default() };
+        let mut run = Run {
+            engine,
+            solver,
+            y,
+            laws,
+            m_spark: None,
+            cov: Coverage::default(),
+        };
         run.check_here("start");
         run
     }
 
     fn check_here(&mut self, what: &str) {
         let y = self.solver.y().to_vec();
-        let tag = format!("{:?} t = {:.6} s ({what})", self.engine.configuration(), self.solver.t());
-        check(&self.engine, &self.laws, self.m_spark, &y, &tag, &mut self.cov);
+        let tag = format!(
+            "{:?} t = {:.6} s ({what})",
+            self.engine.configuration(),
+            self.solver.t()
+        );
+        check(
+            &self.engine,
+            &self.laws,
+            self.m_spark,
+            &y,
+            &tag,
+            &mut self.cov,
+        );
     }
 
     fn run_to(&mut self, t_stop: f64) {
         self.solver.set_stop_time(t_stop).unwrap();
         loop {
-            let outcome = self.solver.step(&self.engine).unwrap_or_else(|e| panic!("{e}"));
+            let outcome = self
+                .solver
+                .step(&self.engine)
+                .unwrap_or_else(|e| panic!("{e}"));
             self.check_here("step");
             match outcome {
                 StepOutcome::Event => {
                     let t = self.solver.t();
                     self.y.copy_from_slice(self.solver.y());
-                    let fired: Vec<usize> = self.solver.located_events().iter().map(|e| e.index).collect();
-                    self.engine.settle_after_events(&mut self.y, &fired).unwrap();
+                    let fired: Vec<usize> = self
+                        .solver
+                        .located_events()
+                        .iter()
+                        .map(|e| e.index)
+                        .collect();
+                    self.engine
+                        .settle_after_events(&mut self.y, &fired)
+                        .unwrap();
                     self.solver.reset(&self.engine, t, &self.y).unwrap();
                     self.check_here("settled");
                 }
@@ -339,28 +430,50 @@ impl Run {
             c.at_stop,
             c.moving
         );
-        assert!(c.failures.is_empty(), "{what}: {} failures, first: {:#?}", c.failures.len(), &c.failures[..c.failures.len().min(10)]);
-        assert!(c.columns_compared > 5 * c.columns_skipped, "{what}: too many columns skipped: {c:?}");
+        assert!(
+            c.failures.is_empty(),
+            "{what}: {} failures, first: {:#?}",
+            c.failures.len(),
+            &c.failures[..c.failures.len().min(10)]
+        );
+        assert!(
+            c.columns_compared > 5 * c.columns_skipped,
+            "{what}: too many columns skipped: {c:?}"
+        );
         c
     }
 }
 
 fn injector_open() -> Inputs {
-    Inputs { injector_open: true, ..Inputs::default() }
+    Inputs {
+        injector_open: true,
+        ..Inputs::default()
+    }
 }
 
 #[test]
 fn chamber_filling_through_the_injector() {
-    let mut run = Run::start(PlantParams::default(), Configuration::Chamber, injector_open());
+    let mut run = Run::start(
+        PlantParams::default(),
+        Configuration::Chamber,
+        injector_open(),
+    );
     run.run_to(0.2);
     let c = run.finish("chamber");
     assert!(c.states >= 30, "{c:?}");
-    assert!(c.choked >= 5 && c.subsonic >= 5 && c.band >= 3, "every branch of the injector: {c:?}");
+    assert!(
+        c.choked >= 5 && c.subsonic >= 5 && c.band >= 3,
+        "every branch of the injector: {c:?}"
+    );
 }
 
 #[test]
 fn open_chamber_before_and_after_lift_off() {
-    let mut run = Run::start(PlantParams::default(), Configuration::OpenChamber, injector_open());
+    let mut run = Run::start(
+        PlantParams::default(),
+        Configuration::OpenChamber,
+        injector_open(),
+    );
     run.run_to(0.040);
     let before = run.cov.states;
     assert_eq!(run.engine.contact(Part::CombustionValve), Contact::Lower);
@@ -369,24 +482,40 @@ fn open_chamber_before_and_after_lift_off() {
     run.run_to(0.070);
     let c = run.finish("open chamber");
     assert!(before >= 10 && c.states - before >= 30, "{c:?}");
-    assert!(c.moving >= 10 && c.at_stop >= before, "the valve seated and moving: {c:?}");
+    assert!(
+        c.moving >= 10 && c.at_stop >= before,
+        "the valve seated and moving: {c:?}"
+    );
     assert!(c.choked >= 5 && c.subsonic >= 5, "{c:?}");
 }
 
 #[test]
 fn device_through_a_spark_driven_stroke_with_the_exhaust() {
-    let mut run = Run::start(PlantParams::default(), Configuration::Device, injector_open());
+    let mut run = Run::start(
+        PlantParams::default(),
+        Configuration::Device,
+        injector_open(),
+    );
     run.run_to(0.040);
     run.apply(Inputs::default(), true);
     run.run_to(0.050);
-    run.apply(Inputs { exhaust_solenoid_on: true, ..Inputs::default() }, false);
+    run.apply(
+        Inputs {
+            exhaust_solenoid_on: true,
+            ..Inputs::default()
+        },
+        false,
+    );
     run.run_to(0.065);
     run.apply(Inputs::default(), false);
     run.run_to(0.090);
     let c = run.finish("device");
     assert!(c.states >= 200, "{c:?}");
     assert!(c.moving >= 100 && c.at_stop >= 100, "{c:?}");
-    assert!(c.choked >= 10 && c.subsonic >= 10 && c.band >= 3 && c.reverse_flow >= 3, "{c:?}");
+    assert!(
+        c.choked >= 10 && c.subsonic >= 10 && c.band >= 3 && c.reverse_flow >= 3,
+        "{c:?}"
+    );
 }
 
 #[test]
@@ -394,26 +523,47 @@ fn the_comparison_catches_a_wrong_entry() {
     // One entry of a correct Jacobian off by 1e-3 of itself, at a state (the piston in flight)
     // where every column is compared and agrees, must be reported; so must a dropped entry and
     // a non-zero entry in an accumulator's column.
-    let mut run = Run::start(PlantParams::default(), Configuration::Device, injector_open());
+    let mut run = Run::start(
+        PlantParams::default(),
+        Configuration::Device,
+        injector_open(),
+    );
     run.run_to(0.040);
     run.apply(Inputs::default(), true);
     run.run_to(0.047);
     let (engine, y, m_spark) = (&run.engine, run.solver.y().to_vec(), run.m_spark);
     let n = y.len();
-    let (pi, e, acc0) = (engine.layout().piston.unwrap(), engine.layout().e.unwrap(), engine.layout().accumulators);
+    let (pi, e, acc0) = (
+        engine.layout().piston.unwrap(),
+        engine.layout().e.unwrap(),
+        engine.layout().accumulators,
+    );
     assert_eq!(engine.contact(Part::Piston), Contact::Free);
     let jac = analytic(engine, &y);
     let mut ok = Coverage::default();
     compare(engine, &run.laws, m_spark, &y, &jac, "correct", &mut ok);
-    assert!(ok.failures.is_empty() && ok.columns_compared >= 13, "{ok:?}");
+    assert!(
+        ok.failures.is_empty() && ok.columns_compared >= 13,
+        "{ok:?}"
+    );
     // d(V_e'')/d(V_e) = -k/M off by 1e-3; d(V_e'')/d(U_e) dropped; an accumulator's column
     // not zero.
     for (i, j, change) in [(pi + 1, pi, 1e-3), (pi + 1, e + 1, -1.0), (e, acc0, 1.0)] {
         let mut bad = jac.clone();
-        bad[i * n + j] += change * if bad[i * n + j] != 0.0 { bad[i * n + j] } else { 1.0 };
+        bad[i * n + j] += change
+            * if bad[i * n + j] != 0.0 {
+                bad[i * n + j]
+            } else {
+                1.0
+            };
         assert!(bad[i * n + j] != jac[i * n + j]);
         let mut cov = Coverage::default();
         compare(engine, &run.laws, m_spark, &y, &bad, "corrupted", &mut cov);
-        assert_eq!(cov.failures.len(), 1, "entry ({i}, {j}) changed by {change}: {:?}", cov.failures);
+        assert_eq!(
+            cov.failures.len(),
+            1,
+            "entry ({i}, {j}) changed by {change}: {:?}",
+            cov.failures
+        );
     }
 }

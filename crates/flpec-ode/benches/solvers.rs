@@ -14,38 +14,81 @@ use std::time::{Duration, Instant};
 type Run = fn(Method) -> Stats;
 
 fn decay(m: Method) -> Stats {
-    let o = Options { method: m, rtol: 1e-8, atol: 1e-10, ..Options::default() };
-    integrate(&ExponentialDecay::standard(), o, 0.0, &[1.0; 3], 5.0).expect("decay").stats()
+    let o = Options {
+        method: m,
+        rtol: 1e-8,
+        atol: 1e-10,
+        ..Options::default()
+    };
+    integrate(&ExponentialDecay::standard(), o, 0.0, &[1.0; 3], 5.0)
+        .expect("decay")
+        .stats()
 }
 
 fn oscillator(m: Method) -> Stats {
-    let o = Options { method: m, rtol: 1e-8, atol: 1e-10, ..Options::default() };
-    integrate(&HarmonicOscillator { omega_rad_per_s: 1.0 }, o, 0.0, &[1.0, 0.0], 20.0).expect("oscillator").stats()
+    let o = Options {
+        method: m,
+        rtol: 1e-8,
+        atol: 1e-10,
+        ..Options::default()
+    };
+    integrate(
+        &HarmonicOscillator {
+            omega_rad_per_s: 1.0,
+        },
+        o,
+        0.0,
+        &[1.0, 0.0],
+        20.0,
+    )
+    .expect("oscillator")
+    .stats()
 }
 
 fn ball(m: Method) -> Stats {
-    let ball = Ball { direction: Direction::Falling };
+    let ball = Ball {
+        direction: Direction::Falling,
+    };
     let mut s = Solver::new(&ball, Options::with_method(m), 0.0, &[1.0, 0.0]).expect("ball");
     bounce(&mut s, &ball, 0.9, 10).expect("bounce");
     s.stats()
 }
 
 fn robertson(m: Method) -> Stats {
-    let o = Options { method: m, rtol: 1e-6, atol: 1e-10, ..Options::default() };
-    integrate(&Robertson, o, 0.0, &[1.0, 0.0, 0.0], 40.0).expect("robertson").stats()
+    let o = Options {
+        method: m,
+        rtol: 1e-6,
+        atol: 1e-10,
+        ..Options::default()
+    };
+    integrate(&Robertson, o, 0.0, &[1.0, 0.0, 0.0], 40.0)
+        .expect("robertson")
+        .stats()
 }
 
 fn chain_free(m: Method) -> Stats {
-    run_chain(&DeadVolumeChain::standard(), m, 0.1, None).expect("chain").0.stats()
+    run_chain(&DeadVolumeChain::standard(), m, 0.1, None)
+        .expect("chain")
+        .0
+        .stats()
 }
 
 fn chain_10khz(m: Method) -> Stats {
-    run_chain(&DeadVolumeChain::standard(), m, 0.1, Some(1e-4)).expect("chain").0.stats()
+    run_chain(&DeadVolumeChain::standard(), m, 0.1, Some(1e-4))
+        .expect("chain")
+        .0
+        .stats()
 }
 
 fn chain_10khz_analytic(m: Method) -> Stats {
-    let sys = DeadVolumeChain { analytic_jacobian: true, ..DeadVolumeChain::standard() };
-    run_chain(&sys, m, 0.1, Some(1e-4)).expect("chain").0.stats()
+    let sys = DeadVolumeChain {
+        analytic_jacobian: true,
+        ..DeadVolumeChain::standard()
+    };
+    run_chain(&sys, m, 0.1, Some(1e-4))
+        .expect("chain")
+        .0
+        .stats()
 }
 
 const CASES: [(&str, Run); 7] = [
@@ -71,7 +114,10 @@ fn time_per_run(run: Run, m: Method) -> Duration {
 
 fn summary() {
     println!();
-    println!("{:<32} {:<7} {:>7} {:>6} {:>8} {:>6} {:>6} {:>7} {:>11} {:>9}", "problem", "method", "steps", "rej", "rhs", "jac", "lu", "events", "time/run", "time/step");
+    println!(
+        "{:<32} {:<7} {:>7} {:>6} {:>8} {:>6} {:>6} {:>7} {:>11} {:>9}",
+        "problem", "method", "steps", "rej", "rhs", "jac", "lu", "events", "time/run", "time/step"
+    );
     for (name, run) in CASES {
         for m in Method::ALL {
             let s = run(m);
@@ -99,7 +145,10 @@ fn benches(c: &mut Criterion) {
     summary();
     for (name, run) in CASES {
         let mut group = c.benchmark_group(name);
-        group.sample_size(10).warm_up_time(Duration::from_millis(200)).measurement_time(Duration::from_millis(600));
+        group
+            .sample_size(10)
+            .warm_up_time(Duration::from_millis(200))
+            .measurement_time(Duration::from_millis(600));
         for m in Method::ALL {
             group.bench_function(m.name(), |b| b.iter(|| black_box(run(m))));
         }

@@ -27,9 +27,13 @@ pub enum RejectionCause {
 impl core::fmt::Display for RejectionCause {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            RejectionCause::ErrorTest { error_norm } => write!(f, "error test failed (norm {error_norm:.3e})"),
+            RejectionCause::ErrorTest { error_norm } => {
+                write!(f, "error test failed (norm {error_norm:.3e})")
+            }
             RejectionCause::NonPhysical(np) => write!(f, "non-physical trial state: {np}"),
-            RejectionCause::NonFinite { index, name } => write!(f, "non-finite trial value of state {index} ({name})"),
+            RejectionCause::NonFinite { index, name } => {
+                write!(f, "non-finite trial value of state {index} ({name})")
+            }
             RejectionCause::SingularMatrix => write!(f, "singular iteration matrix"),
         }
     }

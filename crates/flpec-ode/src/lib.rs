@@ -93,5 +93,5 @@ mod tableau;
 
 pub use error::{OdeError, RejectionCause};
 pub use options::{Method, Options};
-pub use solver::{LocatedEvent, Solver, StepOutcome, Stats};
+pub use solver::{LocatedEvent, Solver, Stats, StepOutcome};
 pub use system::{Direction, NonPhysical, System};

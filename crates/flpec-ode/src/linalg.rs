@@ -26,24 +26,41 @@ pub(crate) struct Singular;
 
 impl Lu {
     pub(crate) fn new(n: usize) -> Lu {
-        Lu { n, a: vec![0.0; n * n], piv: (0..n).collect(), inv_diag: vec![0.0; n] }
+        Lu {
+            n,
+            a: vec![0.0; n * n],
+            piv: (0..n).collect(),
+            inv_diag: vec![0.0; n],
+        }
     }
 
     /// Set `self.a` to `c I - J` for a row-major `J` (the Rosenbrock iteration matrix).
     #[cfg(test)]
     pub(crate) fn set_shifted_negative(&mut self, c: f64, jac_row_major: &[f64]) {
         let n = self.n;
-        let col_major: Vec<f64> = (0..n * n).map(|k| jac_row_major[(k % n) * n + k / n]).collect();
+        let col_major: Vec<f64> = (0..n * n)
+            .map(|k| jac_row_major[(k % n) * n + k / n])
+            .collect();
         let idx: Vec<usize> = (0..n).collect();
         self.set_shifted_negative_gathered(c, &col_major, n, &idx);
     }
 
     /// Set `self.a` to `c I - J[idx, idx]`: the rows and columns `idx` (of length `self.n`)
     /// of a column-major `n_full x n_full` matrix `J` (`jac[j * n_full + i] = J_ij`).
-    pub(crate) fn set_shifted_negative_gathered(&mut self, c: f64, jac_col_major: &[f64], n_full: usize, idx: &[usize]) {
+    pub(crate) fn set_shifted_negative_gathered(
+        &mut self,
+        c: f64,
+        jac_col_major: &[f64],
+        n_full: usize,
+        idx: &[usize],
+    ) {
         let n = self.n;
         debug_assert_eq!(idx.len(), n);
-        for (j, (&gj, a_col)) in idx.iter().zip(self.a.chunks_exact_mut(n.max(1))).enumerate() {
+        for (j, (&gj, a_col)) in idx
+            .iter()
+            .zip(self.a.chunks_exact_mut(n.max(1)))
+            .enumerate()
+        {
             let col = &jac_col_major[gj * n_full..(gj + 1) * n_full];
             for (a, &gi) in a_col.iter_mut().zip(idx) {
                 *a = -col[gi];
@@ -166,12 +183,16 @@ mod random_tests {
         let n = 25;
         let mut seed = 12345u64;
         let mut rand = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
         };
         let a: Vec<f64> = (0..n * n).map(|_| rand()).collect(); // row-major
         let x_true: Vec<f64> = (0..n).map(|i| i as f64 - 12.0).collect();
-        let mut b: Vec<f64> = (0..n).map(|i| (0..n).map(|j| a[i * n + j] * x_true[j]).sum()).collect();
+        let mut b: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|j| a[i * n + j] * x_true[j]).sum())
+            .collect();
         let minus_a: Vec<f64> = a.iter().map(|v| -v).collect();
         let mut lu = Lu::new(n);
         lu.set_shifted_negative(0.0, &minus_a);

@@ -38,7 +38,9 @@ impl Method {
     /// assert_eq!(Method::from_name("euler"), None);
     /// ```
     pub fn from_name(s: &str) -> Option<Method> {
-        Method::ALL.into_iter().find(|m| m.name().eq_ignore_ascii_case(s))
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name().eq_ignore_ascii_case(s))
     }
 
     /// The classical order of the propagated solution.
@@ -140,14 +142,25 @@ impl Default for Options {
 impl Options {
     /// The default settings with another method.
     pub fn with_method(method: Method) -> Options {
-        Options { method, ..Options::default() }
+        Options {
+            method,
+            ..Options::default()
+        }
     }
 
     /// Check every field against its allowed range; the error names the field, the value and
     /// the range.
     pub fn validate(&self) -> Result<(), OdeError> {
-        fn bad(field: &'static str, value: impl core::fmt::Debug, allowed: &'static str) -> OdeError {
-            OdeError::InvalidOption { field, value: format!("{value:?}"), allowed }
+        fn bad(
+            field: &'static str,
+            value: impl core::fmt::Debug,
+            allowed: &'static str,
+        ) -> OdeError {
+            OdeError::InvalidOption {
+                field,
+                value: format!("{value:?}"),
+                allowed,
+            }
         }
         if !(self.rtol.is_finite() && (0.0..1.0).contains(&self.rtol)) {
             return Err(bad("rtol", self.rtol, "finite, in [0, 1)"));
@@ -166,17 +179,36 @@ impl Options {
         if self.max_step_s.is_nan() || self.max_step_s <= 0.0 {
             return Err(bad("max_step_s", self.max_step_s, "> 0 (may be infinite)"));
         }
-        if !(self.min_step_s.is_finite() && self.min_step_s >= 0.0 && self.min_step_s < self.max_step_s) {
-            return Err(bad("min_step_s", self.min_step_s, "finite, >= 0 and < max_step_s"));
+        if !(self.min_step_s.is_finite()
+            && self.min_step_s >= 0.0
+            && self.min_step_s < self.max_step_s)
+        {
+            return Err(bad(
+                "min_step_s",
+                self.min_step_s,
+                "finite, >= 0 and < max_step_s",
+            ));
         }
         if self.max_rejections_in_a_row < 1 {
-            return Err(bad("max_rejections_in_a_row", self.max_rejections_in_a_row, ">= 1"));
+            return Err(bad(
+                "max_rejections_in_a_row",
+                self.max_rejections_in_a_row,
+                ">= 1",
+            ));
         }
         if !(1..=100_000).contains(&self.chatter_max_events) {
-            return Err(bad("chatter_max_events", self.chatter_max_events, "in [1, 100000]"));
+            return Err(bad(
+                "chatter_max_events",
+                self.chatter_max_events,
+                "in [1, 100000]",
+            ));
         }
         if !(self.chatter_window_s.is_finite() && self.chatter_window_s >= 0.0) {
-            return Err(bad("chatter_window_s", self.chatter_window_s, "finite, >= 0"));
+            return Err(bad(
+                "chatter_window_s",
+                self.chatter_window_s,
+                "finite, >= 0",
+            ));
         }
         if let Some(h) = self.fixed_step_s {
             if !(h.is_finite() && h > 0.0) {

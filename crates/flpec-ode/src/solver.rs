@@ -69,7 +69,10 @@ impl Rejection {
         match self {
             Rejection::ErrorTest(e) => RejectionCause::ErrorTest { error_norm: *e },
             Rejection::NonPhysical(np) => RejectionCause::NonPhysical(np.clone()),
-            Rejection::NonFinite(i) => RejectionCause::NonFinite { index: *i, name: sys.state_name(*i).to_string() },
+            Rejection::NonFinite(i) => RejectionCause::NonFinite {
+                index: *i,
+                name: sys.state_name(*i).to_string(),
+            },
             Rejection::Singular => RejectionCause::SingularMatrix,
         }
     }
@@ -77,7 +80,13 @@ impl Rejection {
 
 /// Evaluate the right-hand side, counting the call.
 #[inline]
-fn rhs<S: System + ?Sized>(sys: &S, stats: &mut Stats, t: f64, y: &[f64], out: &mut [f64]) -> Result<(), NonPhysical> {
+fn rhs<S: System + ?Sized>(
+    sys: &S,
+    stats: &mut Stats,
+    t: f64,
+    y: &[f64],
+    out: &mut [f64],
+) -> Result<(), NonPhysical> {
     stats.rhs_evaluations += 1;
     sys.derivatives(t, y, out)
 }
@@ -126,7 +135,13 @@ fn split6(k: &mut [f64], n: usize) -> [&mut [f64]; 6] {
 
 /// The weighted RMS norm of `err` against `atol + rtol max(|y|, |y_new|)`.
 #[inline]
-fn error_norm(atol: &[f64], rtol: f64, y: &[f64], y_new: &[f64], err: impl Fn(usize) -> f64) -> f64 {
+fn error_norm(
+    atol: &[f64],
+    rtol: f64,
+    y: &[f64],
+    y_new: &[f64],
+    err: impl Fn(usize) -> f64,
+) -> f64 {
     let n = y.len();
     if n == 0 {
         return 0.0;
@@ -156,15 +171,29 @@ fn crossing<S: System + ?Sized>(sys: &S, i: usize, ga: f64, gb: f64) -> Option<D
 }
 
 /// Check event-function values for NaN or infinity.
-fn check_events_finite<S: System + ?Sized>(sys: &S, g: &[f64], t: f64, h: f64) -> Result<(), OdeError> {
+fn check_events_finite<S: System + ?Sized>(
+    sys: &S,
+    g: &[f64],
+    t: f64,
+    h: f64,
+) -> Result<(), OdeError> {
     match g.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
-        Some(i) => Err(OdeError::NonFinite { t, h, quantity: "event function", index: i, name: sys.event_name(i).to_string() }),
+        Some(i) => Err(OdeError::NonFinite {
+            t,
+            h,
+            quantity: "event function",
+            index: i,
+            name: sys.event_name(i).to_string(),
+        }),
     }
 }
 
 fn first_non_finite(a: &[f64], b: &[f64]) -> usize {
-    a.iter().zip(b).position(|(x, y)| !x.is_finite() || !y.is_finite()).unwrap_or(0)
+    a.iter()
+        .zip(b)
+        .position(|(x, y)| !x.is_finite() || !y.is_finite())
+        .unwrap_or(0)
 }
 
 /// The split of the states into dynamic ones `D` and quadratures `Q`
@@ -190,11 +219,23 @@ struct Blocks {
 
 impl Blocks {
     fn new<S: System + ?Sized>(sys: &S, n: usize, rosenbrock: bool) -> Blocks {
-        let (quadrature, dynamic): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| sys.is_quadrature(i));
+        let (quadrature, dynamic): (Vec<usize>, Vec<usize>) =
+            (0..n).partition(|&i| sys.is_quadrature(i));
         let contiguous = dynamic.iter().enumerate().all(|(k, &i)| k == i);
-        let (nd, nq) = if rosenbrock { (dynamic.len(), quadrature.len()) } else { (0, 0) };
+        let (nd, nq) = if rosenbrock {
+            (dynamic.len(), quadrature.len())
+        } else {
+            (0, 0)
+        };
         let general = if contiguous { 0 } else { 1 };
-        Blocks { contiguous, jac_qd: vec![0.0; nq * nd], x_d: vec![0.0; general * nd], s_q: vec![0.0; general * nq], dynamic, quadrature }
+        Blocks {
+            contiguous,
+            jac_qd: vec![0.0; nq * nd],
+            x_d: vec![0.0; general * nd],
+            s_q: vec![0.0; general * nq],
+            dynamic,
+            quadrature,
+        }
     }
 
     /// Gather `J_QD` from the column-major `n x n` Jacobian.
@@ -334,18 +375,38 @@ impl Solver {
     /// A solver for `sys` at `(t0, y0)`: validates `options`, evaluates `f(t0, y0)` and the
     /// event functions (those exactly zero at `t0` are disarmed until they leave zero), and
     /// chooses the first step (given, or estimated).
-    pub fn new<S: System + ?Sized>(sys: &S, options: Options, t0: f64, y0: &[f64]) -> Result<Solver, OdeError> {
+    pub fn new<S: System + ?Sized>(
+        sys: &S,
+        options: Options,
+        t0: f64,
+        y0: &[f64],
+    ) -> Result<Solver, OdeError> {
         options.validate()?;
         let n = sys.dimension();
         let m = sys.event_count();
         if !t0.is_finite() {
-            return Err(OdeError::InvalidOption { field: "t0", value: format!("{t0:?}"), allowed: "finite" });
+            return Err(OdeError::InvalidOption {
+                field: "t0",
+                value: format!("{t0:?}"),
+                allowed: "finite",
+            });
         }
         if y0.len() != n {
-            return Err(OdeError::DimensionMismatch { what: "y0", expected: n, got: y0.len(), t: t0 });
+            return Err(OdeError::DimensionMismatch {
+                what: "y0",
+                expected: n,
+                got: y0.len(),
+                t: t0,
+            });
         }
         if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
-            return Err(OdeError::NonFinite { t: t0, h: 0.0, quantity: "state", index: i, name: sys.state_name(i).to_string() });
+            return Err(OdeError::NonFinite {
+                t: t0,
+                h: 0.0,
+                quantity: "state",
+                index: i,
+                name: sys.state_name(i).to_string(),
+            });
         }
         let mut atol = vec![0.0; n];
         let mut scales = vec![0.0; n];
@@ -385,8 +446,16 @@ impl Solver {
             dense_t0: t0,
             dense_h: 0.0,
             dense: vec![0.0; 5 * n],
-            jac: if rosenbrock { vec![0.0; n * n] } else { Vec::new() },
-            jac_row_major: if rosenbrock { vec![0.0; n * n] } else { Vec::new() },
+            jac: if rosenbrock {
+                vec![0.0; n * n]
+            } else {
+                Vec::new()
+            },
+            jac_row_major: if rosenbrock {
+                vec![0.0; n * n]
+            } else {
+                Vec::new()
+            },
             dfdt: vec![0.0; n],
             dfdt_zero: false,
             lu: Lu::new(if rosenbrock { nd } else { 0 }),
@@ -454,7 +523,9 @@ impl Solver {
 
     /// The step size the next step will try \[s\] (before truncation at a stop time).
     pub fn step_size(&self) -> f64 {
-        self.opts.fixed_step_s.unwrap_or(self.h_next.min(self.opts.max_step_s))
+        self.opts
+            .fixed_step_s
+            .unwrap_or(self.h_next.min(self.opts.max_step_s))
     }
 
     /// The pending stop time, if any.
@@ -479,7 +550,11 @@ impl Solver {
     /// cleared. `t_stop == t()` makes the next `step()` return `StopTime` without stepping.
     pub fn set_stop_time(&mut self, t_stop: f64) -> Result<(), OdeError> {
         if !t_stop.is_finite() {
-            return Err(OdeError::InvalidOption { field: "t_stop", value: format!("{t_stop:?}"), allowed: "finite" });
+            return Err(OdeError::InvalidOption {
+                field: "t_stop",
+                value: format!("{t_stop:?}"),
+                allowed: "finite",
+            });
         }
         if t_stop < self.t {
             return Err(OdeError::StopTimeInPast { t_stop, t: self.t });
@@ -498,15 +573,32 @@ impl Solver {
     /// returns `y()` exactly.
     pub fn interpolate(&self, t: f64, out: &mut [f64]) -> Result<(), OdeError> {
         if out.len() != self.n {
-            return Err(OdeError::DimensionMismatch { what: "interpolate output", expected: self.n, got: out.len(), t });
+            return Err(OdeError::DimensionMismatch {
+                what: "interpolate output",
+                expected: self.n,
+                got: out.len(),
+                t,
+            });
         }
         if !(t >= self.t_prev && t <= self.t) {
-            return Err(OdeError::OutsideLastStep { t, from: self.t_prev, to: self.t });
+            return Err(OdeError::OutsideLastStep {
+                t,
+                from: self.t_prev,
+                to: self.t,
+            });
         }
         if t == self.t {
             out.copy_from_slice(&self.y);
         } else {
-            dense_eval(self.dense_kind, &self.dense, self.dense_t0, self.dense_h, self.n, t, out);
+            dense_eval(
+                self.dense_kind,
+                &self.dense,
+                self.dense_t0,
+                self.dense_h,
+                self.n,
+                t,
+                out,
+            );
         }
         Ok(())
     }
@@ -523,12 +615,26 @@ impl Solver {
     /// becomes its reference), so a reset on a switching surface does not re-fire. The step-size
     /// estimate is kept. Rolling back before events that were located later forgets them for
     /// the chattering guard. The dense output then covers the single point `t`.
-    pub fn reset<S: System + ?Sized>(&mut self, sys: &S, t: f64, y: &[f64]) -> Result<(), OdeError> {
+    pub fn reset<S: System + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &[f64],
+    ) -> Result<(), OdeError> {
         if y.len() != self.n {
-            return Err(OdeError::DimensionMismatch { what: "reset state", expected: self.n, got: y.len(), t });
+            return Err(OdeError::DimensionMismatch {
+                what: "reset state",
+                expected: self.n,
+                got: y.len(),
+                t,
+            });
         }
         if !(t >= self.t_prev && t.is_finite()) {
-            return Err(OdeError::OutsideLastStep { t, from: self.t_prev, to: self.t });
+            return Err(OdeError::OutsideLastStep {
+                t,
+                from: self.t_prev,
+                to: self.t,
+            });
         }
         if let Some(ts) = self.stop_time {
             if t > ts {
@@ -536,7 +642,13 @@ impl Solver {
             }
         }
         if let Some(i) = y.iter().position(|v| !v.is_finite()) {
-            return Err(OdeError::NonFinite { t, h: self.h_next, quantity: "state", index: i, name: sys.state_name(i).to_string() });
+            return Err(OdeError::NonFinite {
+                t,
+                h: self.h_next,
+                quantity: "state",
+                index: i,
+                name: sys.state_name(i).to_string(),
+            });
         }
         let at_event = t == self.t && self.any_fired;
         if t != self.t {
@@ -555,10 +667,20 @@ impl Solver {
     /// Advance by one step. See the crate documentation for the event semantics.
     pub fn step<S: System + ?Sized>(&mut self, sys: &S) -> Result<StepOutcome, OdeError> {
         if sys.dimension() != self.n {
-            return Err(OdeError::DimensionMismatch { what: "system dimension", expected: self.n, got: sys.dimension(), t: self.t });
+            return Err(OdeError::DimensionMismatch {
+                what: "system dimension",
+                expected: self.n,
+                got: sys.dimension(),
+                t: self.t,
+            });
         }
         if sys.event_count() != self.m {
-            return Err(OdeError::DimensionMismatch { what: "system event count", expected: self.m, got: sys.event_count(), t: self.t });
+            return Err(OdeError::DimensionMismatch {
+                what: "system event count",
+                expected: self.m,
+                got: sys.event_count(),
+                t: self.t,
+            });
         }
         if self.stop_time == Some(self.t) {
             self.stop_time = None;
@@ -590,7 +712,9 @@ impl Solver {
                     t: self.t,
                     h,
                     min_step: self.min_step(),
-                    cause: RejectionCause::ErrorTest { error_norm: f64::NAN },
+                    cause: RejectionCause::ErrorTest {
+                        error_norm: f64::NAN,
+                    },
                 });
             }
             let result = match self.opts.method {
@@ -611,7 +735,11 @@ impl Solver {
                 }
                 Err(r) => {
                     if self.opts.fixed_step_s.is_some() {
-                        return Err(OdeError::FixedStepFailed { t: self.t, h, cause: r.to_cause(sys) });
+                        return Err(OdeError::FixedStepFailed {
+                            t: self.t,
+                            h,
+                            cause: r.to_cause(sys),
+                        });
                     }
                     self.h_next = 0.25 * h;
                     self.last_rejected = true;
@@ -621,11 +749,21 @@ impl Solver {
             self.stats.rejected_steps += 1;
             rejections += 1;
             if rejections > self.opts.max_rejections_in_a_row {
-                return Err(OdeError::TooManyRejections { t: self.t, h, count: rejections, cause: rejection.to_cause(sys) });
+                return Err(OdeError::TooManyRejections {
+                    t: self.t,
+                    h,
+                    count: rejections,
+                    cause: rejection.to_cause(sys),
+                });
             }
             let min_step = self.min_step();
             if self.h_next < min_step {
-                return Err(OdeError::StepSizeUnderflow { t: self.t, h: self.h_next, min_step, cause: rejection.to_cause(sys) });
+                return Err(OdeError::StepSizeUnderflow {
+                    t: self.t,
+                    h: self.h_next,
+                    min_step,
+                    cause: rejection.to_cause(sys),
+                });
             }
         };
 
@@ -644,7 +782,15 @@ impl Solver {
                 if te == t_new {
                     core::mem::swap(&mut self.y, &mut self.y_new);
                 } else {
-                    dense_eval(self.dense_kind, &self.dense, self.dense_t0, self.dense_h, self.n, te, &mut self.y);
+                    dense_eval(
+                        self.dense_kind,
+                        &self.dense,
+                        self.dense_t0,
+                        self.dense_h,
+                        self.n,
+                        te,
+                        &mut self.y,
+                    );
                 }
                 // The event functions' time scale is now known to be at most the part of the
                 // step before the event: a step much longer than that would resolve the next
@@ -694,13 +840,29 @@ impl Solver {
     }
 
     /// Re-evaluate `f` and `g` at `(t, y)` and disarm event functions sitting at zero.
-    fn restart<S: System + ?Sized>(&mut self, sys: &S, during: &'static str, disarm_fired: bool) -> Result<(), OdeError> {
+    fn restart<S: System + ?Sized>(
+        &mut self,
+        sys: &S,
+        during: &'static str,
+        disarm_fired: bool,
+    ) -> Result<(), OdeError> {
         let t = self.t;
         if let Err(cause) = rhs(sys, &mut self.stats, t, &self.y, &mut self.f) {
-            return Err(OdeError::NonPhysical { t, h: self.h_next, during, cause });
+            return Err(OdeError::NonPhysical {
+                t,
+                h: self.h_next,
+                during,
+                cause,
+            });
         }
         if let Some(i) = self.f.iter().position(|v| !v.is_finite()) {
-            return Err(OdeError::NonFinite { t, h: self.h_next, quantity: "derivative", index: i, name: sys.state_name(i).to_string() });
+            return Err(OdeError::NonFinite {
+                t,
+                h: self.h_next,
+                quantity: "derivative",
+                index: i,
+                name: sys.state_name(i).to_string(),
+            });
         }
         if self.m > 0 {
             sys.events(t, &self.y, &mut self.g_prev);
@@ -742,12 +904,24 @@ impl Solver {
         }
         dnf /= n as f64;
         dny /= n as f64;
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
+        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
         h = h.min(hmax);
         for i in 0..n {
             self.y_stage[i] = self.y[i] + h * self.f[i];
         }
-        if rhs(sys, &mut self.stats, self.t + h, &self.y_stage, &mut self.f_new).is_err() {
+        if rhs(
+            sys,
+            &mut self.stats,
+            self.t + h,
+            &self.y_stage,
+            &mut self.f_new,
+        )
+        .is_err()
+        {
             return h * 0.1;
         }
         let mut der2 = 0.0;
@@ -760,13 +934,22 @@ impl Solver {
             return h * 0.1;
         }
         let der12 = der2.max(dnf.sqrt());
-        let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(1.0 / order) };
+        let h1 = if der12 <= 1e-15 {
+            (h * 1e-3).max(1e-6)
+        } else {
+            (0.01 / der12).powf(1.0 / order)
+        };
         (100.0 * h).min(h1).min(hmax)
     }
 
     /// One Dormand-Prince attempt from `(t, y)` with `f(t, y)` in `self.f` (FSAL). Leaves
     /// `y_new`, `f_new = f(t_new, y_new)` and the stages `k2..k6` in `self.k[0..5n]`.
-    fn attempt_dopri5<S: System + ?Sized>(&mut self, sys: &S, h: f64, t_new: f64) -> Result<f64, Rejection> {
+    fn attempt_dopri5<S: System + ?Sized>(
+        &mut self,
+        sys: &S,
+        h: f64,
+        t_new: f64,
+    ) -> Result<f64, Rejection> {
         use dp5::*;
         let n = self.n;
         let t = self.t;
@@ -790,19 +973,26 @@ impl Solver {
         }
         rhs(sys, st, t + C5 * h, ys, k5).map_err(np)?;
         for i in 0..n {
-            ys[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+            ys[i] =
+                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
         }
         rhs(sys, st, t + h, ys, k6).map_err(np)?;
         let y_new = &mut self.y_new;
         for i in 0..n {
-            y_new[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
+            y_new[i] =
+                y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
         }
         rhs(sys, st, t_new, y_new, &mut self.f_new).map_err(np)?;
         let k7 = &self.f_new;
         let (k3, k4, k5, k6) = (&*k3, &*k4, &*k5, &*k6);
-        let err = error_norm(&self.atol, self.opts.rtol, &self.y, &self.y_new, |i| h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]));
+        let err = error_norm(&self.atol, self.opts.rtol, &self.y, &self.y_new, |i| {
+            h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
+        });
         if !err.is_finite() {
-            return Err(Rejection::NonFinite(first_non_finite(&self.y_new, &self.f_new)));
+            return Err(Rejection::NonFinite(first_non_finite(
+                &self.y_new,
+                &self.f_new,
+            )));
         }
         Ok(err)
     }
@@ -813,7 +1003,12 @@ impl Solver {
         let t = self.t;
         self.stats.jacobian_evaluations += 1;
         let hn = self.h_next;
-        let fd_err = |cause| OdeError::NonPhysical { t, h: hn, during: "finite-difference Jacobian", cause };
+        let fd_err = |cause| OdeError::NonPhysical {
+            t,
+            h: hn,
+            during: "finite-difference Jacobian",
+            cause,
+        };
         match sys.jacobian(t, &self.y, &mut self.jac_row_major) {
             Some(Ok(())) => {
                 // Transposed, the dynamic columns only.
@@ -823,7 +1018,14 @@ impl Solver {
                     }
                 }
             }
-            Some(Err(cause)) => return Err(OdeError::NonPhysical { t, h: self.h_next, during: "Jacobian", cause }),
+            Some(Err(cause)) => {
+                return Err(OdeError::NonPhysical {
+                    t,
+                    h: self.h_next,
+                    during: "Jacobian",
+                    cause,
+                })
+            }
             None => {
                 // Forward differences, column by column, backward if the forward point is
                 // non-physical. The increment is `sqrt(eps) max(|y_j|, scale_j)` (Dennis &
@@ -835,14 +1037,19 @@ impl Solver {
                     let delta = EPS.sqrt() * yj.abs().max(self.scales[j]);
                     self.y_stage[j] = yj + delta;
                     let mut d = self.y_stage[j] - yj;
-                    if let Err(first) = rhs(sys, &mut self.stats, t, &self.y_stage, &mut self.f_new) {
+                    if let Err(first) = rhs(sys, &mut self.stats, t, &self.y_stage, &mut self.f_new)
+                    {
                         self.y_stage[j] = yj - delta;
                         d = self.y_stage[j] - yj;
                         if rhs(sys, &mut self.stats, t, &self.y_stage, &mut self.f_new).is_err() {
                             return Err(fd_err(first));
                         }
                     }
-                    for ((x, fd), f) in self.jac[j * n..(j + 1) * n].iter_mut().zip(&self.f_new).zip(&self.f) {
+                    for ((x, fd), f) in self.jac[j * n..(j + 1) * n]
+                        .iter_mut()
+                        .zip(&self.f_new)
+                        .zip(&self.f)
+                    {
                         *x = (fd - f) / d;
                     }
                     self.y_stage[j] = yj;
@@ -851,7 +1058,10 @@ impl Solver {
         }
         let bad = self.jac.iter().fold(false, |bad, v| bad | !v.is_finite());
         if bad {
-            let (i, j) = (0..n * n).map(|idx| (idx / n, idx % n)).find(|&(i, j)| !self.jac[j * n + i].is_finite()).unwrap_or((0, 0));
+            let (i, j) = (0..n * n)
+                .map(|idx| (idx / n, idx % n))
+                .find(|&(i, j)| !self.jac[j * n + i].is_finite())
+                .unwrap_or((0, 0));
             return Err(OdeError::NonFinite {
                 t,
                 h: self.h_next,
@@ -875,14 +1085,25 @@ impl Solver {
                 self.dfdt[i] = (self.f_new[i] - self.f[i]) / d;
             }
             if let Some(i) = self.dfdt.iter().position(|v| !v.is_finite()) {
-                return Err(OdeError::NonFinite { t, h: self.h_next, quantity: "df/dt", index: i, name: sys.state_name(i).to_string() });
+                return Err(OdeError::NonFinite {
+                    t,
+                    h: self.h_next,
+                    quantity: "df/dt",
+                    index: i,
+                    name: sys.state_name(i).to_string(),
+                });
             }
         }
         Ok(())
     }
 
     /// One Rodas4 attempt. Leaves `y_new`, `f_new` and `k1..k6` in `self.k`.
-    fn attempt_rodas4<S: System + ?Sized>(&mut self, sys: &S, h: f64, t_new: f64) -> Result<Result<f64, Rejection>, OdeError> {
+    fn attempt_rodas4<S: System + ?Sized>(
+        &mut self,
+        sys: &S,
+        h: f64,
+        t_new: f64,
+    ) -> Result<Result<f64, Rejection>, OdeError> {
         use ro::*;
         let n = self.n;
         let t = self.t;
@@ -891,13 +1112,22 @@ impl Solver {
             self.jac_current = true;
         }
         let hg = h * GAMMA;
-        self.lu.set_shifted_negative_gathered(1.0 / hg, &self.jac, n, &self.blocks.dynamic);
+        self.lu
+            .set_shifted_negative_gathered(1.0 / hg, &self.jac, n, &self.blocks.dynamic);
         self.stats.lu_factorisations += 1;
         if self.lu.factor().is_err() {
             return Ok(Err(Rejection::Singular));
         }
         let [k1, k2, k3, k4, k5, k6] = split6(&mut self.k, n);
-        let (y, f0, ys, dy, st, lu, blk) = (&self.y, &self.f, &mut self.y_stage, &mut self.y_new, &mut self.stats, &self.lu, &mut self.blocks);
+        let (y, f0, ys, dy, st, lu, blk) = (
+            &self.y,
+            &self.f,
+            &mut self.y_stage,
+            &mut self.y_new,
+            &mut self.stats,
+            &self.lu,
+            &mut self.blocks,
+        );
         // `+ h d_i df/dt` comes last in each stage's right-hand side, so skipping it when
         // `df/dt = 0` changes nothing.
         let ft = (!self.dfdt_zero).then_some(&self.dfdt[..]);
@@ -970,7 +1200,8 @@ impl Solver {
             return Ok(Err(np(e)));
         }
         for i in 0..n {
-            k6[i] = dy[i] + hi * (C61 * k1[i] + C62 * k2[i] + C63 * k3[i] + C64 * k4[i] + C65 * k5[i]);
+            k6[i] =
+                dy[i] + hi * (C61 * k1[i] + C62 * k2[i] + C63 * k3[i] + C64 * k4[i] + C65 * k5[i]);
         }
         blk.solve(lu, hg, k6);
         let y_new = dy;
@@ -983,7 +1214,10 @@ impl Solver {
         let k6 = &*k6;
         let err = error_norm(&self.atol, self.opts.rtol, &self.y, &self.y_new, |i| k6[i]);
         if !err.is_finite() || self.f_new.iter().any(|v| !v.is_finite()) {
-            return Ok(Err(Rejection::NonFinite(first_non_finite(&self.y_new, &self.f_new))));
+            return Ok(Err(Rejection::NonFinite(first_non_finite(
+                &self.y_new,
+                &self.f_new,
+            ))));
         }
         Ok(Ok(err))
     }
@@ -1002,7 +1236,12 @@ impl Solver {
                 self.dense_kind = Dense::Dopri;
                 let k = &self.k;
                 let (k1, k7) = (&self.f, &self.f_new);
-                let (k3, k4, k5, k6) = (&k[n..2 * n], &k[2 * n..3 * n], &k[3 * n..4 * n], &k[4 * n..5 * n]);
+                let (k3, k4, k5, k6) = (
+                    &k[n..2 * n],
+                    &k[2 * n..3 * n],
+                    &k[3 * n..4 * n],
+                    &k[4 * n..5 * n],
+                );
                 for i in 0..n {
                     let ydiff = y_new[i] - y[i];
                     let bspl = h * k1[i] - ydiff;
@@ -1010,14 +1249,26 @@ impl Solver {
                     r2[i] = ydiff;
                     r3[i] = bspl;
                     r4[i] = ydiff - h * k7[i] - bspl;
-                    r5[i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+                    r5[i] = h
+                        * (D1 * k1[i]
+                            + D3 * k3[i]
+                            + D4 * k4[i]
+                            + D5 * k5[i]
+                            + D6 * k6[i]
+                            + D7 * k7[i]);
                 }
             }
             Method::Rodas4 => {
                 use ro::*;
                 self.dense_kind = Dense::Rodas;
                 let k = &self.k;
-                let (k1, k2, k3, k4, k5) = (&k[..n], &k[n..2 * n], &k[2 * n..3 * n], &k[3 * n..4 * n], &k[4 * n..5 * n]);
+                let (k1, k2, k3, k4, k5) = (
+                    &k[..n],
+                    &k[n..2 * n],
+                    &k[2 * n..3 * n],
+                    &k[3 * n..4 * n],
+                    &k[4 * n..5 * n],
+                );
                 for i in 0..n {
                     r1[i] = y[i];
                     r2[i] = y_new[i];
@@ -1044,7 +1295,8 @@ impl Solver {
             Method::Rodas4 => {
                 let mut fac = (err.powf(0.25) / 0.9).clamp(1.0 / 6.0, 5.0);
                 if self.have_acc {
-                    let facgus = ((self.h_acc / h) * (err * err / self.err_acc).powf(0.25) / 0.9).clamp(1.0 / 6.0, 5.0);
+                    let facgus = ((self.h_acc / h) * (err * err / self.err_acc).powf(0.25) / 0.9)
+                        .clamp(1.0 / 6.0, 5.0);
                     fac = fac.max(facgus);
                 }
                 self.have_acc = true;
@@ -1075,8 +1327,22 @@ impl Solver {
     }
 
     /// `g_i` at `t` on the continuous extension of the current step.
-    fn g_at<S: System + ?Sized>(&mut self, sys: &S, i: usize, t: f64, h: f64) -> Result<f64, OdeError> {
-        dense_eval(self.dense_kind, &self.dense, self.dense_t0, self.dense_h, self.n, t, &mut self.y_tmp);
+    fn g_at<S: System + ?Sized>(
+        &mut self,
+        sys: &S,
+        i: usize,
+        t: f64,
+        h: f64,
+    ) -> Result<f64, OdeError> {
+        dense_eval(
+            self.dense_kind,
+            &self.dense,
+            self.dense_t0,
+            self.dense_h,
+            self.n,
+            t,
+            &mut self.y_tmp,
+        );
         sys.events(t, &self.y_tmp, &mut self.g_tmp);
         check_events_finite(sys, &self.g_tmp, t, h)?;
         Ok(self.g_tmp[i])
@@ -1084,7 +1350,12 @@ impl Solver {
 
     /// Detect sign changes over the accepted step `[t, t_new]`, locate them, and fill
     /// `self.located` with the earliest ones. Returns the event time, if any.
-    fn find_events<S: System + ?Sized>(&mut self, sys: &S, h: f64, t_new: f64) -> Result<Option<f64>, OdeError> {
+    fn find_events<S: System + ?Sized>(
+        &mut self,
+        sys: &S,
+        h: f64,
+        t_new: f64,
+    ) -> Result<Option<f64>, OdeError> {
         let t0 = self.t;
         let tol = 4.0 * EPS * t_new.abs().max(h);
         let same = 2.0 * tol;
@@ -1126,7 +1397,10 @@ impl Solver {
                 for i in 0..self.m {
                     if self.has_ref[i] {
                         if let Some(direction) = crossing(sys, i, self.ga[i], self.g_tmp[i]) {
-                            self.located.push(LocatedEvent { index: i, direction });
+                            self.located.push(LocatedEvent {
+                                index: i,
+                                direction,
+                            });
                         }
                     }
                 }
@@ -1139,7 +1413,8 @@ impl Solver {
         let mut best = f64::INFINITY;
         for i in 0..self.m {
             if self.candidate[i].is_some() {
-                let r = self.locate(sys, i, self.ta[i], self.ga[i], t_new, self.g_new[i], tol, h)?;
+                let r =
+                    self.locate(sys, i, self.ta[i], self.ga[i], t_new, self.g_new[i], tol, h)?;
                 self.root[i] = r;
                 best = best.min(r);
             }
@@ -1147,7 +1422,10 @@ impl Solver {
         for i in 0..self.m {
             if let Some(direction) = self.candidate[i] {
                 if self.root[i] <= best + same {
-                    self.located.push(LocatedEvent { index: i, direction });
+                    self.located.push(LocatedEvent {
+                        index: i,
+                        direction,
+                    });
                 }
             }
         }
@@ -1182,7 +1460,11 @@ impl Solver {
             if b - a <= tol {
                 break;
             }
-            let mut x = if since_halving >= 3 { 0.5 * (a + b) } else { b - vb * (b - a) / (vb - va) };
+            let mut x = if since_halving >= 3 {
+                0.5 * (a + b)
+            } else {
+                b - vb * (b - a) / (vb - va)
+            };
             if !(x > a && x < b) {
                 x = 0.5 * (a + b);
             }

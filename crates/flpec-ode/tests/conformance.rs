@@ -5,15 +5,28 @@
 mod common;
 
 use common::*;
-use flpec_ode::{Direction, LocatedEvent, Method, NonPhysical, OdeError, Options, Solver, Stats, StepOutcome, System};
+use flpec_ode::{
+    Direction, LocatedEvent, Method, NonPhysical, OdeError, Options, Solver, Stats, StepOutcome,
+    System,
+};
 
 fn options(method: Method, tol: f64) -> Options {
-    Options { method, rtol: tol, atol: tol, ..Options::default() }
+    Options {
+        method,
+        rtol: tol,
+        atol: tol,
+        ..Options::default()
+    }
 }
 
 /// Run to `t_end`, collecting every located event as (time, events), resetting with the state
 /// unchanged (or continuing without reset when `reset` is false).
-fn collect_events<S: System>(sys: &S, solver: &mut Solver, t_end: f64, reset: bool) -> Vec<(f64, Vec<LocatedEvent>)> {
+fn collect_events<S: System>(
+    sys: &S,
+    solver: &mut Solver,
+    t_end: f64,
+    reset: bool,
+) -> Vec<(f64, Vec<LocatedEvent>)> {
     solver.set_stop_time(t_end).unwrap();
     let mut events = Vec::new();
     loop {
@@ -34,7 +47,9 @@ fn collect_events<S: System>(sys: &S, solver: &mut Solver, t_end: f64, reset: bo
 #[test]
 fn global_error_falls_with_the_tolerance() {
     let decay = ExponentialDecay::standard();
-    let osc = HarmonicOscillator { omega_rad_per_s: 1.0 };
+    let osc = HarmonicOscillator {
+        omega_rad_per_s: 1.0,
+    };
     for method in Method::ALL {
         let mut last = (f64::INFINITY, f64::INFINITY);
         for tol in [1e-3, 1e-5, 1e-7, 1e-9] {
@@ -44,9 +59,20 @@ fn global_error_falls_with_the_tolerance() {
             let e_osc = max_abs_diff(s.y(), &osc.exact(10.0));
             // Tolerance proportionality: the global error stays within a small multiple of the
             // tolerance, and a 100x tighter tolerance buys at least a 10x smaller error.
-            assert!(e_decay < 10.0 * tol && e_osc < 10.0 * tol, "{method} tol {tol:e}: errors {e_decay:e}, {e_osc:e}");
-            assert!(e_decay < last.0 / 10.0, "{method} tol {tol:e}: decay error {e_decay:e} after {:e}", last.0);
-            assert!(e_osc < last.1 / 10.0, "{method} tol {tol:e}: oscillator error {e_osc:e} after {:e}", last.1);
+            assert!(
+                e_decay < 10.0 * tol && e_osc < 10.0 * tol,
+                "{method} tol {tol:e}: errors {e_decay:e}, {e_osc:e}"
+            );
+            assert!(
+                e_decay < last.0 / 10.0,
+                "{method} tol {tol:e}: decay error {e_decay:e} after {:e}",
+                last.0
+            );
+            assert!(
+                e_osc < last.1 / 10.0,
+                "{method} tol {tol:e}: oscillator error {e_osc:e} after {:e}",
+                last.1
+            );
             last = (e_decay, e_osc);
         }
     }
@@ -54,31 +80,48 @@ fn global_error_falls_with_the_tolerance() {
 
 #[test]
 fn fixed_step_order_of_convergence() {
-    let osc = HarmonicOscillator { omega_rad_per_s: 1.0 };
+    let osc = HarmonicOscillator {
+        omega_rad_per_s: 1.0,
+    };
     for method in Method::ALL {
         let p = f64::from(method.order());
         let errors = |n: usize| {
             let h = 2.0 / n as f64;
-            let o = Options { method, fixed_step_s: Some(h), ..Options::default() };
+            let o = Options {
+                method,
+                fixed_step_s: Some(h),
+                ..Options::default()
+            };
             let forced = integrate(&ForcedDecay, o.clone(), 0.0, &[1.0], 2.0).unwrap();
             let s = integrate(&osc, o, 0.0, &[1.0, 0.0], 2.0).unwrap();
             assert_eq!(s.stats().steps, n as u64);
             assert_eq!(s.stats().rejected_steps, 0);
-            ((forced.y()[0] - ForcedDecay::exact(2.0, 1.0)).abs(), max_abs_diff(s.y(), &osc.exact(2.0)))
+            (
+                (forced.y()[0] - ForcedDecay::exact(2.0, 1.0)).abs(),
+                max_abs_diff(s.y(), &osc.exact(2.0)),
+            )
         };
         let e: Vec<(f64, f64)> = [20, 40, 80, 160].into_iter().map(errors).collect();
         for w in e.windows(2) {
             let order_forced = (w[0].0 / w[1].0).log2();
             let order_osc = (w[0].1 / w[1].1).log2();
-            assert!((order_forced - p).abs() < 0.35, "{method}: observed order {order_forced} on the forced decay, expected {p}");
-            assert!((order_osc - p).abs() < 0.1, "{method}: observed order {order_osc} on the oscillator, expected {p}");
+            assert!(
+                (order_forced - p).abs() < 0.35,
+                "{method}: observed order {order_forced} on the forced decay, expected {p}"
+            );
+            assert!(
+                (order_osc - p).abs() < 0.1,
+                "{method}: observed order {order_osc} on the oscillator, expected {p}"
+            );
         }
     }
 }
 
 #[test]
 fn dense_output_is_as_accurate_as_the_steps() {
-    let osc = HarmonicOscillator { omega_rad_per_s: 1.0 };
+    let osc = HarmonicOscillator {
+        omega_rad_per_s: 1.0,
+    };
     for method in Method::ALL {
         let mut s = Solver::new(&osc, options(method, 1e-9), 0.0, &[1.0, 0.0]).unwrap();
         s.set_stop_time(10.0).unwrap();
@@ -99,16 +142,27 @@ fn dense_output_is_as_accurate_as_the_steps() {
                 break;
             }
         }
-        assert!(err_inside < 2.0 * err_ends && err_ends < 1e-8, "{method}: dense output error {err_inside:e}, step ends {err_ends:e}");
+        assert!(
+            err_inside < 2.0 * err_ends && err_ends < 1e-8,
+            "{method}: dense output error {err_inside:e}, step ends {err_ends:e}"
+        );
         let (a, b) = (s.last_step_start(), s.t());
-        assert!(matches!(s.interpolate(b + 1e-9, &mut out), Err(OdeError::OutsideLastStep { .. })));
-        assert!(matches!(s.interpolate(a - 1e-9, &mut out), Err(OdeError::OutsideLastStep { .. })));
+        assert!(matches!(
+            s.interpolate(b + 1e-9, &mut out),
+            Err(OdeError::OutsideLastStep { .. })
+        ));
+        assert!(matches!(
+            s.interpolate(a - 1e-9, &mut out),
+            Err(OdeError::OutsideLastStep { .. })
+        ));
     }
 }
 
 #[test]
 fn stop_times_are_hit_bitwise_and_never_passed() {
-    let osc = HarmonicOscillator { omega_rad_per_s: 1.0 };
+    let osc = HarmonicOscillator {
+        omega_rad_per_s: 1.0,
+    };
     for method in Method::ALL {
         let mut s = Solver::new(&osc, Options::with_method(method), 0.0, &[1.0, 0.0]).unwrap();
         for k in 1..=30 {
@@ -116,7 +170,11 @@ fn stop_times_are_hit_bitwise_and_never_passed() {
             s.set_stop_time(t_stop).unwrap();
             loop {
                 let outcome = s.step(&osc).unwrap();
-                assert!(s.t() <= t_stop, "{method}: stepped to {} past the stop time {t_stop}", s.t());
+                assert!(
+                    s.t() <= t_stop,
+                    "{method}: stepped to {} past the stop time {t_stop}",
+                    s.t()
+                );
                 if outcome == StepOutcome::StopTime {
                     break;
                 }
@@ -124,7 +182,10 @@ fn stop_times_are_hit_bitwise_and_never_passed() {
             assert_eq!(s.t().to_bits(), t_stop.to_bits(), "{method}");
             assert_eq!(s.stop_time(), None);
         }
-        assert!(matches!(s.set_stop_time(1.0), Err(OdeError::StopTimeInPast { .. })));
+        assert!(matches!(
+            s.set_stop_time(1.0),
+            Err(OdeError::StopTimeInPast { .. })
+        ));
         // A stop time at the current time: StopTime at once, without stepping.
         let steps = s.stats().steps;
         s.set_stop_time(s.t()).unwrap();
@@ -136,13 +197,19 @@ fn stop_times_are_hit_bitwise_and_never_passed() {
 #[test]
 fn bouncing_ball_impacts_match_the_closed_form() {
     for method in Method::ALL {
-        let ball = Ball { direction: Direction::Falling };
-        let mut solver = Solver::new(&ball, Options::with_method(method), 0.0, &[1.0, 0.0]).unwrap();
+        let ball = Ball {
+            direction: Direction::Falling,
+        };
+        let mut solver =
+            Solver::new(&ball, Options::with_method(method), 0.0, &[1.0, 0.0]).unwrap();
         let impacts = bounce(&mut solver, &ball, 0.9, 10).unwrap();
         let exact = ball_impact_times(1.0, 0.9, 10);
         for (k, (t, e)) in impacts.iter().zip(&exact).enumerate() {
             let rel = ((t - e) / e).abs();
-            assert!(rel < 1e-9, "{method}: impact {k} at {t}, exact {e}, relative error {rel:e}");
+            assert!(
+                rel < 1e-9,
+                "{method}: impact {k} at {t}, exact {e}, relative error {rel:e}"
+            );
         }
         assert_eq!(solver.stats().events, 10);
     }
@@ -154,27 +221,47 @@ fn event_at_a_reset_does_not_fire_again() {
         // Direction Either: after the restitution reset the height sits at (or a rounding
         // below) zero and rises; a solver that re-armed it would report a rising crossing at
         // the reset instant. Every reported impact must be a genuine one, falling.
-        let ball = Ball { direction: Direction::Either };
-        let mut solver = Solver::new(&ball, Options::with_method(method), 0.0, &[1.0, 0.0]).unwrap();
+        let ball = Ball {
+            direction: Direction::Either,
+        };
+        let mut solver =
+            Solver::new(&ball, Options::with_method(method), 0.0, &[1.0, 0.0]).unwrap();
         let exact = ball_impact_times(1.0, 0.8, 8);
         let mut impacts = Vec::new();
         while impacts.len() < 8 {
             if solver.step(&ball).unwrap() == StepOutcome::Event {
-                assert_eq!(solver.located_events(), &[LocatedEvent { index: 0, direction: Direction::Falling }]);
+                assert_eq!(
+                    solver.located_events(),
+                    &[LocatedEvent {
+                        index: 0,
+                        direction: Direction::Falling
+                    }]
+                );
                 impacts.push(solver.t());
                 let (t, y) = (solver.t(), solver.y().to_vec());
-                assert!(y[0] <= 0.0, "{method}: the event point is on the changed side, height {}", y[0]);
+                assert!(
+                    y[0] <= 0.0,
+                    "{method}: the event point is on the changed side, height {}",
+                    y[0]
+                );
                 solver.reset(&ball, t, &[y[0], -0.8 * y[1]]).unwrap();
             }
         }
         for (t, e) in impacts.iter().zip(&exact) {
-            assert!(((t - e) / e).abs() < 1e-9, "{method}: impact at {t}, exact {e}");
+            assert!(
+                ((t - e) / e).abs() < 1e-9,
+                "{method}: impact at {t}, exact {e}"
+            );
         }
         // Starting exactly on the floor, moving up: no event at t = 0, the first at 2 v / g.
-        let mut solver = Solver::new(&ball, Options::with_method(method), 0.0, &[0.0, 3.0]).unwrap();
+        let mut solver =
+            Solver::new(&ball, Options::with_method(method), 0.0, &[0.0, 3.0]).unwrap();
         let events = collect_events(&ball, &mut solver, 1.0, true);
         assert_eq!(events.len(), 1, "{method}: {events:?}");
-        assert!((events[0].0 - 6.0 / G).abs() < 1e-12, "{method}: {events:?}");
+        assert!(
+            (events[0].0 - 6.0 / G).abs() < 1e-12,
+            "{method}: {events:?}"
+        );
     }
 }
 
@@ -186,7 +273,13 @@ fn continuing_after_an_event_without_reset_does_not_refire() {
         let events = collect_events(&ramp, &mut s, 2.0, false);
         assert_eq!(events.len(), 1, "{method}: {events:?}");
         assert!((events[0].0 - 0.25).abs() < 1e-15, "{method}: {events:?}");
-        assert_eq!(events[0].1, vec![LocatedEvent { index: 0, direction: Direction::Rising }]);
+        assert_eq!(
+            events[0].1,
+            vec![LocatedEvent {
+                index: 0,
+                direction: Direction::Rising
+            }]
+        );
         assert_eq!(s.t(), 2.0);
         assert!((s.y()[0] - 2.0).abs() < 1e-14);
     }
@@ -205,11 +298,28 @@ fn direction_filtering() {
             let mut s = Solver::new(&sine, options(method, 1e-10), 0.0, &[0.0]).unwrap();
             let events = collect_events(&sine, &mut s, 10.0, false);
             let times: Vec<f64> = events.iter().map(|e| e.0).collect();
-            assert_eq!(times.len(), expected.len(), "{method} {direction:?}: {times:?}");
+            assert_eq!(
+                times.len(),
+                expected.len(),
+                "{method} {direction:?}: {times:?}"
+            );
             for ((t, located), e) in events.iter().zip(&expected) {
-                assert!((t - e).abs() < 1e-8, "{method} {direction:?}: event at {t}, expected {e}");
-                let actual = if (e / PI).round() as i64 % 2 == 0 { Direction::Rising } else { Direction::Falling };
-                assert_eq!(located, &vec![LocatedEvent { index: 0, direction: actual }]);
+                assert!(
+                    (t - e).abs() < 1e-8,
+                    "{method} {direction:?}: event at {t}, expected {e}"
+                );
+                let actual = if (e / PI).round() as i64 % 2 == 0 {
+                    Direction::Rising
+                } else {
+                    Direction::Falling
+                };
+                assert_eq!(
+                    located,
+                    &vec![LocatedEvent {
+                        index: 0,
+                        direction: actual
+                    }]
+                );
             }
         }
     }
@@ -219,7 +329,8 @@ fn direction_filtering() {
 fn simultaneous_events_are_reported_together_in_index_order() {
     for method in Method::ALL {
         for reset in [true, false] {
-            let mut s = Solver::new(&Coincident, Options::with_method(method), 0.0, &[1.0]).unwrap();
+            let mut s =
+                Solver::new(&Coincident, Options::with_method(method), 0.0, &[1.0]).unwrap();
             let events = collect_events(&Coincident, &mut s, 1.5, reset);
             assert_eq!(events.len(), 2, "{method}: {events:?}");
             let (t, located) = &events[0];
@@ -227,15 +338,30 @@ fn simultaneous_events_are_reported_together_in_index_order() {
             assert_eq!(
                 located,
                 &vec![
-                    LocatedEvent { index: 0, direction: Direction::Rising },
-                    LocatedEvent { index: 1, direction: Direction::Falling },
-                    LocatedEvent { index: 2, direction: Direction::Rising },
+                    LocatedEvent {
+                        index: 0,
+                        direction: Direction::Rising
+                    },
+                    LocatedEvent {
+                        index: 1,
+                        direction: Direction::Falling
+                    },
+                    LocatedEvent {
+                        index: 2,
+                        direction: Direction::Rising
+                    },
                 ],
                 "{method}"
             );
             let (t, located) = &events[1];
             assert!((t - 3f64.ln()).abs() < 1e-6, "{method}: {t}");
-            assert_eq!(located, &vec![LocatedEvent { index: 3, direction: Direction::Rising }]);
+            assert_eq!(
+                located,
+                &vec![LocatedEvent {
+                    index: 3,
+                    direction: Direction::Rising
+                }]
+            );
         }
     }
 }
@@ -252,18 +378,36 @@ fn state_event_coinciding_with_the_stop_time_comes_first() {
                 outcome = s.step(&ramp).unwrap();
             }
             assert_eq!(outcome, StepOutcome::Event, "{method} level {level}");
-            assert_eq!(s.t().to_bits(), level.to_bits(), "{method} level {level}: event at {}", s.t());
+            assert_eq!(
+                s.t().to_bits(),
+                level.to_bits(),
+                "{method} level {level}: event at {}",
+                s.t()
+            );
             let before = s.stats();
-            assert_eq!(s.step(&ramp).unwrap(), StepOutcome::StopTime, "{method} level {level}");
+            assert_eq!(
+                s.step(&ramp).unwrap(),
+                StepOutcome::StopTime,
+                "{method} level {level}"
+            );
             assert_eq!(s.t().to_bits(), level.to_bits());
-            assert_eq!(s.stats(), before, "{method}: StopTime must come without stepping");
+            assert_eq!(
+                s.stats(),
+                before,
+                "{method}: StopTime must come without stepping"
+            );
             // And the event does not fire again afterwards.
             s.set_stop_time(level + 1.0).unwrap();
             let mut outcome = s.step(&ramp).unwrap();
             while outcome == StepOutcome::Stepped {
                 outcome = s.step(&ramp).unwrap();
             }
-            assert_eq!(outcome, StepOutcome::StopTime, "{method} level {level}: fired again at {}", s.t());
+            assert_eq!(
+                outcome,
+                StepOutcome::StopTime,
+                "{method} level {level}: fired again at {}",
+                s.t()
+            );
         }
     }
 }
@@ -271,17 +415,31 @@ fn state_event_coinciding_with_the_stop_time_comes_first() {
 #[test]
 fn zeno_ball_trips_the_chattering_guard() {
     for method in Method::ALL {
-        let ball = Ball { direction: Direction::Falling };
-        let mut solver = Solver::new(&ball, Options::with_method(method), 0.0, &[1.0, 0.0]).unwrap();
+        let ball = Ball {
+            direction: Direction::Falling,
+        };
+        let mut solver =
+            Solver::new(&ball, Options::with_method(method), 0.0, &[1.0, 0.0]).unwrap();
         match bounce(&mut solver, &ball, 0.5, 10_000) {
             Err(err @ OdeError::Chattering { .. }) => {
                 let message = err.to_string();
-                assert!(message.contains("floor contact") && !message.contains('\n'), "{message}");
-                let OdeError::Chattering { index, t, count, .. } = err else { unreachable!() };
+                assert!(
+                    message.contains("floor contact") && !message.contains('\n'),
+                    "{message}"
+                );
+                let OdeError::Chattering {
+                    index, t, count, ..
+                } = err
+                else {
+                    unreachable!()
+                };
                 assert_eq!(index, 0);
                 assert_eq!(count, Options::default().chatter_max_events + 1);
                 let zeno = 3.0 * (2.0 / G).sqrt();
-                assert!(t < zeno && zeno - t < 1e-3, "{method}: guard at {t}, Zeno time {zeno}");
+                assert!(
+                    t < zeno && zeno - t < 1e-3,
+                    "{method}: guard at {t}, Zeno time {zeno}"
+                );
             }
             other => panic!("{method}: expected chattering, got {other:?}"),
         }
@@ -292,27 +450,57 @@ fn zeno_ball_trips_the_chattering_guard() {
 fn stiff_robertson_rodas_agrees_with_the_reference_in_far_fewer_steps() {
     let mut steps = [0u64; 2];
     for (k, method) in Method::ALL.into_iter().enumerate() {
-        let o = Options { method, rtol: 1e-6, atol: 1e-10, ..Options::default() };
+        let o = Options {
+            method,
+            rtol: 1e-6,
+            atol: 1e-10,
+            ..Options::default()
+        };
         let s = integrate(&Robertson, o, 0.0, &[1.0, 0.0, 0.0], 40.0).unwrap();
         for (i, (y, r)) in s.y().iter().zip(&ROBERTSON_T40).enumerate() {
-            assert!(((y - r) / r).abs() < 1e-5, "{method}: y{} = {y:e}, reference {r:e}", i + 1);
+            assert!(
+                ((y - r) / r).abs() < 1e-5,
+                "{method}: y{} = {y:e}, reference {r:e}",
+                i + 1
+            );
         }
         steps[k] = s.stats().steps;
     }
     let ratio = steps[0] as f64 / steps[1] as f64;
     // Measured: 34583 / 78 = 443. Dormand-Prince is stability-bound (|h lambda| <~ 3.3 with
     // lambda ~ -1e4), Rodas4 only accuracy-bound.
-    assert!(ratio > 100.0, "Dormand-Prince took {} steps, Rodas4 {}: ratio {ratio}", steps[0], steps[1]);
+    assert!(
+        ratio > 100.0,
+        "Dormand-Prince took {} steps, Rodas4 {}: ratio {ratio}",
+        steps[0],
+        steps[1]
+    );
 }
 
 #[test]
 fn statistics_snapshot() {
     // Pinned so that a change in cost shows in review. The oscillator's right-hand side is
     // linear (no libm), so the counts are deterministic. Update deliberately.
-    let osc = HarmonicOscillator { omega_rad_per_s: 1.0 };
+    let osc = HarmonicOscillator {
+        omega_rad_per_s: 1.0,
+    };
     let expect = [
-        Stats { steps: 56, rejected_steps: 6, rhs_evaluations: 374, jacobian_evaluations: 0, lu_factorisations: 0, events: 0 },
-        Stats { steps: 95, rejected_steps: 3, rhs_evaluations: 590, jacobian_evaluations: 95, lu_factorisations: 98, events: 0 },
+        Stats {
+            steps: 56,
+            rejected_steps: 6,
+            rhs_evaluations: 374,
+            jacobian_evaluations: 0,
+            lu_factorisations: 0,
+            events: 0,
+        },
+        Stats {
+            steps: 95,
+            rejected_steps: 3,
+            rhs_evaluations: 590,
+            jacobian_evaluations: 95,
+            lu_factorisations: 98,
+            events: 0,
+        },
     ];
     for (method, expected) in Method::ALL.into_iter().zip(expect) {
         let s = integrate(&osc, Options::with_method(method), 0.0, &[1.0, 0.0], 10.0).unwrap();
@@ -332,7 +520,10 @@ impl System for PositiveDecay {
     }
     fn derivatives(&self, _t: f64, y: &[f64], dydt: &mut [f64]) -> Result<(), NonPhysical> {
         if y[0] < 0.0 {
-            return Err(NonPhysical { what: "mass < 0", value: y[0] });
+            return Err(NonPhysical {
+                what: "mass < 0",
+                value: y[0],
+            });
         }
         dydt[0] = -y[0];
         Ok(())
@@ -342,10 +533,21 @@ impl System for PositiveDecay {
 #[test]
 fn non_physical_trial_states_are_rejected_and_retried() {
     for method in Method::ALL {
-        let o = Options { method, initial_step_s: Some(50.0), ..Options::default() };
+        let o = Options {
+            method,
+            initial_step_s: Some(50.0),
+            ..Options::default()
+        };
         let s = integrate(&PositiveDecay, o, 0.0, &[1.0], 5.0).unwrap();
-        assert!(s.stats().rejected_steps > 0, "{method}: the 50 s first step must be rejected");
-        assert!((s.y()[0] - (-5f64).exp()).abs() < 1e-6, "{method}: {}", s.y()[0]);
+        assert!(
+            s.stats().rejected_steps > 0,
+            "{method}: the 50 s first step must be rejected"
+        );
+        assert!(
+            (s.y()[0] - (-5f64).exp()).abs() < 1e-6,
+            "{method}: {}",
+            s.y()[0]
+        );
         // At an accepted point it cannot be retried: an error naming the check.
         match Solver::new(&PositiveDecay, Options::with_method(method), 0.0, &[-1.0]) {
             Err(OdeError::NonPhysical { cause, during, .. }) => {
@@ -355,14 +557,23 @@ fn non_physical_trial_states_are_rejected_and_retried() {
             other => panic!("{other:?}"),
         }
         // In fixed-step mode a rejection is an error.
-        let o = Options { method, fixed_step_s: Some(50.0), ..Options::default() };
-        assert!(matches!(integrate(&PositiveDecay, o, 0.0, &[1.0], 100.0), Err(OdeError::FixedStepFailed { .. })));
+        let o = Options {
+            method,
+            fixed_step_s: Some(50.0),
+            ..Options::default()
+        };
+        assert!(matches!(
+            integrate(&PositiveDecay, o, 0.0, &[1.0], 100.0),
+            Err(OdeError::FixedStepFailed { .. })
+        ));
     }
 }
 
 #[test]
 fn reset_rolls_back_to_an_instant_inside_the_last_step() {
-    let osc = HarmonicOscillator { omega_rad_per_s: 1.0 };
+    let osc = HarmonicOscillator {
+        omega_rad_per_s: 1.0,
+    };
     for method in Method::ALL {
         let mut s = Solver::new(&osc, options(method, 1e-9), 0.0, &[1.0, 0.0]).unwrap();
         let mut y = [0.0; 2];
@@ -377,9 +588,15 @@ fn reset_rolls_back_to_an_instant_inside_the_last_step() {
         }
         assert!(max_abs_diff(s.y(), &osc.exact(s.t())) < 1e-8, "{method}");
         let t = s.t();
-        assert!(matches!(s.reset(&osc, t - 1e-3, &y), Err(OdeError::OutsideLastStep { .. })));
+        assert!(matches!(
+            s.reset(&osc, t - 1e-3, &y),
+            Err(OdeError::OutsideLastStep { .. })
+        ));
         s.set_stop_time(t + 1.0).unwrap();
-        assert!(matches!(s.reset(&osc, t + 2.0, &y), Err(OdeError::StopTimeInPast { .. })));
+        assert!(matches!(
+            s.reset(&osc, t + 2.0, &y),
+            Err(OdeError::StopTimeInPast { .. })
+        ));
     }
 }
 
@@ -400,8 +617,12 @@ impl System for OscillatorFd {
 
 #[test]
 fn finite_difference_and_analytic_jacobians_agree() {
-    let analytic = HarmonicOscillator { omega_rad_per_s: 2.0 };
-    let fd = OscillatorFd(HarmonicOscillator { omega_rad_per_s: 2.0 });
+    let analytic = HarmonicOscillator {
+        omega_rad_per_s: 2.0,
+    };
+    let fd = OscillatorFd(HarmonicOscillator {
+        omega_rad_per_s: 2.0,
+    });
     let o = options(Method::Rodas4, 1e-8);
     let a = integrate(&analytic, o.clone(), 0.0, &[1.0, 0.0], 5.0).unwrap();
     let f = integrate(&fd, o, 0.0, &[1.0, 0.0], 5.0).unwrap();
@@ -409,27 +630,94 @@ fn finite_difference_and_analytic_jacobians_agree() {
     assert!(max_abs_diff(a.y(), &analytic.exact(5.0)) < 1e-7);
     // The finite-difference Jacobian costs n + 1 (non-autonomous: df/dt) extra evaluations.
     let (sa, sf) = (a.stats(), f.stats());
-    assert_eq!(sf.rhs_evaluations - sa.rhs_evaluations, 3 * sf.jacobian_evaluations, "{sa:?} {sf:?}");
+    assert_eq!(
+        sf.rhs_evaluations - sa.rhs_evaluations,
+        3 * sf.jacobian_evaluations,
+        "{sa:?} {sf:?}"
+    );
 }
 
 #[test]
 fn options_are_validated_with_the_field_and_range() {
     let cases: Vec<(Options, &str)> = vec![
-        (Options { rtol: -1e-6, ..Options::default() }, "rtol"),
-        (Options { rtol: 0.0, atol: 0.0, ..Options::default() }, "atol"),
-        (Options { atol: f64::NAN, ..Options::default() }, "atol"),
-        (Options { max_step_s: 0.0, ..Options::default() }, "max_step_s"),
-        (Options { min_step_s: -1.0, ..Options::default() }, "min_step_s"),
-        (Options { initial_step_s: Some(0.0), ..Options::default() }, "initial_step_s"),
-        (Options { max_rejections_in_a_row: 0, ..Options::default() }, "max_rejections_in_a_row"),
-        (Options { chatter_max_events: 0, ..Options::default() }, "chatter_max_events"),
-        (Options { chatter_window_s: f64::INFINITY, ..Options::default() }, "chatter_window_s"),
-        (Options { fixed_step_s: Some(-1.0), ..Options::default() }, "fixed_step_s"),
+        (
+            Options {
+                rtol: -1e-6,
+                ..Options::default()
+            },
+            "rtol",
+        ),
+        (
+            Options {
+                rtol: 0.0,
+                atol: 0.0,
+                ..Options::default()
+            },
+            "atol",
+        ),
+        (
+            Options {
+                atol: f64::NAN,
+                ..Options::default()
+            },
+            "atol",
+        ),
+        (
+            Options {
+                max_step_s: 0.0,
+                ..Options::default()
+            },
+            "max_step_s",
+        ),
+        (
+            Options {
+                min_step_s: -1.0,
+                ..Options::default()
+            },
+            "min_step_s",
+        ),
+        (
+            Options {
+                initial_step_s: Some(0.0),
+                ..Options::default()
+            },
+            "initial_step_s",
+        ),
+        (
+            Options {
+                max_rejections_in_a_row: 0,
+                ..Options::default()
+            },
+            "max_rejections_in_a_row",
+        ),
+        (
+            Options {
+                chatter_max_events: 0,
+                ..Options::default()
+            },
+            "chatter_max_events",
+        ),
+        (
+            Options {
+                chatter_window_s: f64::INFINITY,
+                ..Options::default()
+            },
+            "chatter_window_s",
+        ),
+        (
+            Options {
+                fixed_step_s: Some(-1.0),
+                ..Options::default()
+            },
+            "fixed_step_s",
+        ),
     ];
     for (o, field) in cases {
         match o.validate() {
             Err(e @ OdeError::InvalidOption { .. }) => {
-                let OdeError::InvalidOption { field: f, .. } = &e else { unreachable!() };
+                let OdeError::InvalidOption { field: f, .. } = &e else {
+                    unreachable!()
+                };
                 assert_eq!(*f, field);
                 assert!(e.to_string().contains("allowed"), "{e}");
             }
@@ -467,7 +755,10 @@ fn non_finite_derivatives_are_named() {
         match Solver::new(&Broken, Options::with_method(method), 0.0, &[0.0, 0.0]) {
             Err(e @ OdeError::NonFinite { .. }) => {
                 let s = e.to_string();
-                assert!(s.contains("pc_pa") && s.contains("derivative") && !s.contains('\n'), "{s}");
+                assert!(
+                    s.contains("pc_pa") && s.contains("derivative") && !s.contains('\n'),
+                    "{s}"
+                );
             }
             other => panic!("{other:?}"),
         }
@@ -479,15 +770,28 @@ fn stiff_hybrid_chain_methods_and_jacobians_agree() {
     // The engine-shaped benchmark problem: 25 states, eigenvalues up to ~1e5 1/s, events every
     // few ms, end-stop bounces applied through resets, 10 kHz stop times.
     let fd = DeadVolumeChain::standard();
-    let analytic = DeadVolumeChain { analytic_jacobian: true, ..DeadVolumeChain::standard() };
+    let analytic = DeadVolumeChain {
+        analytic_jacobian: true,
+        ..DeadVolumeChain::standard()
+    };
     let (dp5, events_dp5) = run_chain(&fd, Method::DormandPrince5, 0.05, Some(1e-4)).unwrap();
     let (ro_fd, events_fd) = run_chain(&fd, Method::Rodas4, 0.05, Some(1e-4)).unwrap();
     let (ro_an, events_an) = run_chain(&analytic, Method::Rodas4, 0.05, Some(1e-4)).unwrap();
     assert!(events_dp5 >= 10, "{events_dp5} events");
     assert_eq!(events_dp5, events_fd);
     assert_eq!(events_fd, events_an);
-    assert!(max_abs_diff(dp5.y(), ro_fd.y()) < 1e-4, "{:?} vs {:?}", dp5.y(), ro_fd.y());
-    assert!(max_abs_diff(ro_an.y(), ro_fd.y()) < 1e-5, "{:?} vs {:?}", ro_an.y(), ro_fd.y());
+    assert!(
+        max_abs_diff(dp5.y(), ro_fd.y()) < 1e-4,
+        "{:?} vs {:?}",
+        dp5.y(),
+        ro_fd.y()
+    );
+    assert!(
+        max_abs_diff(ro_an.y(), ro_fd.y()) < 1e-5,
+        "{:?} vs {:?}",
+        ro_an.y(),
+        ro_fd.y()
+    );
     // The analytic Jacobian saves the n = 25 evaluations per Jacobian.
     let (a, f) = (ro_an.stats(), ro_fd.stats());
     assert!(a.rhs_evaluations * 3 < f.rhs_evaluations, "{a:?} vs {f:?}");

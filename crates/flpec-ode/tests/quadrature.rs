@@ -37,12 +37,25 @@ impl<'a, S: System> WithQuadratures<'a, S> {
                 inner_at[*k] = p;
             }
         }
-        WithQuadratures { inner, slots, inner_at, flag, y_in: std::cell::RefCell::new((vec![0.0; n_in], vec![0.0; n_in])) }
+        WithQuadratures {
+            inner,
+            slots,
+            inner_at,
+            flag,
+            y_in: std::cell::RefCell::new((vec![0.0; n_in], vec![0.0; n_in])),
+        }
     }
     /// The inner states first, then `nq` quadratures.
     fn appended(inner: &'a S, nq: usize, flag: bool) -> Self {
         let n_in = inner.dimension();
-        Self::new(inner, (0..n_in).map(Slot::Inner).chain((0..nq).map(Slot::Quad)).collect(), flag)
+        Self::new(
+            inner,
+            (0..n_in)
+                .map(Slot::Inner)
+                .chain((0..nq).map(Slot::Quad))
+                .collect(),
+            flag,
+        )
     }
     /// Quadratures interleaved with the inner states (first, between, last).
     fn interleaved(inner: &'a S, nq: usize, flag: bool) -> Self {
@@ -124,13 +137,21 @@ fn run<S: System>(sys: &S, y0: &[f64], t_end: f64, o: Options) -> (Vec<f64>, flp
 fn assert_same(a: &[f64], b: &[f64], what: &str) {
     for (i, (x, y)) in a.iter().zip(b).enumerate() {
         let rel = (x - y).abs() / x.abs().max(y.abs()).max(1e-300);
-        assert!(rel < 1e-12 || (x - y).abs() < 1e-300, "{what}: state {i}: {x:e} vs {y:e} (relative {rel:e})");
+        assert!(
+            rel < 1e-12 || (x - y).abs() < 1e-300,
+            "{what}: state {i}: {x:e} vs {y:e} (relative {rel:e})"
+        );
     }
 }
 
 #[test]
 fn quadratures_give_the_full_solve_solution_with_fewer_right_hand_sides() {
-    let o = Options { method: Method::Rodas4, rtol: 1e-6, atol: 1e-10, ..Options::default() };
+    let o = Options {
+        method: Method::Rodas4,
+        rtol: 1e-6,
+        atol: 1e-10,
+        ..Options::default()
+    };
     let nq = 4;
     for layout in ["appended", "interleaved"] {
         let make = |flag| match layout {
@@ -147,9 +168,17 @@ fn quadratures_give_the_full_solve_solution_with_fewer_right_hand_sides() {
             assert!(((y - r) / r).abs() < 1e-5, "{layout}: {y:e} vs {r:e}");
         }
         // Same steps, and `nq` fewer evaluations per Jacobian.
-        assert_eq!((s_full.steps, s_full.rejected_steps), (s_fast.steps, s_fast.rejected_steps), "{layout}");
+        assert_eq!(
+            (s_full.steps, s_full.rejected_steps),
+            (s_fast.steps, s_fast.rejected_steps),
+            "{layout}"
+        );
         assert_eq!(s_full.jacobian_evaluations, s_fast.jacobian_evaluations);
-        assert_eq!(s_full.rhs_evaluations - s_fast.rhs_evaluations, nq as u64 * s_fast.jacobian_evaluations, "{layout}: {s_full:?} vs {s_fast:?}");
+        assert_eq!(
+            s_full.rhs_evaluations - s_fast.rhs_evaluations,
+            nq as u64 * s_fast.jacobian_evaluations,
+            "{layout}: {s_full:?} vs {s_fast:?}"
+        );
         assert_eq!(s_fast.jacobian_evaluations, s_fast.steps);
     }
 }
@@ -157,14 +186,30 @@ fn quadratures_give_the_full_solve_solution_with_fewer_right_hand_sides() {
 #[test]
 fn quadratures_of_a_non_autonomous_problem() {
     // `df/dt` is differentiated numerically; its quadrature rows enter `b_Q`.
-    let o = Options { method: Method::Rodas4, rtol: 1e-8, atol: 1e-10, ..Options::default() };
-    let (full, fast) = (WithQuadratures::interleaved(&ForcedDecay, 2, false), WithQuadratures::interleaved(&ForcedDecay, 2, true));
+    let o = Options {
+        method: Method::Rodas4,
+        rtol: 1e-8,
+        atol: 1e-10,
+        ..Options::default()
+    };
+    let (full, fast) = (
+        WithQuadratures::interleaved(&ForcedDecay, 2, false),
+        WithQuadratures::interleaved(&ForcedDecay, 2, true),
+    );
     let y0 = full.initial_state(&[1.0]);
     let (y_full, s_full) = run(&full, &y0, 5.0, o.clone());
     let (y_fast, s_fast) = run(&fast, &y0, 5.0, o);
     assert_same(&y_full, &y_fast, "forced decay");
-    assert!(((fast.inner_state(&y_fast)[0] - ForcedDecay::exact(5.0, 1.0)) / ForcedDecay::exact(5.0, 1.0)).abs() < 1e-6);
-    assert_eq!(s_full.rhs_evaluations - s_fast.rhs_evaluations, 2 * s_fast.jacobian_evaluations);
+    assert!(
+        ((fast.inner_state(&y_fast)[0] - ForcedDecay::exact(5.0, 1.0))
+            / ForcedDecay::exact(5.0, 1.0))
+        .abs()
+            < 1e-6
+    );
+    assert_eq!(
+        s_full.rhs_evaluations - s_fast.rhs_evaluations,
+        2 * s_fast.jacobian_evaluations
+    );
 }
 
 #[test]
@@ -175,16 +220,26 @@ fn quadratures_of_the_stiff_hybrid_chain() {
     // to the tolerance, and the count of evaluations is checked per Jacobian.
     let chain = DeadVolumeChain::standard();
     let nq = 6;
-    let (full, fast) = (WithQuadratures::appended(&chain, nq, false), WithQuadratures::appended(&chain, nq, true));
+    let (full, fast) = (
+        WithQuadratures::appended(&chain, nq, false),
+        WithQuadratures::appended(&chain, nq, true),
+    );
     let y0 = full.initial_state(&DeadVolumeChain::initial_state());
     let n = y0.len() as u64;
     let o = Options::with_method(Method::Rodas4);
     let (y_full, s_full) = run(&full, &y0, 0.02, o.clone());
     let (y_fast, s_fast) = run(&fast, &y0, 0.02, o);
-    assert!(max_abs_diff(&y_full, &y_fast) < 1e-4, "{y_full:?} vs {y_fast:?}");
+    assert!(
+        max_abs_diff(&y_full, &y_fast) < 1e-4,
+        "{y_full:?} vs {y_fast:?}"
+    );
     // `f(t0, y0)` and the starting-step estimate, then per Jacobian one evaluation per
     // differentiated column, per attempt 6 stages.
     for (s, columns) in [(s_full, n), (s_fast, n - nq as u64)] {
-        assert_eq!(s.rhs_evaluations, 2 + columns * s.jacobian_evaluations + 6 * s.lu_factorisations, "{s:?}");
+        assert_eq!(
+            s.rhs_evaluations,
+            2 + columns * s.jacobian_evaluations + 6 * s.lu_factorisations,
+            "{s:?}"
+        );
     }
 }

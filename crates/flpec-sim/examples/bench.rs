@@ -38,14 +38,29 @@ impl Recorder for StepProfile {
 fn main() {
     if std::env::args().any(|a| a == "profile") {
         for method in ["dopri5", "rodas4"] {
-            let s = Scenario::load("closed-loop", &[format!("simulation.method={method}"), "simulation.t_end_s=0.2".into()]).unwrap();
-            let mut p = StepProfile { bin_s: 0.002, counts: vec![] };
+            let s = Scenario::load(
+                "closed-loop",
+                &[
+                    format!("simulation.method={method}"),
+                    "simulation.t_end_s=0.2".into(),
+                ],
+            )
+            .unwrap();
+            let mut p = StepProfile {
+                bin_s: 0.002,
+                counts: vec![],
+            };
             let mut m = flpec_sim::record::Memory::default();
             let summary = run(&s, &mut [&mut p, &mut m]).unwrap();
             println!("{method}: steps per 2 ms over the first 0.2 s (events for orientation)");
             for (i, c) in p.counts.iter().enumerate() {
                 let (a, b) = (i as f64 * p.bin_s, (i + 1) as f64 * p.bin_s);
-                let ev: Vec<&str> = m.events.iter().filter(|e| e.0 >= a && e.0 < b).map(|e| e.1.as_str()).collect();
+                let ev: Vec<&str> = m
+                    .events
+                    .iter()
+                    .filter(|e| e.0 >= a && e.0 < b)
+                    .map(|e| e.1.as_str())
+                    .collect();
                 println!("  {:6.1} ms {:5} {}", a * 1e3, c, ev.join(" "));
             }
             println!("  total {} steps", summary.solver.steps);
@@ -53,7 +68,18 @@ fn main() {
         return;
     }
     let runs = 7;
-    println!("{:<16} {:<7} {:<8} {:>10} {:>12} {:>8} {:>9} {:>7} {:>12}", "scenario", "method", "outputs", "wall [ms]", "ms per sim s", "steps", "rhs", "events", "us per step");
+    println!(
+        "{:<16} {:<7} {:<8} {:>10} {:>12} {:>8} {:>9} {:>7} {:>12}",
+        "scenario",
+        "method",
+        "outputs",
+        "wall [ms]",
+        "ms per sim s",
+        "steps",
+        "rhs",
+        "events",
+        "us per step"
+    );
     let dir = std::env::temp_dir().join(format!("flpec-bench-{}", std::process::id()));
     let variants: [(&str, &str, &[&str]); 8] = [
         ("injection", "dopri5", &[]),
@@ -62,15 +88,27 @@ fn main() {
         ("open-combustion", "rodas4", &[]),
         ("closed-loop", "dopri5", &[]),
         ("closed-loop", "rodas4", &[]),
-        ("closed-loop", "dopri5", &["simulation.land_on_samples=true"]),
-        ("closed-loop", "rodas4", &["simulation.land_on_samples=true"]),
+        (
+            "closed-loop",
+            "dopri5",
+            &["simulation.land_on_samples=true"],
+        ),
+        (
+            "closed-loop",
+            "rodas4",
+            &["simulation.land_on_samples=true"],
+        ),
     ];
     for (name, method, extra) in variants {
         {
             let mut sets = vec![format!("simulation.method={method}")];
             sets.extend(extra.iter().map(|s| s.to_string()));
             let s = Scenario::load(name, &sets).unwrap();
-            let label = if extra.is_empty() { name.to_string() } else { format!("{name}*") };
+            let label = if extra.is_empty() {
+                name.to_string()
+            } else {
+                format!("{name}*")
+            };
             for outputs in [false, true] {
                 let mut times = Vec::new();
                 let mut last = None;

@@ -32,7 +32,8 @@ pub fn run_to_dir(
     let mut summary_json = SummaryJson::new(&dir.join("summary.json"));
     let mut memory = Memory::default();
     let summary = {
-        let mut recorders: Vec<&mut dyn Recorder> = vec![&mut trace, &mut events, &mut summary_json];
+        let mut recorders: Vec<&mut dyn Recorder> =
+            vec![&mut trace, &mut events, &mut summary_json];
         if plots {
             recorders.push(&mut memory);
         }
@@ -66,5 +67,8 @@ pub fn run_to_dir(
         written = write_plots(&input, &dir.join("plots"))
             .map_err(|e| SimError::Io(std::io::Error::other(e.to_string())))?;
     }
-    Ok(RunFiles { summary, plots: written })
+    Ok(RunFiles {
+        summary,
+        plots: written,
+    })
 }

@@ -80,8 +80,12 @@ impl TraceCsv {
         drop(self.sender.take());
         match self.writer.take() {
             Some(w) => match w.join() {
-                Ok(result) => result.map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", self.path.display()))),
-                Err(_) => Err(io::Error::other(format!("{}: the trace writer panicked", self.path.display()))),
+                Ok(result) => result
+                    .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", self.path.display()))),
+                Err(_) => Err(io::Error::other(format!(
+                    "{}: the trace writer panicked",
+                    self.path.display()
+                ))),
             },
             None => Ok(()),
         }
@@ -89,7 +93,11 @@ impl TraceCsv {
 }
 
 /// The writer thread: batches of rows, `width` values each, formatted and written in order.
-fn write_trace(mut out: BufWriter<File>, width: usize, receiver: std::sync::mpsc::Receiver<Vec<f64>>) -> io::Result<()> {
+fn write_trace(
+    mut out: BufWriter<File>,
+    width: usize,
+    receiver: std::sync::mpsc::Receiver<Vec<f64>>,
+) -> io::Result<()> {
     let mut number = ryu::Buffer::new();
     let mut line = String::with_capacity(1 << 12);
     for batch in receiver {
@@ -99,7 +107,11 @@ fn write_trace(mut out: BufWriter<File>, width: usize, receiver: std::sync::mpsc
                 if i > 0 {
                     line.push(',');
                 }
-                line.push_str(if v.is_finite() { number.format_finite(*v) } else { "nan" });
+                line.push_str(if v.is_finite() {
+                    number.format_finite(*v)
+                } else {
+                    "nan"
+                });
             }
             line.push('\n');
             out.write_all(line.as_bytes())?;
@@ -110,20 +122,28 @@ fn write_trace(mut out: BufWriter<File>, width: usize, receiver: std::sync::mpsc
 
 impl Recorder for TraceCsv {
     fn start(&mut self, columns: &[String]) -> io::Result<()> {
-        let mut file = self.file.take().ok_or_else(|| io::Error::other("trace.csv started twice"))?;
+        let mut file = self
+            .file
+            .take()
+            .ok_or_else(|| io::Error::other("trace.csv started twice"))?;
         writeln!(file, "{}", columns.join(","))?;
         self.width = columns.len();
         self.batch.reserve(self.width * TRACE_BATCH_ROWS);
         let (sender, receiver) = std::sync::mpsc::sync_channel::<Vec<f64>>(16);
         let width = self.width;
-        self.writer = Some(std::thread::spawn(move || write_trace(file, width, receiver)));
+        self.writer = Some(std::thread::spawn(move || {
+            write_trace(file, width, receiver)
+        }));
         self.sender = Some(sender);
         Ok(())
     }
     fn row(&mut self, values: &[f64]) -> io::Result<()> {
         self.batch.extend_from_slice(values);
         if self.batch.len() >= self.width * TRACE_BATCH_ROWS {
-            let full = std::mem::replace(&mut self.batch, Vec::with_capacity(self.width * TRACE_BATCH_ROWS));
+            let full = std::mem::replace(
+                &mut self.batch,
+                Vec::with_capacity(self.width * TRACE_BATCH_ROWS),
+            );
             self.send(full)?;
         }
         Ok(())
@@ -172,7 +192,10 @@ pub struct Memory {
 
 impl Recorder for Memory {
     fn start(&mut self, columns: &[String]) -> io::Result<()> {
-        self.trace = Columns { names: columns.to_vec(), data: vec![Vec::new(); columns.len()] };
+        self.trace = Columns {
+            names: columns.to_vec(),
+            data: vec![Vec::new(); columns.len()],
+        };
         Ok(())
     }
     fn row(&mut self, values: &[f64]) -> io::Result<()> {
@@ -182,7 +205,8 @@ impl Recorder for Memory {
         Ok(())
     }
     fn event(&mut self, t_s: f64, event: &str, detail: &str) -> io::Result<()> {
-        self.events.push((t_s, event.to_string(), detail.to_string()));
+        self.events
+            .push((t_s, event.to_string(), detail.to_string()));
         Ok(())
     }
 }
@@ -195,7 +219,9 @@ pub struct SummaryJson {
 impl SummaryJson {
     /// To be written at `path`.
     pub fn new(path: &Path) -> Self {
-        SummaryJson { path: path.to_path_buf() }
+        SummaryJson {
+            path: path.to_path_buf(),
+        }
     }
 }
 

@@ -40,7 +40,11 @@ pub enum SimError {
 /// Who decides the commands at each sample instant.
 enum Driver {
     /// The open-loop schedule of the injection and open-combustion tests.
-    Schedule { open_from: u64, open_until: u64, spark_at: Option<u64> },
+    Schedule {
+        open_from: u64,
+        open_until: u64,
+        spark_at: Option<u64>,
+    },
     /// The pressure-based controller.
     Controller(Box<Controller>),
 }
@@ -93,13 +97,24 @@ pub fn run(scenario: &Scenario, recorders: &mut [&mut dyn Recorder]) -> Result<S
     engine.set_inputs(Inputs::default());
     // The initial state of paper 4.2 is at rest on every stop: settling changes nothing, but
     // an initial state that cannot be evaluated is bad input, reported here.
-    engine.settle(&mut y).map_err(|e| SimError::Start(OdeError::NonPhysical { t: 0.0, h: 0.0, during: "initial state", cause: e }))?;
+    engine.settle(&mut y).map_err(|e| {
+        SimError::Start(OdeError::NonPhysical {
+            t: 0.0,
+            h: 0.0,
+            during: "initial state",
+            cause: e,
+        })
+    })?;
     let s = &scenario.simulation;
     let options = Options {
         method,
         rtol: s.rtol,
         atol: s.atol,
-        max_step_s: if s.max_step_s > 0.0 { s.max_step_s } else { f64::INFINITY },
+        max_step_s: if s.max_step_s > 0.0 {
+            s.max_step_s
+        } else {
+            f64::INFINITY
+        },
         min_step_s: s.min_step_s,
         ..Options::default()
     };
@@ -108,13 +123,12 @@ pub fn run(scenario: &Scenario, recorders: &mut [&mut dyn Recorder]) -> Result<S
     let dt_sample = 1.0 / scenario.sensors.sample_rate_hz;
     let driver = match scenario.kind {
         Kind::ClosedLoop => Driver::Controller(Box::new(
-            Controller::new(scenario.controller_config())
-                .map_err(|e| ScenarioError::Range {
-                    origin: String::new(),
-                    key: format!("controller.{}", e.field),
-                    value: e.value.to_string(),
-                    allowed: e.to_string(),
-                })?,
+            Controller::new(scenario.controller_config()).map_err(|e| ScenarioError::Range {
+                origin: String::new(),
+                key: format!("controller.{}", e.field),
+                value: e.value.to_string(),
+                allowed: e.to_string(),
+            })?,
         )),
         _ => {
             let sc = &scenario.schedule;
@@ -189,7 +203,9 @@ impl std::fmt::Display for Failure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Failure::Solver(e) => write!(f, "integrator: {e}"),
-            Failure::NonPhysical { t, what } => write!(f, "at t = {t:.9} s: non-physical state: {what}"),
+            Failure::NonPhysical { t, what } => {
+                write!(f, "at t = {t:.9} s: non-physical state: {what}")
+            }
             Failure::Io(e) => write!(f, "writing outputs: {e}"),
         }
     }
@@ -223,7 +239,12 @@ impl RunLoop<'_, '_> {
             if let StepOutcome::Event = outcome {
                 let t = self.solver.t();
                 self.y.copy_from_slice(self.solver.y());
-                let fired: Vec<usize> = self.solver.located_events().iter().map(|e| e.index).collect();
+                let fired: Vec<usize> = self
+                    .solver
+                    .located_events()
+                    .iter()
+                    .map(|e| e.index)
+                    .collect();
                 self.settle(t, &fired)?;
                 self.solver.reset(&self.engine, t, &self.y)?;
             }
@@ -246,10 +267,16 @@ impl RunLoop<'_, '_> {
         let transitions = self
             .engine
             .settle_after_events(&mut self.y, fired)
-            .map_err(|e| Failure::NonPhysical { t, what: e.to_string() })?;
+            .map_err(|e| Failure::NonPhysical {
+                t,
+                what: e.to_string(),
+            })?;
         for tr in &transitions {
             let detail = match tr.impact_velocity {
-                Some(v) => format!("impact velocity {v:.4e}, kinetic energy lost {:.4e} J", tr.impact_loss_j),
+                Some(v) => format!(
+                    "impact velocity {v:.4e}, kinetic energy lost {:.4e} J",
+                    tr.impact_loss_j
+                ),
                 None => String::new(),
             };
             let name = format!("{}_{}", tr.part.name(), tr.label());
@@ -261,7 +288,9 @@ impl RunLoop<'_, '_> {
                     let c = &mut mark.combustion;
                     match tr.label() {
                         "lift_off" if c.valve_liftoff_s.is_none() => c.valve_liftoff_s = Some(t),
-                        "seat" if c.valve_liftoff_s.is_some() && c.valve_seat_s.is_none() => c.valve_seat_s = Some(t),
+                        "seat" if c.valve_liftoff_s.is_some() && c.valve_seat_s.is_none() => {
+                            c.valve_seat_s = Some(t)
+                        }
                         _ => {}
                     }
                 }
@@ -310,7 +339,13 @@ impl RunLoop<'_, '_> {
     /// One sample instant: sense, decide, apply. Returns whether the commands changed.
     fn sample(&mut self, t: f64) -> Result<bool, Failure> {
         self.state_at(t)?;
-        let ev = self.engine.evaluate(&self.y).map_err(|e| Failure::NonPhysical { t, what: e.to_string() })?;
+        let ev = self
+            .engine
+            .evaluate(&self.y)
+            .map_err(|e| Failure::NonPhysical {
+                t,
+                what: e.to_string(),
+            })?;
         self.track_peaks(t, ev.pc_pa, ev.xv_m);
         let (pc, pe, mut pp) = self.sensors.sample(ev.pc_pa, ev.pe_pa, ev.pp_pa);
         if self.scenario.faults.pp_sensor_dead(t) {
@@ -319,7 +354,11 @@ impl RunLoop<'_, '_> {
         self.sensed_pp = pp;
         let k = self.next_sample - 1;
         let (commands, observed) = match &mut self.driver {
-            Driver::Schedule { open_from, open_until, spark_at } => (
+            Driver::Schedule {
+                open_from,
+                open_until,
+                spark_at,
+            } => (
                 Commands {
                     injector_open: (*open_from..*open_until).contains(&k),
                     spark: *spark_at == Some(k),
@@ -328,7 +367,12 @@ impl RunLoop<'_, '_> {
                 None,
             ),
             Driver::Controller(c) => {
-                let out = c.on_sample(&Sample { t_s: t, pc_pa: pc, pe_pa: pe, pp_pa: pp });
+                let out = c.on_sample(&Sample {
+                    t_s: t,
+                    pc_pa: pc,
+                    pe_pa: pe,
+                    pp_pa: pp,
+                });
                 while let Some(rec) = c.take_completed_cycle() {
                     self.cycles.push(cycle_summary(&rec));
                 }
@@ -339,11 +383,15 @@ impl RunLoop<'_, '_> {
         for e in observed.iter().flat_map(|o| o.iter()) {
             use flpec_control::Event;
             let detail = match e {
-                Event::Spark | Event::InjectionStarted | Event::InjectionEnded | Event::ExhaustOpened | Event::ExhaustClosed => {
-                    continue
-                }
+                Event::Spark
+                | Event::InjectionStarted
+                | Event::InjectionEnded
+                | Event::ExhaustOpened
+                | Event::ExhaustClosed => continue,
                 Event::EndOfPumping => format!("sensed P_e {pe:.0} Pa, P_p {pp:.0} Pa"),
-                Event::Recovery => observed.and_then(|o| o.recovery).map_or(String::new(), |r| r.as_str().to_string()),
+                Event::Recovery => observed
+                    .and_then(|o| o.recovery)
+                    .map_or(String::new(), |r| r.as_str().to_string()),
                 _ => String::new(),
             };
             for r in self.recorders.iter_mut() {
@@ -365,8 +413,18 @@ impl RunLoop<'_, '_> {
             }
         };
         let mut names = Vec::new();
-        names.extend(log(commands.injector_open, self.held.injector_open, "injection_start", "injection_stop"));
-        names.extend(log(commands.exhaust_open, self.held.exhaust_open, "exhaust_open", "exhaust_close"));
+        names.extend(log(
+            commands.injector_open,
+            self.held.injector_open,
+            "injection_start",
+            "injection_stop",
+        ));
+        names.extend(log(
+            commands.exhaust_open,
+            self.held.exhaust_open,
+            "exhaust_open",
+            "exhaust_close",
+        ));
         for n in names {
             for r in self.recorders.iter_mut() {
                 r.event(t, n, "")?;
@@ -382,12 +440,21 @@ impl RunLoop<'_, '_> {
             let a = self.engine.layout().accumulators;
             self.sparks.push(SparkMark {
                 misfire: true,
-                combustion: CombustionSummary { t_spark_s: t, peak_pc_pa: ev.pc_pa, t_peak_pc_s: t, ..Default::default() },
+                combustion: CombustionSummary {
+                    t_spark_s: t,
+                    peak_pc_pa: ev.pc_pa,
+                    t_peak_pc_s: t,
+                    ..Default::default()
+                },
                 reservoir_at_spark_kg: self.engine.reservoir_mass_out_kg(&self.y),
                 heat_at_spark_j: self.y[a + flpec_model::engine::layout::acc::HEAT_RELEASED],
             });
             for r in self.recorders.iter_mut() {
-                r.event(t, "misfire", "spark commanded, no ignition (faults.misfire_sparks)")?;
+                r.event(
+                    t,
+                    "misfire",
+                    "spark commanded, no ignition (faults.misfire_sparks)",
+                )?;
             }
         } else if commands.spark {
             let a = self.engine.layout().accumulators;
@@ -406,7 +473,10 @@ impl RunLoop<'_, '_> {
                 reservoir_at_spark_kg: self.engine.reservoir_mass_out_kg(&self.y),
                 heat_at_spark_j: self.y[a + flpec_model::engine::layout::acc::HEAT_RELEASED],
             });
-            let detail = format!("E_c {:.3} J from {:.4e} kg", spark.charge_energy_j, spark.charge_kg);
+            let detail = format!(
+                "E_c {:.3} J from {:.4e} kg",
+                spark.charge_energy_j, spark.charge_kg
+            );
             for r in self.recorders.iter_mut() {
                 r.event(t, "spark", &detail)?;
             }
@@ -430,7 +500,13 @@ impl RunLoop<'_, '_> {
 
     fn track_peaks_at_step_end(&mut self) -> Result<(), Failure> {
         let t = self.solver.t();
-        let ev = self.engine.evaluate(self.solver.y()).map_err(|e| Failure::NonPhysical { t, what: e.to_string() })?;
+        let ev = self
+            .engine
+            .evaluate(self.solver.y())
+            .map_err(|e| Failure::NonPhysical {
+                t,
+                what: e.to_string(),
+            })?;
         self.track_peaks(t, ev.pc_pa, ev.xv_m);
         Ok(())
     }
@@ -439,7 +515,10 @@ impl RunLoop<'_, '_> {
         self.state_at(t)?;
         self.engine
             .outputs(&self.y, &mut self.outputs)
-            .map_err(|e| Failure::NonPhysical { t, what: e.to_string() })?;
+            .map_err(|e| Failure::NonPhysical {
+                t,
+                what: e.to_string(),
+            })?;
         self.row.clear();
         self.row.push(t);
         self.row.extend_from_slice(&self.outputs);
@@ -471,7 +550,10 @@ impl RunLoop<'_, '_> {
                 continue;
             }
             // The combustion lasts until the next spark that fires.
-            let heat_next = self.sparks[i + 1..].iter().find(|m| !m.misfire).map_or(heat_end, |m| m.heat_at_spark_j);
+            let heat_next = self.sparks[i + 1..]
+                .iter()
+                .find(|m| !m.misfire)
+                .map_or(heat_end, |m| m.heat_at_spark_j);
             let mut c = self.sparks[i].combustion.clone();
             c.heat_released_j = heat_next - self.sparks[i].heat_at_spark_j;
             combustion.push(c);
@@ -488,12 +570,20 @@ impl RunLoop<'_, '_> {
                 if let Some(mark) = self.sparks.get(i) {
                     cy.misfire = mark.misfire;
                     cy.peak_pc_pa = mark.combustion.peak_pc_pa;
-                    cy.pumped_mass_kg =
-                        self.sparks.get(i + 1).map(|next| next.reservoir_at_spark_kg - mark.reservoir_at_spark_kg);
+                    cy.pumped_mass_kg = self
+                        .sparks
+                        .get(i + 1)
+                        .map(|next| next.reservoir_at_spark_kg - mark.reservoir_at_spark_kg);
                 }
             }
-            let tail: Vec<f64> = cycles.iter().rev().take(5).map(|c| c.injection_duration_s).collect();
-            let converged = (!tail.is_empty()).then(|| tail.iter().sum::<f64>() / tail.len() as f64);
+            let tail: Vec<f64> = cycles
+                .iter()
+                .rev()
+                .take(5)
+                .map(|c| c.injection_duration_s)
+                .collect();
+            let converged =
+                (!tail.is_empty()).then(|| tail.iter().sum::<f64>() / tail.len() as f64);
             (Some(cycles), converged)
         } else {
             (None, None)
@@ -509,9 +599,17 @@ impl RunLoop<'_, '_> {
             fuel_energy_j: self.fuel_energy_j,
             supply_mass_used_kg: balance.mass.supply_in_kg,
             isothermal_work_j,
-            isothermal_efficiency: if self.fuel_energy_j > 0.0 { isothermal_work_j / self.fuel_energy_j } else { 0.0 },
+            isothermal_efficiency: if self.fuel_energy_j > 0.0 {
+                isothermal_work_j / self.fuel_energy_j
+            } else {
+                0.0
+            },
             net_delivered_kg: reservoir_end - balance.mass.supply_in_kg,
-            spark_rate_hz: if t_reached > 0.0 { combustion.len() as f64 / t_reached } else { 0.0 },
+            spark_rate_hz: if t_reached > 0.0 {
+                combustion.len() as f64 / t_reached
+            } else {
+                0.0
+            },
         };
         Summary {
             scenario: self.scenario.name.clone(),

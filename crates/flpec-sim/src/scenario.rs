@@ -7,17 +7,26 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use flpec_model::params::{
-    Ambient, BreatheIn, Combustion, CombustionChamber, CombustionValveParams, ExhaustValveParams, FlowParams,
-    GasSection, Injector, PistonParams, PumpParams, Supply,
+    Ambient, BreatheIn, Combustion, CombustionChamber, CombustionValveParams, ExhaustValveParams,
+    FlowParams, GasSection, Injector, PistonParams, PumpParams, Supply,
 };
 use flpec_model::{Configuration, PlantParams};
 use flpec_ode::Method;
 
 /// The built-in scenarios, name and file text (the files under `scenarios/`).
 pub const BUILT_IN: [(&str, &str); 4] = [
-    ("injection", include_str!("../../../scenarios/injection.toml")),
-    ("open-combustion", include_str!("../../../scenarios/open-combustion.toml")),
-    ("closed-loop", include_str!("../../../scenarios/closed-loop.toml")),
+    (
+        "injection",
+        include_str!("../../../scenarios/injection.toml"),
+    ),
+    (
+        "open-combustion",
+        include_str!("../../../scenarios/open-combustion.toml"),
+    ),
+    (
+        "closed-loop",
+        include_str!("../../../scenarios/closed-loop.toml"),
+    ),
     ("misfire", include_str!("../../../scenarios/misfire.toml")),
 ];
 
@@ -112,7 +121,11 @@ pub struct Schedule {
 
 impl Default for Schedule {
     fn default() -> Self {
-        Self { injection_start_s: 0.0, injection_duration_s: 0.040, spark_s: None }
+        Self {
+            injection_start_s: 0.0,
+            injection_duration_s: 0.040,
+            spark_s: None,
+        }
     }
 }
 
@@ -369,8 +382,13 @@ fn parse_value(text: &str) -> toml::Value {
 }
 
 fn apply_set(table: &mut toml::Table, flag: &str) -> Result<String, ScenarioError> {
-    let bad = |reason: &str| ScenarioError::BadSet { flag: flag.to_string(), reason: reason.to_string() };
-    let (key, value) = flag.split_once('=').ok_or_else(|| bad("expected KEY=VALUE, e.g. piston.mass_kg=0.6"))?;
+    let bad = |reason: &str| ScenarioError::BadSet {
+        flag: flag.to_string(),
+        reason: reason.to_string(),
+    };
+    let (key, value) = flag
+        .split_once('=')
+        .ok_or_else(|| bad("expected KEY=VALUE, e.g. piston.mass_kg=0.6"))?;
     let key = key.trim();
     let parts: Vec<&str> = key.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
@@ -378,10 +396,17 @@ fn apply_set(table: &mut toml::Table, flag: &str) -> Result<String, ScenarioErro
     }
     let mut t = table;
     for p in &parts[..parts.len() - 1] {
-        let entry = t.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        t = entry.as_table_mut().ok_or_else(|| bad(&format!("`{p}` is not a section")))?;
+        let entry = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = entry
+            .as_table_mut()
+            .ok_or_else(|| bad(&format!("`{p}` is not a section")))?;
     }
-    t.insert(parts[parts.len() - 1].to_string(), parse_value(value.trim()));
+    t.insert(
+        parts[parts.len() - 1].to_string(),
+        parse_value(value.trim()),
+    );
     Ok(key.to_string())
 }
 
@@ -389,10 +414,14 @@ impl Scenario {
     /// Load a scenario by built-in name or path, apply `--set` overrides in order, validate.
     pub fn load(source: &str, sets: &[String]) -> Result<Scenario, ScenarioError> {
         let (origin, text) = match BUILT_IN.iter().find(|(n, _)| *n == source) {
-            Some((name, text)) if !Path::new(source).exists() => (format!("built-in scenario {name}"), text.to_string()),
+            Some((name, text)) if !Path::new(source).exists() => {
+                (format!("built-in scenario {name}"), text.to_string())
+            }
             _ => {
-                let text = std::fs::read_to_string(source)
-                    .map_err(|e| ScenarioError::Read { path: source.to_string(), reason: e.to_string() })?;
+                let text = std::fs::read_to_string(source).map_err(|e| ScenarioError::Read {
+                    path: source.to_string(),
+                    reason: e.to_string(),
+                })?;
                 (source.to_string(), text)
             }
         };
@@ -401,9 +430,12 @@ impl Scenario {
 
     /// Parse scenario text (`origin` names it in errors), apply overrides, validate.
     pub fn from_toml(origin: &str, text: &str, sets: &[String]) -> Result<Scenario, ScenarioError> {
-        let mut table: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| ScenarioError::Malformed { origin: origin.into(), message: one_line(&e.to_string()) })?;
+        let mut table: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| ScenarioError::Malformed {
+                    origin: origin.into(),
+                    message: one_line(&e.to_string()),
+                })?;
         let mut set_keys = Vec::new();
         for flag in sets {
             set_keys.push((apply_set(&mut table, flag)?, flag.clone()));
@@ -412,19 +444,36 @@ impl Scenario {
             set_keys
                 .iter()
                 .rev()
-                .find(|(k, _)| k == key || key.starts_with(&format!("{k}.")) || k.starts_with(&format!("{key}.")))
+                .find(|(k, _)| {
+                    k == key
+                        || key.starts_with(&format!("{k}."))
+                        || k.starts_with(&format!("{key}."))
+                })
                 .map_or(origin.to_string(), |(_, f)| format!("--set {f}"))
         };
-        let scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-            let key = e.path().to_string();
-            let message = one_line(&e.inner().to_string());
-            let full_key = key.clone();
-            ScenarioError::Key { origin: origin_of(&full_key), key: full_key, message }
-        })?;
+        let scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table))
+            .map_err(|e| {
+                let key = e.path().to_string();
+                let message = one_line(&e.inner().to_string());
+                let full_key = key.clone();
+                ScenarioError::Key {
+                    origin: origin_of(&full_key),
+                    key: full_key,
+                    message,
+                }
+            })?;
         scenario.validate().map_err(|e| match e {
-            ScenarioError::Range { key, value, allowed, .. } => {
-                ScenarioError::Range { origin: origin_of(&key), key, value, allowed }
-            }
+            ScenarioError::Range {
+                key,
+                value,
+                allowed,
+                ..
+            } => ScenarioError::Range {
+                origin: origin_of(&key),
+                key,
+                value,
+                allowed,
+            },
             other => other,
         })?;
         Ok(scenario)
@@ -451,7 +500,12 @@ impl Scenario {
     /// The integration method named by `simulation.method`.
     pub fn method(&self) -> Result<Method, ScenarioError> {
         Method::from_name(&self.simulation.method).ok_or_else(|| {
-            ScenarioError::range("", "simulation.method", format!("\"{}\"", self.simulation.method), "\"rodas4\" or \"dopri5\"")
+            ScenarioError::range(
+                "",
+                "simulation.method",
+                format!("\"{}\"", self.simulation.method),
+                "\"rodas4\" or \"dopri5\"",
+            )
         })
     }
 
@@ -463,36 +517,82 @@ impl Scenario {
     /// Validate every value once; the error names the key, the value and the allowed range.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.plant().validate().map_err(|e| match e {
-            flpec_model::ModelError::InvalidParameter { key, value, allowed } => ScenarioError::range("", &key, value, allowed),
+            flpec_model::ModelError::InvalidParameter {
+                key,
+                value,
+                allowed,
+            } => ScenarioError::range("", &key, value, allowed),
         })?;
         let s = &self.simulation;
         let positive = |key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(ScenarioError::range("", key, v, "> 0 and finite")) }
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ScenarioError::range("", key, v, "> 0 and finite"))
+            }
         };
         positive("simulation.t_end_s", s.t_end_s)?;
         if !(s.rtol.is_finite() && s.rtol >= 1e-13 && s.rtol <= 0.1) {
-            return Err(ScenarioError::range("", "simulation.rtol", s.rtol, "[1e-13, 0.1]"));
+            return Err(ScenarioError::range(
+                "",
+                "simulation.rtol",
+                s.rtol,
+                "[1e-13, 0.1]",
+            ));
         }
         if !(s.atol.is_finite() && s.atol > 0.0 && s.atol <= 1.0) {
-            return Err(ScenarioError::range("", "simulation.atol", s.atol, "(0, 1]"));
+            return Err(ScenarioError::range(
+                "",
+                "simulation.atol",
+                s.atol,
+                "(0, 1]",
+            ));
         }
         positive("simulation.output_interval_s", s.output_interval_s)?;
         if s.t_end_s / s.output_interval_s > 1e7 {
-            return Err(ScenarioError::range("", "simulation.output_interval_s", s.output_interval_s, format!(">= t_end_s / 1e7 = {}", s.t_end_s / 1e7)));
+            return Err(ScenarioError::range(
+                "",
+                "simulation.output_interval_s",
+                s.output_interval_s,
+                format!(">= t_end_s / 1e7 = {}", s.t_end_s / 1e7),
+            ));
         }
         if !(s.max_step_s.is_finite() && s.max_step_s >= 0.0) {
-            return Err(ScenarioError::range("", "simulation.max_step_s", s.max_step_s, ">= 0 (0 = unbounded)"));
+            return Err(ScenarioError::range(
+                "",
+                "simulation.max_step_s",
+                s.max_step_s,
+                ">= 0 (0 = unbounded)",
+            ));
         }
-        if !(s.min_step_s.is_finite() && s.min_step_s >= 0.0 && (s.max_step_s == 0.0 || s.min_step_s < s.max_step_s)) {
-            return Err(ScenarioError::range("", "simulation.min_step_s", s.min_step_s, ">= 0 and below simulation.max_step_s"));
+        if !(s.min_step_s.is_finite()
+            && s.min_step_s >= 0.0
+            && (s.max_step_s == 0.0 || s.min_step_s < s.max_step_s))
+        {
+            return Err(ScenarioError::range(
+                "",
+                "simulation.min_step_s",
+                s.min_step_s,
+                ">= 0 and below simulation.max_step_s",
+            ));
         }
         self.method()?;
         let sc = &self.schedule;
         if !(sc.injection_start_s.is_finite() && sc.injection_start_s >= 0.0) {
-            return Err(ScenarioError::range("", "schedule.injection_start_s", sc.injection_start_s, ">= 0"));
+            return Err(ScenarioError::range(
+                "",
+                "schedule.injection_start_s",
+                sc.injection_start_s,
+                ">= 0",
+            ));
         }
         if !(sc.injection_duration_s.is_finite() && sc.injection_duration_s >= 0.0) {
-            return Err(ScenarioError::range("", "schedule.injection_duration_s", sc.injection_duration_s, ">= 0"));
+            return Err(ScenarioError::range(
+                "",
+                "schedule.injection_duration_s",
+                sc.injection_duration_s,
+                ">= 0",
+            ));
         }
         if let Some(t) = sc.spark_s {
             if !(t.is_finite() && t >= 0.0) {
@@ -501,16 +601,32 @@ impl Scenario {
         }
         let n = &self.sensors;
         if !(n.sample_rate_hz.is_finite() && n.sample_rate_hz >= 100.0 && n.sample_rate_hz <= 1e7) {
-            return Err(ScenarioError::range("", "sensors.sample_rate_hz", n.sample_rate_hz, "[100, 1e7]"));
+            return Err(ScenarioError::range(
+                "",
+                "sensors.sample_rate_hz",
+                n.sample_rate_hz,
+                "[100, 1e7]",
+            ));
         }
-        for (key, v) in [("sensors.pump_noise_std_pa", n.pump_noise_std_pa), ("sensors.chamber_noise_std_pa", n.chamber_noise_std_pa)] {
+        for (key, v) in [
+            ("sensors.pump_noise_std_pa", n.pump_noise_std_pa),
+            ("sensors.chamber_noise_std_pa", n.chamber_noise_std_pa),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(ScenarioError::range("", key, v, ">= 0 and finite"));
             }
         }
         let nyquist = 0.5 * n.sample_rate_hz;
-        if !(n.noise_bandwidth_hz.is_finite() && n.noise_bandwidth_hz > 0.0 && n.noise_bandwidth_hz < nyquist) {
-            return Err(ScenarioError::range("", "sensors.noise_bandwidth_hz", n.noise_bandwidth_hz, format!("(0, {nyquist}) (below the Nyquist frequency)")));
+        if !(n.noise_bandwidth_hz.is_finite()
+            && n.noise_bandwidth_hz > 0.0
+            && n.noise_bandwidth_hz < nyquist)
+        {
+            return Err(ScenarioError::range(
+                "",
+                "sensors.noise_bandwidth_hz",
+                n.noise_bandwidth_hz,
+                format!("(0, {nyquist}) (below the Nyquist frequency)"),
+            ));
         }
         let f = &self.faults;
         match (f.pp_sensor_dropout_start_s, f.pp_sensor_dropout_end_s) {
@@ -540,7 +656,11 @@ impl Scenario {
                     e.max,
                     if e.max_inclusive { ']' } else { ')' },
                     e.unit,
-                    if e.bound_from.is_empty() { String::new() } else { format!(" ({})", e.bound_from) },
+                    if e.bound_from.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({})", e.bound_from)
+                    },
                 );
                 ScenarioError::range("", &key, e.value, allowed)
             })?;

@@ -69,12 +69,20 @@ pub struct NoiseChannel {
 impl NoiseChannel {
     /// A channel of white std `std_pa` \[Pa\] (0: silent), filtered at `bandwidth_hz`, sampled at
     /// `sample_rate_hz`, from `seed` and stream number `stream` (independent channels).
-    pub fn new(std_pa: f64, bandwidth_hz: f64, sample_rate_hz: f64, seed: u64, stream: u64) -> Self {
+    pub fn new(
+        std_pa: f64,
+        bandwidth_hz: f64,
+        sample_rate_hz: f64,
+        seed: u64,
+        stream: u64,
+    ) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(stream);
         NoiseChannel {
             rng,
-            white: (std_pa > 0.0).then(|| Normal::new(0.0, std_pa).ok()).flatten(),
+            white: (std_pa > 0.0)
+                .then(|| Normal::new(0.0, std_pa).ok())
+                .flatten(),
             filter: Butterworth2::new(bandwidth_hz, sample_rate_hz),
         }
     }
@@ -102,13 +110,23 @@ pub struct Sensors {
 impl Sensors {
     /// From the scenario's `[sensors]`.
     pub fn new(s: &crate::scenario::SensorSettings) -> Self {
-        let ch = |std, stream| NoiseChannel::new(std, s.noise_bandwidth_hz, s.sample_rate_hz, s.seed, stream);
-        Sensors { c: ch(s.chamber_noise_std_pa, 1), e: ch(s.chamber_noise_std_pa, 2), p: ch(s.pump_noise_std_pa, 3) }
+        let ch = |std, stream| {
+            NoiseChannel::new(std, s.noise_bandwidth_hz, s.sample_rate_hz, s.seed, stream)
+        };
+        Sensors {
+            c: ch(s.chamber_noise_std_pa, 1),
+            e: ch(s.chamber_noise_std_pa, 2),
+            p: ch(s.pump_noise_std_pa, 3),
+        }
     }
 
     /// Sensed `(P_c, P_e, P_p)` \[Pa\] from the true ones, advancing each channel one sample.
     pub fn sample(&mut self, pc_pa: f64, pe_pa: f64, pp_pa: f64) -> (f64, f64, f64) {
-        (pc_pa + self.c.next_value(), pe_pa + self.e.next_value(), pp_pa + self.p.next_value())
+        (
+            pc_pa + self.c.next_value(),
+            pe_pa + self.e.next_value(),
+            pp_pa + self.p.next_value(),
+        )
     }
 }
 
@@ -135,7 +153,10 @@ mod tests {
                 peak = peak.max(y.abs());
             }
         }
-        assert!((peak - std::f64::consts::FRAC_1_SQRT_2).abs() < 2e-3, "{peak}");
+        assert!(
+            (peak - std::f64::consts::FRAC_1_SQRT_2).abs() < 2e-3,
+            "{peak}"
+        );
     }
 
     #[test]
@@ -156,15 +177,14 @@ mod tests {
         let mut a = NoiseChannel::new(2000.0, 1000.0, 10_000.0, 1, 3);
         let mut b = NoiseChannel::new(2000.0, 1000.0, 10_000.0, 1, 3);
         let mut c = NoiseChannel::new(2000.0, 1000.0, 10_000.0, 7, 3);
-        let (va, vb, vc): (Vec<f64>, Vec<f64>, Vec<f64>) = (0..100).map(|_| (a.next_value(), b.next_value(), c.next_value())).fold(
-            (vec![], vec![], vec![]),
-            |mut acc, (x, y, z)| {
+        let (va, vb, vc): (Vec<f64>, Vec<f64>, Vec<f64>) = (0..100)
+            .map(|_| (a.next_value(), b.next_value(), c.next_value()))
+            .fold((vec![], vec![], vec![]), |mut acc, (x, y, z)| {
                 acc.0.push(x);
                 acc.1.push(y);
                 acc.2.push(z);
                 acc
-            },
-        );
+            });
         assert_eq!(va, vb);
         assert_ne!(va, vc);
     }

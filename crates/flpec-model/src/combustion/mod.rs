@@ -32,14 +32,24 @@ impl HeatRelease {
     }
 
     /// (17): `q''` \[J/s^2\] given `q` \[J\], `q'` \[W\], the charge energy `E_c` \[J\] and `T_c` \[K\].
-    pub fn heat_acceleration(&self, q_j: f64, q_dot_w: f64, charge_energy_j: f64, t_c_k: f64) -> f64 {
+    pub fn heat_acceleration(
+        &self,
+        q_j: f64,
+        q_dot_w: f64,
+        charge_energy_j: f64,
+        t_c_k: f64,
+    ) -> f64 {
         let w = self.rate_per_s(t_c_k);
         w * w * (charge_energy_j - q_j) - 2.0 * self.damping_ratio * w * q_dot_w
     }
 
     /// The heat released into the chamber `Qdot_c = q' min(1, m_c / m_c(t_s))` \[W\] (MODEL.md 3).
     /// Before the first spark (`chamber_mass_at_spark_kg <= 0`) nothing is released.
-    pub fn released_heat_rate_w(q_dot_w: f64, chamber_mass_kg: f64, chamber_mass_at_spark_kg: f64) -> f64 {
+    pub fn released_heat_rate_w(
+        q_dot_w: f64,
+        chamber_mass_kg: f64,
+        chamber_mass_at_spark_kg: f64,
+    ) -> f64 {
         if chamber_mass_at_spark_kg <= 0.0 {
             return 0.0;
         }
@@ -54,13 +64,21 @@ mod tests {
     fn integrate(law: &HeatRelease, ec: f64, t_c: f64, t_end: f64, n: usize) -> Vec<(f64, f64)> {
         // RK4 on (q, q') at constant temperature.
         let f = |_t: f64, y: &[f64; 2]| [y[1], law.heat_acceleration(y[0], y[1], ec, t_c)];
-        crate::test_support::rk4([0.0, 0.0], t_end / n as f64, n, f).into_iter().map(|(t, y)| (t, y[0])).collect()
+        crate::test_support::rk4([0.0, 0.0], t_end / n as f64, n, f)
+            .into_iter()
+            .map(|(t, y)| (t, y[0]))
+            .collect()
     }
 
     #[test]
     fn critically_damped_constant_rate_closed_form() {
         // A = 0 makes the rate the constant K.
-        let law = HeatRelease { heating_value_j_per_kg: 2.787e6, k_per_s: 500.0, a_k: 0.0, damping_ratio: 1.0 };
+        let law = HeatRelease {
+            heating_value_j_per_kg: 2.787e6,
+            k_per_s: 500.0,
+            a_k: 0.0,
+            damping_ratio: 1.0,
+        };
         let ec = 130.0;
         let w = 500.0;
         for (t, q) in integrate(&law, ec, 1000.0, 0.02, 4000) {
@@ -74,7 +92,12 @@ mod tests {
     fn overdamped_constant_rate_closed_form() {
         let xi = 2.5;
         let w = 800.0;
-        let law = HeatRelease { heating_value_j_per_kg: 2.787e6, k_per_s: w, a_k: 0.0, damping_ratio: xi };
+        let law = HeatRelease {
+            heating_value_j_per_kg: 2.787e6,
+            k_per_s: w,
+            a_k: 0.0,
+            damping_ratio: xi,
+        };
         let ec = 93.8;
         let s1 = -w * (xi - (xi * xi - 1.0f64).sqrt());
         let s2 = -w * (xi + (xi * xi - 1.0f64).sqrt());
@@ -87,7 +110,12 @@ mod tests {
 
     #[test]
     fn arrhenius_rate_and_outflow_factor() {
-        let law = HeatRelease { heating_value_j_per_kg: 2.787e6, k_per_s: 2.14e4, a_k: 2200.0, damping_ratio: 1.0 };
+        let law = HeatRelease {
+            heating_value_j_per_kg: 2.787e6,
+            k_per_s: 2.14e4,
+            a_k: 2200.0,
+            damping_ratio: 1.0,
+        };
         assert!((law.rate_per_s(2200.0) - 2.14e4 / std::f64::consts::E).abs() < 1e-9);
         assert!((law.charge_energy_j(4.672e-5) - 130.2).abs() < 0.1);
         assert_eq!(HeatRelease::released_heat_rate_w(100.0, 2.0, 1.0), 100.0);

@@ -83,7 +83,11 @@ impl Engine {
         let a = self.layout.accumulators;
         let d = |k: usize| y[a + k] - y0[a + k];
         let (held0, held1) = (self.mass_held_kg(y0), self.mass_held_kg(y));
-        let (sup, atm, res) = (d(acc::SUPPLY_MASS), d(acc::ATMOSPHERE_MASS), d(acc::RESERVOIR_MASS));
+        let (sup, atm, res) = (
+            d(acc::SUPPLY_MASS),
+            d(acc::ATMOSPHERE_MASS),
+            d(acc::RESERVOIR_MASS),
+        );
         let residual_kg = (held1 - held0) - (sup + atm - res);
         let mass = MassBalance {
             held_initial_kg: held0,

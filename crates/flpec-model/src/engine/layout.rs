@@ -35,7 +35,9 @@ pub mod acc {
     /// Number of accumulators.
     pub const COUNT: usize = 12;
     /// Their nominal magnitudes (see [`super::Layout::scales`]).
-    pub const SCALES: [f64; COUNT] = [1e-4, 100.0, 1e-4, 100.0, 1e-4, 100.0, 100.0, 10.0, 1.0, 1.0, 1.0, 10.0];
+    pub const SCALES: [f64; COUNT] = [
+        1e-4, 100.0, 1e-4, 100.0, 1e-4, 100.0, 100.0, 10.0, 1.0, 1.0, 1.0, 10.0,
+    ];
     /// Their state names.
     pub const NAMES: [&str; COUNT] = [
         "supply_mass_in_kg",

@@ -223,9 +223,16 @@ impl Engine {
     pub fn new(params: PlantParams, configuration: Configuration) -> Result<Engine, ModelError> {
         params.validate()?;
         let r = params.gas.r_j_per_kg_k;
-        let gas = |gamma| Gas { gamma, r_j_per_kg_k: r };
+        let gas = |gamma| Gas {
+            gamma,
+            r_j_per_kg_k: r,
+        };
         let band = params.flow.regularisation_band;
-        let (gc, ge, gp) = (gas(params.gas.gamma_c), gas(params.gas.gamma_e), gas(params.gas.gamma_p));
+        let (gc, ge, gp) = (
+            gas(params.gas.gamma_c),
+            gas(params.gas.gamma_e),
+            gas(params.gas.gamma_p),
+        );
         let air = gas(params.gas.gamma_atmosphere);
         let mixture = gas(params.gas.gamma_supply);
         let layout = Layout::new(configuration);
@@ -249,7 +256,13 @@ impl Engine {
         if configuration == Configuration::Device {
             output_names.push("xev_m");
         }
-        output_names.extend(["q_j", "qdot_w", "heat_released_j", "mdot_inj_kg_per_s", "mdot_1_kg_per_s"]);
+        output_names.extend([
+            "q_j",
+            "qdot_w",
+            "heat_released_j",
+            "mdot_inj_kg_per_s",
+            "mdot_1_kg_per_s",
+        ]);
         if configuration != Configuration::Chamber {
             output_names.push("mdot_2_kg_per_s");
         }
@@ -273,9 +286,15 @@ impl Engine {
                 a_k: params.combustion.a_k,
                 damping_ratio: params.combustion.damping_ratio,
             },
-            combustion_valve: CombustionValve { params: params.combustion_valve.clone() },
-            exhaust_valve: ExhaustValve { params: params.exhaust_valve.clone() },
-            piston: LiquidPiston { params: params.piston.clone() },
+            combustion_valve: CombustionValve {
+                params: params.combustion_valve.clone(),
+            },
+            exhaust_valve: ExhaustValve {
+                params: params.exhaust_valve.clone(),
+            },
+            piston: LiquidPiston {
+                params: params.piston.clone(),
+            },
             params,
             configuration,
             layout,
@@ -329,13 +348,21 @@ impl Engine {
     pub fn initial_state(&mut self) -> Vec<f64> {
         let l = &self.layout;
         let mut y = vec![0.0; l.dimension];
-        let (pa, ta) = (self.params.ambient.pressure_pa, self.params.ambient.temperature_k);
+        let (pa, ta) = (
+            self.params.ambient.pressure_pa,
+            self.params.ambient.temperature_k,
+        );
         let fill = |y: &mut Vec<f64>, i: usize, cv: &ControlVolume, v: f64| {
             let m = cv.mass_kg(pa, v, ta);
             y[i] = m;
             y[i + 1] = cv.internal_energy_j(m, ta);
         };
-        fill(&mut y, l.c, &self.gas_c, self.params.combustion_chamber.volume_m3);
+        fill(
+            &mut y,
+            l.c,
+            &self.gas_c,
+            self.params.combustion_chamber.volume_m3,
+        );
         let ve = self.params.piston.relaxed_volume_m3;
         if let Some(i) = l.e {
             fill(&mut y, i, &self.gas_e, ve);
@@ -366,39 +393,74 @@ impl Engine {
         let prm = &self.params;
         let (patm, tatm) = (prm.ambient.pressure_pa, prm.ambient.temperature_k);
         let (ps, ts) = (prm.supply.pressure_pa, prm.supply.temperature_k);
-        let mut ev = Evaluation { pe_pa: patm, te_k: tatm, pp_pa: patm, tp_k: tatm, ..Default::default() };
+        let mut ev = Evaluation {
+            pe_pa: patm,
+            te_k: tatm,
+            pp_pa: patm,
+            tp_k: tatm,
+            ..Default::default()
+        };
 
         let gas_state = |cv: &ControlVolume, i: usize, v: f64, what: &'static str| {
             let (m, u) = (y[i], y[i + 1]);
             if !(m > 0.0 && u > 0.0 && v > 0.0) {
-                return Err(NonPhysical { what, value: m.min(u).min(v) });
+                return Err(NonPhysical {
+                    what,
+                    value: m.min(u).min(v),
+                });
             }
             Ok((cv.pressure_pa(u, v), cv.temperature_k(m, u)))
         };
-        (ev.pc_pa, ev.tc_k) =
-            gas_state(&self.gas_c, l.c, prm.combustion_chamber.volume_m3, "combustion chamber mass, energy <= 0")?;
+        (ev.pc_pa, ev.tc_k) = gas_state(
+            &self.gas_c,
+            l.c,
+            prm.combustion_chamber.volume_m3,
+            "combustion chamber mass, energy <= 0",
+        )?;
         if let Some(i) = l.piston {
             ev.ve_m3 = y[i];
-            ev.ve_rate_m3_per_s = if self.piston_contact == Contact::Free { y[i + 1] } else { 0.0 };
+            ev.ve_rate_m3_per_s = if self.piston_contact == Contact::Free {
+                y[i + 1]
+            } else {
+                0.0
+            };
             ev.vp_m3 = self.pump_volume_m3(ev.ve_m3);
         }
         if let Some(i) = l.e {
-            (ev.pe_pa, ev.te_k) = gas_state(&self.gas_e, i, ev.ve_m3, "expansion chamber mass, energy, volume <= 0")?;
+            (ev.pe_pa, ev.te_k) = gas_state(
+                &self.gas_e,
+                i,
+                ev.ve_m3,
+                "expansion chamber mass, energy, volume <= 0",
+            )?;
         }
         if let Some(i) = l.p {
-            (ev.pp_pa, ev.tp_k) = gas_state(&self.gas_p, i, ev.vp_m3, "pump chamber mass, energy, volume <= 0")?;
+            (ev.pp_pa, ev.tp_k) = gas_state(
+                &self.gas_p,
+                i,
+                ev.vp_m3,
+                "pump chamber mass, energy, volume <= 0",
+            )?;
         }
         ev.q_j = y[l.q];
         ev.q_rate_w = y[l.q + 1];
 
         // Flows.
         if self.inputs.injector_open {
-            ev.mdot_inj = self.law_supply.mass_flow_kg_per_s(prm.injector.cd_area_m2, ps, ts, ev.pc_pa);
+            ev.mdot_inj =
+                self.law_supply
+                    .mass_flow_kg_per_s(prm.injector.cd_area_m2, ps, ts, ev.pc_pa);
         }
-        ev.mdot_1 = self.law_air.mass_flow_kg_per_s(prm.breathe_in.cd_area_m2, patm, tatm, ev.pc_pa);
+        ev.mdot_1 =
+            self.law_air
+                .mass_flow_kg_per_s(prm.breathe_in.cd_area_m2, patm, tatm, ev.pc_pa);
         if let Some(i) = l.combustion_valve {
             ev.xv_m = y[i];
-            ev.xv_rate_m_per_s = if self.combustion_valve_contact == Contact::Free { y[i + 1] } else { 0.0 };
+            ev.xv_rate_m_per_s = if self.combustion_valve_contact == Contact::Free {
+                y[i + 1]
+            } else {
+                0.0
+            };
             let area = prm.combustion_valve.cd * self.combustion_valve.flow_area_m2(ev.xv_m);
             // Downstream of the valve: chamber e, or the atmosphere in the open test.
             let (law_down, cp_down) = if l.e.is_some() {
@@ -406,19 +468,32 @@ impl Engine {
             } else {
                 (&self.law_air, self.air.cp_j_per_kg_k())
             };
-            ev.mdot_2 = self.law_c.two_way_kg_per_s(law_down, area, (ev.pc_pa, ev.tc_k), (ev.pe_pa, ev.te_k));
+            ev.mdot_2 = self.law_c.two_way_kg_per_s(
+                law_down,
+                area,
+                (ev.pc_pa, ev.tc_k),
+                (ev.pe_pa, ev.te_k),
+            );
             ev.hdot_2_w = if ev.mdot_2 >= 0.0 {
                 ev.mdot_2 * self.gas_c.gas.cp_j_per_kg_k() * ev.tc_k
             } else {
                 ev.mdot_2 * cp_down * ev.te_k
             };
-            ev.combustion_valve_force_n = self.combustion_valve.net_force_n(ev.xv_m, ev.pc_pa, ev.pe_pa);
+            ev.combustion_valve_force_n = self
+                .combustion_valve
+                .net_force_n(ev.xv_m, ev.pc_pa, ev.pe_pa);
         }
         if let Some(i) = l.exhaust_valve {
             ev.xev_m = y[i];
-            ev.xev_rate_m_per_s = if self.exhaust_valve_contact == Contact::Free { y[i + 1] } else { 0.0 };
+            ev.xev_rate_m_per_s = if self.exhaust_valve_contact == Contact::Free {
+                y[i + 1]
+            } else {
+                0.0
+            };
             let area = prm.exhaust_valve.cd * self.exhaust_valve.flow_area_m2(ev.xev_m);
-            ev.mdot_3 = self.law_e.two_way_kg_per_s(&self.law_air, area, (ev.pe_pa, ev.te_k), (patm, tatm));
+            ev.mdot_3 =
+                self.law_e
+                    .two_way_kg_per_s(&self.law_air, area, (ev.pe_pa, ev.te_k), (patm, tatm));
             ev.hdot_3_w = if ev.mdot_3 >= 0.0 {
                 ev.mdot_3 * self.gas_e.gas.cp_j_per_kg_k() * ev.te_k
             } else {
@@ -433,14 +508,30 @@ impl Engine {
             );
         }
         if l.p.is_some() {
-            let check = |cd_area_m2| CheckValve { cd_area_m2, cracking_pa: prm.pump.cracking_pa };
-            ev.mdot_4 = check(prm.pump.inlet_cd_area_m2).mass_flow_kg_per_s(&self.law_air, patm, tatm, ev.pp_pa);
-            ev.mdot_5 = check(prm.pump.outlet_cd_area_m2).mass_flow_kg_per_s(&self.law_p, ev.pp_pa, ev.tp_k, ps);
+            let check = |cd_area_m2| CheckValve {
+                cd_area_m2,
+                cracking_pa: prm.pump.cracking_pa,
+            };
+            ev.mdot_4 = check(prm.pump.inlet_cd_area_m2).mass_flow_kg_per_s(
+                &self.law_air,
+                patm,
+                tatm,
+                ev.pp_pa,
+            );
+            ev.mdot_5 = check(prm.pump.outlet_cd_area_m2).mass_flow_kg_per_s(
+                &self.law_p,
+                ev.pp_pa,
+                ev.tp_k,
+                ps,
+            );
         }
         if l.piston.is_some() {
-            ev.piston_force = self.piston.net_force(ev.ve_m3, ev.ve_rate_m3_per_s, ev.pe_pa, ev.pp_pa);
+            ev.piston_force =
+                self.piston
+                    .net_force(ev.ve_m3, ev.ve_rate_m3_per_s, ev.pe_pa, ev.pp_pa);
         }
-        ev.qdot_c_w = HeatRelease::released_heat_rate_w(ev.q_rate_w, y[l.c], self.chamber_mass_at_spark_kg);
+        ev.qdot_c_w =
+            HeatRelease::released_heat_rate_w(ev.q_rate_w, y[l.c], self.chamber_mass_at_spark_kg);
         Ok(ev)
     }
 
@@ -456,7 +547,8 @@ impl Engine {
         dydt[l.c + 1] = ev.mdot_inj * h_supply + ev.mdot_1 * h_air - ev.hdot_2_w + ev.qdot_c_w;
         dydt[l.q] = ev.q_rate_w;
         dydt[l.q + 1] = if self.charge_energy_j > 0.0 {
-            self.heat.heat_acceleration(ev.q_j, ev.q_rate_w, self.charge_energy_j, ev.tc_k)
+            self.heat
+                .heat_acceleration(ev.q_j, ev.q_rate_w, self.charge_energy_j, ev.tc_k)
         } else {
             0.0
         };
@@ -498,11 +590,16 @@ impl Engine {
             dydt[a + acc::RESERVOIR_MASS] = ev.mdot_5;
             dydt[a + acc::RESERVOIR_ENTHALPY] = h5;
             dydt[a + acc::PISTON_DAMPING] = self.piston.damping_power_w(ev.ve_rate_m3_per_s);
-            dydt[a + acc::EXHAUST_VALVE_DAMPING] = self.exhaust_valve.damping_power_w(ev.xev_rate_m_per_s);
-            dydt[a + acc::VALVE_PRESSURE_WORK] +=
-                self.exhaust_valve.pressure_force_n(ev.pe_pa, prm.ambient.pressure_pa) * ev.xev_rate_m_per_s;
-            dydt[a + acc::ACTUATOR_WORK] +=
-                self.exhaust_valve.solenoid_force_n(self.inputs.exhaust_solenoid_on) * ev.xev_rate_m_per_s;
+            dydt[a + acc::EXHAUST_VALVE_DAMPING] =
+                self.exhaust_valve.damping_power_w(ev.xev_rate_m_per_s);
+            dydt[a + acc::VALVE_PRESSURE_WORK] += self
+                .exhaust_valve
+                .pressure_force_n(ev.pe_pa, prm.ambient.pressure_pa)
+                * ev.xev_rate_m_per_s;
+            dydt[a + acc::ACTUATOR_WORK] += self
+                .exhaust_valve
+                .solenoid_force_n(self.inputs.exhaust_solenoid_on)
+                * ev.xev_rate_m_per_s;
         }
     }
 
@@ -527,7 +624,12 @@ impl Engine {
         self.chamber_mass_at_spark_kg = chamber_mass_kg;
         y[l.q] = 0.0;
         y[l.q + 1] = 0.0;
-        Spark { t_s, charge_kg, charge_energy_j: self.charge_energy_j, chamber_mass_kg }
+        Spark {
+            t_s,
+            charge_kg,
+            charge_energy_j: self.charge_energy_j,
+            chamber_mass_kg,
+        }
     }
 
     /// The reset map after a change of inputs (no event located): make every part's mode
@@ -542,29 +644,49 @@ impl Engine {
     /// event functions whose crossing the integrator located here
     /// ([`flpec_ode::Solver::located_events`]). A located crossing is taken as having happened
     /// even where the root finder landed exactly on zero.
-    pub fn settle_after_events(&mut self, y: &mut [f64], fired: &[usize]) -> Result<Vec<Transition>, NonPhysical> {
+    pub fn settle_after_events(
+        &mut self,
+        y: &mut [f64],
+        fired: &[usize],
+    ) -> Result<Vec<Transition>, NonPhysical> {
         let mut out = Vec::new();
         for part in [Part::CombustionValve, Part::Piston, Part::ExhaustValve] {
-            let Some(i) = self.index_of(part) else { continue };
+            let Some(i) = self.index_of(part) else {
+                continue;
+            };
             let ev = self.evaluate(y)?;
             let (travel, force, mass) = match part {
                 Part::CombustionValve => {
-                    let f = if self.inputs.combustion_valve_held_shut { f64::NEG_INFINITY } else { ev.combustion_valve_force_n };
-                    (self.combustion_valve.travel(), f, self.params.combustion_valve.mass_kg)
+                    let f = if self.inputs.combustion_valve_held_shut {
+                        f64::NEG_INFINITY
+                    } else {
+                        ev.combustion_valve_force_n
+                    };
+                    (
+                        self.combustion_valve.travel(),
+                        f,
+                        self.params.combustion_valve.mass_kg,
+                    )
                 }
                 Part::Piston => (
                     self.piston.travel(),
                     ev.piston_force,
                     self.params.piston.mass_kg / self.params.piston.area_m2.powi(2),
                 ),
-                Part::ExhaustValve => {
-                    (self.exhaust_valve.travel(), ev.exhaust_valve_force_n, self.params.exhaust_valve.mass_kg)
-                }
+                Part::ExhaustValve => (
+                    self.exhaust_valve.travel(),
+                    ev.exhaust_valve_force_n,
+                    self.params.exhaust_valve.mass_kg,
+                ),
             };
             let from = self.contact(part);
             let crossed = Crossed {
-                lower: fired.iter().any(|&k| self.events.get(k) == Some(&(part, 0))),
-                upper: fired.iter().any(|&k| self.events.get(k) == Some(&(part, 1))),
+                lower: fired
+                    .iter()
+                    .any(|&k| self.events.get(k) == Some(&(part, 0))),
+                upper: fired
+                    .iter()
+                    .any(|&k| self.events.get(k) == Some(&(part, 1))),
             };
             let s: Settled = travel.settle(from, y[i], y[i + 1], force, crossed);
             y[i] = s.position;
@@ -573,7 +695,13 @@ impl Engine {
             let impact_loss_j = s.impact_velocity.map_or(0.0, |v| 0.5 * mass * v * v);
             y[self.layout.accumulators + acc::IMPACT_LOSSES] += impact_loss_j;
             if s.contact != from || s.impact_velocity.is_some() {
-                out.push(Transition { part, from, to: s.contact, impact_velocity: s.impact_velocity, impact_loss_j });
+                out.push(Transition {
+                    part,
+                    from,
+                    to: s.contact,
+                    impact_velocity: s.impact_velocity,
+                    impact_loss_j,
+                });
             }
         }
         Ok(out)
@@ -612,7 +740,11 @@ impl Engine {
         let ev = self.evaluate(y)?;
         out.clear();
         let heat = y[self.layout.accumulators + acc::HEAT_RELEASED];
-        out.extend(self.output_names.iter().map(|name| output_value(name, &ev, heat)));
+        out.extend(
+            self.output_names
+                .iter()
+                .map(|name| output_value(name, &ev, heat)),
+        );
         Ok(())
     }
 
@@ -645,7 +777,8 @@ impl Engine {
                 + self.combustion_valve.latch_energy_j(y[i]);
         }
         if let Some(i) = l.exhaust_valve {
-            e += 0.5 * self.params.exhaust_valve.mass_kg * y[i + 1].powi(2) + self.exhaust_valve.spring_energy_j(y[i]);
+            e += 0.5 * self.params.exhaust_valve.mass_kg * y[i + 1].powi(2)
+                + self.exhaust_valve.spring_energy_j(y[i]);
         }
         e
     }
@@ -741,15 +874,27 @@ impl System for Engine {
         let ev = self.evaluate(y).ok();
         let mut k = 0;
         for part in [Part::CombustionValve, Part::Piston, Part::ExhaustValve] {
-            let Some(i) = self.index_of(part) else { continue };
-            let holding = if self.contact(part) == Contact::Upper { 1.0 } else { -1.0 };
+            let Some(i) = self.index_of(part) else {
+                continue;
+            };
+            let holding = if self.contact(part) == Contact::Upper {
+                1.0
+            } else {
+                -1.0
+            };
             let (travel, force) = match (part, &ev) {
-                (Part::CombustionValve, _) if self.inputs.combustion_valve_held_shut => (self.combustion_valve.travel(), -1.0),
-                (Part::CombustionValve, Some(ev)) => (self.combustion_valve.travel(), ev.combustion_valve_force_n),
+                (Part::CombustionValve, _) if self.inputs.combustion_valve_held_shut => {
+                    (self.combustion_valve.travel(), -1.0)
+                }
+                (Part::CombustionValve, Some(ev)) => {
+                    (self.combustion_valve.travel(), ev.combustion_valve_force_n)
+                }
                 (Part::CombustionValve, None) => (self.combustion_valve.travel(), holding),
                 (Part::Piston, Some(ev)) => (self.piston.travel(), ev.piston_force),
                 (Part::Piston, None) => (self.piston.travel(), holding),
-                (Part::ExhaustValve, Some(ev)) => (self.exhaust_valve.travel(), ev.exhaust_valve_force_n),
+                (Part::ExhaustValve, Some(ev)) => {
+                    (self.exhaust_valve.travel(), ev.exhaust_valve_force_n)
+                }
                 (Part::ExhaustValve, None) => (self.exhaust_valve.travel(), holding),
             };
             let [lo, hi] = travel.event_functions(self.contact(part), y[i], force);

@@ -98,7 +98,13 @@ impl FlowLaw {
     /// One-way mass flow \[kg/s\] `>= 0` through effective area `cd_area_m2` \[m^2\] from an
     /// upstream gas at `p_up_pa` \[Pa\], `t_up_k` \[K\] to a downstream pressure `p_down_pa` \[Pa\];
     /// zero when `p_down_pa >= p_up_pa`.
-    pub fn mass_flow_kg_per_s(&self, cd_area_m2: f64, p_up_pa: f64, t_up_k: f64, p_down_pa: f64) -> f64 {
+    pub fn mass_flow_kg_per_s(
+        &self,
+        cd_area_m2: f64,
+        p_up_pa: f64,
+        t_up_k: f64,
+        p_down_pa: f64,
+    ) -> f64 {
         if p_up_pa <= p_down_pa || cd_area_m2 <= 0.0 {
             return 0.0;
         }
@@ -126,7 +132,13 @@ impl FlowLaw {
     /// arguments, `[d/d cd_area_m2, d/d p_up_pa, d/d t_up_k, d/d p_down_pa]` (units: kg/s per
     /// argument unit), of the branch taken at these arguments (all zero where the flow is zero
     /// by `p_up_pa <= p_down_pa` or `cd_area_m2 <= 0`).
-    pub fn mass_flow_derivative(&self, cd_area_m2: f64, p_up_pa: f64, t_up_k: f64, p_down_pa: f64) -> [f64; 4] {
+    pub fn mass_flow_derivative(
+        &self,
+        cd_area_m2: f64,
+        p_up_pa: f64,
+        t_up_k: f64,
+        p_down_pa: f64,
+    ) -> [f64; 4] {
         if p_up_pa <= p_down_pa || cd_area_m2 <= 0.0 {
             return [0.0; 4];
         }
@@ -171,8 +183,19 @@ pub struct CheckValve {
 
 impl CheckValve {
     /// Mass flow \[kg/s\] `>= 0` from upstream to downstream.
-    pub fn mass_flow_kg_per_s(&self, law: &FlowLaw, p_up_pa: f64, t_up_k: f64, p_down_pa: f64) -> f64 {
-        law.mass_flow_kg_per_s(self.cd_area_m2, p_up_pa, t_up_k, p_down_pa + self.cracking_pa)
+    pub fn mass_flow_kg_per_s(
+        &self,
+        law: &FlowLaw,
+        p_up_pa: f64,
+        t_up_k: f64,
+        p_down_pa: f64,
+    ) -> f64 {
+        law.mass_flow_kg_per_s(
+            self.cd_area_m2,
+            p_up_pa,
+            t_up_k,
+            p_down_pa + self.cracking_pa,
+        )
     }
 }
 
@@ -181,8 +204,14 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    const MIX: Gas = Gas { gamma: 1.3, r_j_per_kg_k: 287.0 };
-    const AIR: Gas = Gas { gamma: 1.4, r_j_per_kg_k: 287.0 };
+    const MIX: Gas = Gas {
+        gamma: 1.3,
+        r_j_per_kg_k: 287.0,
+    };
+    const AIR: Gas = Gas {
+        gamma: 1.4,
+        r_j_per_kg_k: 287.0,
+    };
 
     fn law() -> FlowLaw {
         FlowLaw::new(MIX, 0.005)
@@ -206,7 +235,10 @@ mod tests {
         assert!((inside / l.subsonic(r) - 1.0).abs() < 1e-12);
         let inside_slope = l.quad_a + 2.0 * l.quad_b * x0;
         assert!((inside_slope / -l.subsonic_slope(r) - 1.0).abs() < 1e-10);
-        assert!(l.quad_a > 0.0 && l.quad_a.is_finite(), "finite positive slope at dP = 0");
+        assert!(
+            l.quad_a > 0.0 && l.quad_a.is_finite(),
+            "finite positive slope at dP = 0"
+        );
     }
 
     proptest! {
@@ -262,7 +294,11 @@ mod tests {
                 };
                 let fd = (at(1.0) - at(-1.0)) / (2.0 * h);
                 let scale = l.mass_flow_kg_per_s(a, p_u, t, p_d) / args[k];
-                assert!((d[k] - fd).abs() <= 1e-6 * scale, "r {r}, argument {k}: {} vs {fd}", d[k]);
+                assert!(
+                    (d[k] - fd).abs() <= 1e-6 * scale,
+                    "r {r}, argument {k}: {} vs {fd}",
+                    d[k]
+                );
             }
         }
         assert_eq!(l.mass_flow_derivative(a, p_u, t, p_u), [0.0; 4]);

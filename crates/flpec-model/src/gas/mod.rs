@@ -99,7 +99,8 @@ impl ControlVolume {
     ) -> f64 {
         let cv = self.gas.cv_j_per_kg_k();
         let m = self.mass_kg(pressure_pa, volume_m3, temperature_k);
-        (enthalpy_inflow_w - mass_inflow_kg_per_s * cv * temperature_k
+        (enthalpy_inflow_w
+            - mass_inflow_kg_per_s * cv * temperature_k
             - pressure_pa * volume_rate_m3_per_s
             + heat_rate_w)
             / (m * cv)
@@ -110,11 +111,21 @@ impl ControlVolume {
 mod tests {
     use super::*;
 
-    const AIR: Gas = Gas { gamma: 1.4, r_j_per_kg_k: 287.0 };
+    const AIR: Gas = Gas {
+        gamma: 1.4,
+        r_j_per_kg_k: 287.0,
+    };
 
     /// Integrates (5)-(6) with classical RK4 (small fixed steps) to the end state.
-    fn rk4<const N: usize>(y: [f64; N], h: f64, n: usize, f: impl Fn(f64, &[f64; N]) -> [f64; N]) -> [f64; N] {
-        crate::test_support::rk4(y, h, n, f).last().map_or(y, |p| p.1)
+    fn rk4<const N: usize>(
+        y: [f64; N],
+        h: f64,
+        n: usize,
+        f: impl Fn(f64, &[f64; N]) -> [f64; N],
+    ) -> [f64; N] {
+        crate::test_support::rk4(y, h, n, f)
+            .last()
+            .map_or(y, |p| p.1)
     }
 
     #[test]
@@ -131,7 +142,12 @@ mod tests {
             ]
         });
         let expected_p = 101_325.0 * 2f64.powf(1.4);
-        assert!((y[0] / expected_p - 1.0).abs() < 1e-9, "{} vs {}", y[0], expected_p);
+        assert!(
+            (y[0] / expected_p - 1.0).abs() < 1e-9,
+            "{} vs {}",
+            y[0],
+            expected_p
+        );
         let expected_t = 300.0 * 2f64.powf(0.4);
         assert!((y[1] / expected_t - 1.0).abs() < 1e-9);
     }
@@ -139,7 +155,10 @@ mod tests {
     #[test]
     fn rigid_volume_filled_at_constant_rate() {
         // dP/dt = gamma r T_s mdot / V exactly, whatever the temperature in the volume.
-        let gas = Gas { gamma: 1.3, r_j_per_kg_k: 287.0 };
+        let gas = Gas {
+            gamma: 1.3,
+            r_j_per_kg_k: 287.0,
+        };
         let cv = ControlVolume { gas };
         let (v, ts, mdot) = (8.5e-6, 298.0, 1e-3);
         for t_inside in [250.0, 298.0, 900.0] {

@@ -22,7 +22,10 @@ impl CombustionValve {
 
     /// The travel `[0, x_v,max]` \[m\].
     pub fn travel(&self) -> Travel {
-        Travel { lower: 0.0, upper: self.params.max_lift_m }
+        Travel {
+            lower: 0.0,
+            upper: self.params.max_lift_m,
+        }
     }
 
     /// Latch force `F_M(x)` \[N\], closing, falling with the gap.
@@ -69,20 +72,33 @@ mod tests {
 
     #[test]
     fn lifts_off_exactly_at_latch_plus_em_force() {
-        let params = CombustionValveParams { em_force_n: 15.0, ..Default::default() };
+        let params = CombustionValveParams {
+            em_force_n: 15.0,
+            ..Default::default()
+        };
         let v = CombustionValve { params };
         let pe = 101_325.0;
         let threshold = pe + (120.0 + 15.0) / v.head_area_m2();
         let t = v.travel();
         let below = v.net_force_n(0.0, threshold * (1.0 - 1e-9), pe);
         let above = v.net_force_n(0.0, threshold * (1.0 + 1e-9), pe);
-        assert_eq!(t.settle(Contact::Lower, 0.0, 0.0, below, Crossed::default()).contact, Contact::Lower);
-        assert_eq!(t.settle(Contact::Lower, 0.0, 0.0, above, Crossed::default()).contact, Contact::Free);
+        assert_eq!(
+            t.settle(Contact::Lower, 0.0, 0.0, below, Crossed::default())
+                .contact,
+            Contact::Lower
+        );
+        assert_eq!(
+            t.settle(Contact::Lower, 0.0, 0.0, above, Crossed::default())
+                .contact,
+            Contact::Free
+        );
     }
 
     #[test]
     fn flow_area_saturates_at_annulus() {
-        let v = CombustionValve { params: CombustionValveParams::default() };
+        let v = CombustionValve {
+            params: CombustionValveParams::default(),
+        };
         let xs = v.saturation_lift_m();
         let r = 6.35e-3;
         assert!((xs - (r * r - 4e-6) / (2.0 * r)).abs() < 1e-15);
@@ -95,7 +111,9 @@ mod tests {
 
     #[test]
     fn latch_energy_is_the_integral_of_its_force() {
-        let v = CombustionValve { params: CombustionValveParams::default() };
+        let v = CombustionValve {
+            params: CombustionValveParams::default(),
+        };
         let (x, n) = (2e-3, 100_000);
         let h = x / n as f64;
         let mut w = 0.0;

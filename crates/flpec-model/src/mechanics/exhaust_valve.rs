@@ -22,7 +22,10 @@ impl ExhaustValve {
 
     /// The travel `[0, x_ev,max]` \[m\].
     pub fn travel(&self) -> Travel {
-        Travel { lower: 0.0, upper: self.params.max_lift_m }
+        Travel {
+            lower: 0.0,
+            upper: self.params.max_lift_m,
+        }
     }
 
     /// Solenoid force \[N\]: `F_sol,on` when `on`, else 0.
@@ -40,9 +43,17 @@ impl ExhaustValve {
     }
 
     /// Net opening force (21) \[N\] at lift `x` \[m\], velocity `v` \[m/s\].
-    pub fn net_force_n(&self, lift_m: f64, velocity_m_per_s: f64, pe_pa: f64, patm_pa: f64, solenoid_on: bool) -> f64 {
+    pub fn net_force_n(
+        &self,
+        lift_m: f64,
+        velocity_m_per_s: f64,
+        pe_pa: f64,
+        patm_pa: f64,
+        solenoid_on: bool,
+    ) -> f64 {
         let p = &self.params;
-        self.pressure_force_n(pe_pa, patm_pa) - p.spring_n_per_m * (lift_m + p.preload_m)
+        self.pressure_force_n(pe_pa, patm_pa)
+            - p.spring_n_per_m * (lift_m + p.preload_m)
             - p.damping_n_s_per_m * velocity_m_per_s
             + self.solenoid_force_n(solenoid_on)
     }
@@ -71,7 +82,9 @@ mod tests {
 
     #[test]
     fn solenoid_opens_against_spring_and_pressure() {
-        let v = ExhaustValve { params: ExhaustValveParams::default() };
+        let v = ExhaustValve {
+            params: ExhaustValveParams::default(),
+        };
         let patm = 101_325.0;
         // Spring preload 10 N: without the solenoid the valve stays shut at any P_e >= 0.
         assert!(v.net_force_n(0.0, 0.0, 0.0, patm, false) < 0.0);

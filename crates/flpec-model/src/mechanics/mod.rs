@@ -81,20 +81,55 @@ impl Travel {
     /// rising). A moving part that has reached a stop (within `1e-9` of the travel, or as
     /// located) while moving into it stops inelastically, and then rests there unless the net
     /// force already points away.
-    pub fn settle(&self, contact: Contact, position: f64, velocity: f64, net_force: f64, crossed: Crossed) -> Settled {
+    pub fn settle(
+        &self,
+        contact: Contact,
+        position: f64,
+        velocity: f64,
+        net_force: f64,
+        crossed: Crossed,
+    ) -> Settled {
         let slack = 1e-9 * (self.upper - self.lower);
-        let free = |position, velocity| Settled { contact: Contact::Free, position, velocity, impact_velocity: None };
+        let free = |position, velocity| Settled {
+            contact: Contact::Free,
+            position,
+            velocity,
+            impact_velocity: None,
+        };
         match contact {
             Contact::Lower if net_force > 0.0 || crossed.lower => free(self.lower, 0.0),
             Contact::Upper if net_force < 0.0 || crossed.upper => free(self.upper, 0.0),
-            Contact::Lower | Contact::Upper => Settled { contact, position, velocity: 0.0, impact_velocity: None },
+            Contact::Lower | Contact::Upper => Settled {
+                contact,
+                position,
+                velocity: 0.0,
+                impact_velocity: None,
+            },
             Contact::Free => {
                 if crossed.lower || (position <= self.lower + slack && velocity <= 0.0) {
-                    let contact = if net_force > 0.0 { Contact::Free } else { Contact::Lower };
-                    Settled { contact, position: self.lower, velocity: 0.0, impact_velocity: Some(velocity) }
+                    let contact = if net_force > 0.0 {
+                        Contact::Free
+                    } else {
+                        Contact::Lower
+                    };
+                    Settled {
+                        contact,
+                        position: self.lower,
+                        velocity: 0.0,
+                        impact_velocity: Some(velocity),
+                    }
                 } else if crossed.upper || (position >= self.upper - slack && velocity >= 0.0) {
-                    let contact = if net_force < 0.0 { Contact::Free } else { Contact::Upper };
-                    Settled { contact, position: self.upper, velocity: 0.0, impact_velocity: Some(velocity) }
+                    let contact = if net_force < 0.0 {
+                        Contact::Free
+                    } else {
+                        Contact::Upper
+                    };
+                    Settled {
+                        contact,
+                        position: self.upper,
+                        velocity: 0.0,
+                        impact_velocity: Some(velocity),
+                    }
                 } else {
                     free(position, velocity)
                 }
@@ -109,18 +144,39 @@ mod tests {
 
     #[test]
     fn lift_off_and_impact() {
-        let t = Travel { lower: 0.0, upper: 3e-3 };
+        let t = Travel {
+            lower: 0.0,
+            upper: 3e-3,
+        };
         // On the seat, pushed closed: stays; pushed open: lifts off.
-        assert_eq!(t.settle(Contact::Lower, 0.0, 0.0, -5.0, Crossed::default()).contact, Contact::Lower);
-        assert_eq!(t.settle(Contact::Lower, 0.0, 0.0, 5.0, Crossed::default()).contact, Contact::Free);
+        assert_eq!(
+            t.settle(Contact::Lower, 0.0, 0.0, -5.0, Crossed::default())
+                .contact,
+            Contact::Lower
+        );
+        assert_eq!(
+            t.settle(Contact::Lower, 0.0, 0.0, 5.0, Crossed::default())
+                .contact,
+            Contact::Free
+        );
         // Arriving at the stop: inelastic, velocity zeroed, rests if pushed into it.
         let s = t.settle(Contact::Free, 3e-3, 2.0, 1.0, Crossed::default());
-        assert_eq!((s.contact, s.velocity, s.impact_velocity), (Contact::Upper, 0.0, Some(2.0)));
+        assert_eq!(
+            (s.contact, s.velocity, s.impact_velocity),
+            (Contact::Upper, 0.0, Some(2.0))
+        );
         // Arriving at the seat while the force already pulls away: stays free, at rest.
         let s = t.settle(Contact::Free, -1e-15, -0.5, 3.0, Crossed::default());
-        assert_eq!((s.contact, s.position, s.velocity), (Contact::Free, 0.0, 0.0));
+        assert_eq!(
+            (s.contact, s.position, s.velocity),
+            (Contact::Free, 0.0, 0.0)
+        );
         // Moving away from a stop it is at: no impact.
-        assert_eq!(t.settle(Contact::Free, 0.0, 0.1, -1.0, Crossed::default()).impact_velocity, None);
+        assert_eq!(
+            t.settle(Contact::Free, 0.0, 0.1, -1.0, Crossed::default())
+                .impact_velocity,
+            None
+        );
         // Event functions change sign exactly at lift-off and at impact.
         assert!(t.event_functions(Contact::Lower, 0.0, -1.0)[0] > 0.0);
         assert!(t.event_functions(Contact::Lower, 0.0, 1.0)[0] < 0.0);
@@ -132,13 +188,42 @@ mod tests {
         // The root finder can return the point where F_net is exactly 0: the located crossing
         // decides (otherwise the part stays at the stop and its event, now at zero, is
         // disarmed: the valve would never open).
-        let t = Travel { lower: 0.0, upper: 3e-3 };
-        let crossed = Crossed { lower: true, upper: false };
-        assert_eq!(t.settle(Contact::Lower, 0.0, 0.0, 0.0, Crossed::default()).contact, Contact::Lower);
-        assert_eq!(t.settle(Contact::Lower, 0.0, 0.0, 0.0, crossed).contact, Contact::Free);
-        assert_eq!(t.settle(Contact::Upper, 3e-3, 0.0, 0.0, Crossed { lower: false, upper: true }).contact, Contact::Free);
+        let t = Travel {
+            lower: 0.0,
+            upper: 3e-3,
+        };
+        let crossed = Crossed {
+            lower: true,
+            upper: false,
+        };
+        assert_eq!(
+            t.settle(Contact::Lower, 0.0, 0.0, 0.0, Crossed::default())
+                .contact,
+            Contact::Lower
+        );
+        assert_eq!(
+            t.settle(Contact::Lower, 0.0, 0.0, 0.0, crossed).contact,
+            Contact::Free
+        );
+        assert_eq!(
+            t.settle(
+                Contact::Upper,
+                3e-3,
+                0.0,
+                0.0,
+                Crossed {
+                    lower: false,
+                    upper: true
+                }
+            )
+            .contact,
+            Contact::Free
+        );
         // Arrival located a hair above the seat: an impact all the same.
         let s = t.settle(Contact::Free, 1e-12, -1.0, -2.0, crossed);
-        assert_eq!((s.contact, s.position, s.impact_velocity), (Contact::Lower, 0.0, Some(-1.0)));
+        assert_eq!(
+            (s.contact, s.position, s.impact_velocity),
+            (Contact::Lower, 0.0, Some(-1.0))
+        );
     }
 }

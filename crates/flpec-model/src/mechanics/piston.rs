@@ -17,12 +17,16 @@ pub struct LiquidPiston {
 impl LiquidPiston {
     /// `b = 2 zeta sqrt(k M)` \[N s/m\].
     pub fn damping_n_s_per_m(&self) -> f64 {
-        2.0 * self.params.damping_ratio * (self.params.stiffness_n_per_m * self.params.mass_kg).sqrt()
+        2.0 * self.params.damping_ratio
+            * (self.params.stiffness_n_per_m * self.params.mass_kg).sqrt()
     }
 
     /// The travel `[V_e,min, V_e,max]` \[m^3\].
     pub fn travel(&self) -> Travel {
-        Travel { lower: self.params.min_volume_m3, upper: self.params.max_volume_m3 }
+        Travel {
+            lower: self.params.min_volume_m3,
+            upper: self.params.max_volume_m3,
+        }
     }
 
     /// Right-hand side of (23) \[N m^2\].
@@ -34,7 +38,13 @@ impl LiquidPiston {
     }
 
     /// `V_e''` \[m^3/s^2\].
-    pub fn volume_acceleration(&self, ve_m3: f64, ve_rate_m3_per_s: f64, pe_pa: f64, pp_pa: f64) -> f64 {
+    pub fn volume_acceleration(
+        &self,
+        ve_m3: f64,
+        ve_rate_m3_per_s: f64,
+        pe_pa: f64,
+        pp_pa: f64,
+    ) -> f64 {
         self.net_force(ve_m3, ve_rate_m3_per_s, pe_pa, pp_pa) / self.params.mass_kg
     }
 
@@ -76,15 +86,28 @@ mod tests {
     use super::*;
 
     /// RK4 of (23) with constant pressures, no stops; returns (t, V_e) samples.
-    fn simulate(p: &LiquidPiston, v0: f64, pe: f64, pp: f64, t_end: f64, h: f64) -> Vec<(f64, f64)> {
+    fn simulate(
+        p: &LiquidPiston,
+        v0: f64,
+        pe: f64,
+        pp: f64,
+        t_end: f64,
+        h: f64,
+    ) -> Vec<(f64, f64)> {
         let f = |_t: f64, y: &[f64; 2]| [y[1], p.volume_acceleration(y[0], y[1], pe, pp)];
         let n = (t_end / h) as usize;
-        crate::test_support::rk4([v0, 0.0], h, n, f).into_iter().skip(1).map(|(t, y)| (t, y[0])).collect()
+        crate::test_support::rk4([v0, 0.0], h, n, f)
+            .into_iter()
+            .skip(1)
+            .map(|(t, y)| (t, y[0]))
+            .collect()
     }
 
     #[test]
     fn free_oscillation_at_damped_frequency() {
-        let piston = LiquidPiston { params: PistonParams::default() };
+        let piston = LiquidPiston {
+            params: PistonParams::default(),
+        };
         let rlx = piston.params.relaxed_volume_m3;
         let trace = simulate(&piston, rlx + 2e-5, 1e5, 1e5, 0.2, 1e-6);
         // Upward zero crossings of V_e - V_rlx, interpolated.
@@ -98,12 +121,17 @@ mod tests {
         assert!(ups.len() >= 3);
         let period = (ups[ups.len() - 1] - ups[0]) / (ups.len() - 1) as f64;
         let expected = 2.0 * std::f64::consts::PI / piston.damped_frequency_rad_per_s();
-        assert!((period / expected - 1.0).abs() < 1e-6, "{period} vs {expected}");
+        assert!(
+            (period / expected - 1.0).abs() < 1e-6,
+            "{period} vs {expected}"
+        );
     }
 
     #[test]
     fn default_damping_gives_fifty_percent_overshoot() {
-        let piston = LiquidPiston { params: PistonParams::default() };
+        let piston = LiquidPiston {
+            params: PistonParams::default(),
+        };
         assert!((piston.step_overshoot() - 0.5).abs() < 1e-3);
         // A pressure step: the final displacement is dP A^2 / k; the first peak 1.5 times that.
         let rlx = piston.params.relaxed_volume_m3;
@@ -111,6 +139,10 @@ mod tests {
         let trace = simulate(&piston, rlx, 1e5 + dp, 1e5, 0.1, 1e-6);
         let fin = dp * piston.params.area_m2.powi(2) / piston.params.stiffness_n_per_m;
         let peak = trace.iter().map(|&(_, v)| v - rlx).fold(f64::MIN, f64::max);
-        assert!((peak / fin - 1.5).abs() < 2e-3, "overshoot {}", peak / fin - 1.0);
+        assert!(
+            (peak / fin - 1.5).abs() < 2e-3,
+            "overshoot {}",
+            peak / fin - 1.0
+        );
     }
 }

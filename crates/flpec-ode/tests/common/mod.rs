@@ -14,10 +14,15 @@ pub struct ExponentialDecay {
 
 impl ExponentialDecay {
     pub fn standard() -> Self {
-        ExponentialDecay { rates_per_s: [0.5, 1.0, 2.0] }
+        ExponentialDecay {
+            rates_per_s: [0.5, 1.0, 2.0],
+        }
     }
     pub fn exact(&self, t: f64, y0: &[f64]) -> Vec<f64> {
-        y0.iter().zip(&self.rates_per_s).map(|(y, k)| y * (-k * t).exp()).collect()
+        y0.iter()
+            .zip(&self.rates_per_s)
+            .map(|(y, k)| y * (-k * t).exp())
+            .collect()
     }
 }
 
@@ -145,7 +150,12 @@ pub fn ball_impact_times(h0: f64, e: f64, count: usize) -> Vec<f64> {
 
 /// Run the bouncing ball until `count` impacts, applying restitution `e` through `reset`.
 /// Returns the impact times, or the first error.
-pub fn bounce(solver: &mut Solver, ball: &Ball, e: f64, count: usize) -> Result<Vec<f64>, OdeError> {
+pub fn bounce(
+    solver: &mut Solver,
+    ball: &Ball,
+    e: f64,
+    count: usize,
+) -> Result<Vec<f64>, OdeError> {
     let mut impacts = Vec::new();
     while impacts.len() < count {
         match solver.step(ball)? {
@@ -212,7 +222,12 @@ impl System for Coincident {
         ["y = 2", "2 = y (falling)", "ln y = ln 2", "y = 3"][i]
     }
     fn event_direction(&self, i: usize) -> Direction {
-        [Direction::Rising, Direction::Falling, Direction::Either, Direction::Rising][i]
+        [
+            Direction::Rising,
+            Direction::Falling,
+            Direction::Either,
+            Direction::Rising,
+        ][i]
     }
     fn events(&self, _t: f64, y: &[f64], g: &mut [f64]) {
         g[0] = y[0] - 2.0;
@@ -275,7 +290,13 @@ impl System for Robertson {
 }
 
 /// Integrate a problem without events from `t0` to `t_end` (landing on it exactly).
-pub fn integrate<S: System>(sys: &S, options: Options, t0: f64, y0: &[f64], t_end: f64) -> Result<Solver, OdeError> {
+pub fn integrate<S: System>(
+    sys: &S,
+    options: Options,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+) -> Result<Solver, OdeError> {
     let mut solver = Solver::new(sys, options, t0, y0)?;
     solver.set_stop_time(t_end)?;
     loop {
@@ -288,7 +309,10 @@ pub fn integrate<S: System>(sys: &S, options: Options, t0: f64, y0: &[f64], t_en
 }
 
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// An engine-like stiff hybrid problem with the plant's shape: 25 states, a slow mechanical
@@ -310,7 +334,10 @@ pub const CHAIN_VOLUMES: usize = 23;
 
 impl DeadVolumeChain {
     pub fn standard() -> Self {
-        DeadVolumeChain { relaxation_rate_per_s: 2.5e4, analytic_jacobian: false }
+        DeadVolumeChain {
+            relaxation_rate_per_s: 2.5e4,
+            analytic_jacobian: false,
+        }
     }
     pub fn initial_state() -> Vec<f64> {
         let mut y = vec![1.0; 2 + CHAIN_VOLUMES];
@@ -349,7 +376,11 @@ impl System for DeadVolumeChain {
         let reservoir = 1.0;
         let mut q_in = Self::flow(source - p[0]);
         for i in 0..CHAIN_VOLUMES {
-            let downstream = if i + 1 < CHAIN_VOLUMES { p[i + 1] } else { reservoir };
+            let downstream = if i + 1 < CHAIN_VOLUMES {
+                p[i + 1]
+            } else {
+                reservoir
+            };
             let q_out = Self::flow(p[i] - downstream);
             dydt[2 + i] = k * (q_in - q_out);
             q_in = q_out;
@@ -357,7 +388,8 @@ impl System for DeadVolumeChain {
         dydt[0] = v;
         // A self-excited (van der Pol, mu = 50 1/s) oscillator with limit-cycle amplitude ~2,
         // weakly loaded by the middle volume.
-        dydt[1] = 50.0 * (1.0 - x * x) * v - omega * omega * (x - 0.5 * (p[CHAIN_VOLUMES / 2] - 1.0));
+        dydt[1] =
+            50.0 * (1.0 - x * x) * v - omega * omega * (x - 0.5 * (p[CHAIN_VOLUMES / 2] - 1.0));
         Ok(())
     }
     fn jacobian(&self, _t: f64, y: &[f64], jac: &mut [f64]) -> Option<Result<(), NonPhysical>> {
@@ -396,7 +428,11 @@ impl System for DeadVolumeChain {
         3
     }
     fn event_name(&self, i: usize) -> &str {
-        ["valve opens (x = 0.5)", "valve closes (x = -0.5)", "end stop"][i]
+        [
+            "valve opens (x = 0.5)",
+            "valve closes (x = -0.5)",
+            "end stop",
+        ][i]
     }
     fn event_direction(&self, i: usize) -> Direction {
         [Direction::Either, Direction::Either, Direction::Falling][i]
@@ -414,8 +450,21 @@ impl System for DeadVolumeChain {
 /// Run the chain to `t_end` with an optional sample period (a stop time at every sample
 /// instant, as a run loop with a 10 kHz controller would). Bounces at the end stop with
 /// restitution 0.5. Returns the solver (for its statistics and final state) and the events.
-pub fn run_chain(sys: &DeadVolumeChain, method: flpec_ode::Method, t_end: f64, sample_period_s: Option<f64>) -> Result<(Solver, usize), OdeError> {
-    let mut solver = Solver::new(sys, Options { method, ..Options::default() }, 0.0, &DeadVolumeChain::initial_state())?;
+pub fn run_chain(
+    sys: &DeadVolumeChain,
+    method: flpec_ode::Method,
+    t_end: f64,
+    sample_period_s: Option<f64>,
+) -> Result<(Solver, usize), OdeError> {
+    let mut solver = Solver::new(
+        sys,
+        Options {
+            method,
+            ..Options::default()
+        },
+        0.0,
+        &DeadVolumeChain::initial_state(),
+    )?;
     let mut events = 0;
     let mut k = 1u32;
     let next_stop = |k: u32| match sample_period_s {

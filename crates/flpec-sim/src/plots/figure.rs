@@ -122,7 +122,11 @@ pub enum Strokes {
 }
 
 /// Draws `fig` on `root` (fills the background first). Errors are the backend's, as text.
-pub fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure, strokes: Strokes) -> Result<(), String>
+pub fn render<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fig: &Figure,
+    strokes: Strokes,
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
@@ -298,7 +302,10 @@ fn draw_panel<DB: DrawingBackend>(
         };
         let series = match strokes {
             Strokes::Polyline => chart.draw_series(LineSeries::new(pts, style))?,
-            Strokes::Segments => chart.draw_series(pts.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style)))?,
+            Strokes::Segments => chart.draw_series(
+                pts.windows(2)
+                    .map(|w| PathElement::new(vec![w[0], w[1]], style)),
+            )?,
         };
         if let Some(label) = &line.label {
             series.label(label.as_str()).legend(move |(x, y)| {

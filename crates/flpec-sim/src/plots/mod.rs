@@ -149,10 +149,20 @@ pub fn write_plots(input: &PlotInput, dir: &Path) -> Result<Vec<PathBuf>, PlotEr
     let mut written = Vec::with_capacity(2 * figures.len());
     for fig in &figures {
         let png = dir.join(format!("{}.png", fig.file_stem));
-        draw(&png, BitMapBackend::new(&png, fig.size).into_drawing_area(), fig, figure::Strokes::Segments)?;
+        draw(
+            &png,
+            BitMapBackend::new(&png, fig.size).into_drawing_area(),
+            fig,
+            figure::Strokes::Segments,
+        )?;
         written.push(png);
         let svg = dir.join(format!("{}.svg", fig.file_stem));
-        draw(&svg, SVGBackend::new(&svg, fig.size).into_drawing_area(), fig, figure::Strokes::Polyline)?;
+        draw(
+            &svg,
+            SVGBackend::new(&svg, fig.size).into_drawing_area(),
+            fig,
+            figure::Strokes::Polyline,
+        )?;
         written.push(svg);
     }
     Ok(written)
@@ -170,7 +180,10 @@ where
 {
     figure::render(&root, fig, strokes)
         .and_then(|()| root.present().map_err(|e| e.to_string()))
-        .map_err(|message| PlotError::Draw { path: path.to_path_buf(), message })
+        .map_err(|message| PlotError::Draw {
+            path: path.to_path_buf(),
+            message,
+        })
 }
 
 /// Registers the embedded face under [`FONT_FAMILY`] once per process; `false` if it would not
