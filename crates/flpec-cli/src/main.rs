@@ -15,9 +15,8 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use flpec_sim::output::run_to_dir;
-use flpec_sim::record::Recorder;
 use flpec_sim::scenario::BUILT_IN;
-use flpec_sim::{Scenario, SimError};
+use flpec_sim::{Observer, RunEvent, Scenario, SimError};
 
 #[derive(Parser)]
 #[command(
@@ -75,13 +74,16 @@ struct Progress {
     last_ms: u64,
 }
 
-impl Recorder for Progress {
-    fn progress(&mut self, t_s: f64, _t_end_s: f64) {
-        let ms = (t_s * 1e3) as u64;
-        if ms != self.last_ms {
-            self.last_ms = ms;
-            self.bar.set_position(ms);
+impl Observer for Progress {
+    fn on_event(&mut self, event: &RunEvent<'_>) -> std::io::Result<()> {
+        if let RunEvent::Progress { t_s, .. } = event {
+            let ms = (t_s * 1e3) as u64;
+            if ms != self.last_ms {
+                self.last_ms = ms;
+                self.bar.set_position(ms);
+            }
         }
+        Ok(())
     }
 }
 

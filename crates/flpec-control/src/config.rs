@@ -10,7 +10,7 @@ pub const HYSTERESIS_PER_NOISE_STD: f64 = 3.0;
 /// The controller's settings. All pressures are absolute, in pascals; all times in seconds.
 ///
 /// Defaults are MODEL.md section 10 (the closed-loop device). Every field is checked by
-/// [`Config::validate`], which [`Controller::new`](crate::Controller::new) calls.
+/// [`Config::validate`], which [`IterativeController::new`](crate::IterativeController::new) calls.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config {
     /// Sample period `dt` \[s\], 1 / sample rate. Default `1e-4` (10 kHz). Allowed

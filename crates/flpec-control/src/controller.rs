@@ -1,11 +1,11 @@
-//! The controller: a state machine stepped once per sensor sample.
+//! What every controller is: something that turns sensor samples into actuator commands.
+//!
+//! The run loop (or firmware, or a Python object behind a binding) owns the clock: at each
+//! sample instant `t_k` it hands the controller one [`Sample`] and holds the [`Commands`] it
+//! returns on `[t_k, t_k + dt)` (zero-order hold). A controller sees nothing else: no plant
+//! type can be named here, since this crate depends on no other crate of ours.
 
-use crate::config::{Config, ConfigError};
-use crate::detect::{
-    MovingAverage, RestDetector, StrokeDetector, StrokeStep, SwingTracker, DETECTION_WINDOW_S,
-    REST_BAND_PER_HYSTERESIS,
-};
-use crate::events::{Commands, Observed, Output, Recovery};
+use crate::events::Output;
 use crate::record::CycleRecord;
 
 /// Finite pressure readings are clamped to `[-PRESSURE_LIMIT_PA, PRESSURE_LIMIT_PA]` \[Pa\]
@@ -36,402 +36,47 @@ pub struct Sample {
     pub pp_pa: f64,
 }
 
-/// The controller's mode (see the state diagram in the crate docs). The exhaust valve runs on
-/// its own timer and is not a mode.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Mode {
-    /// From rest: the first injection (`initial_injection_s`) runs; the spark follows its end.
-    StartupInjection,
-    /// From a spark to the end of the power stroke: watching `P_p` for pumping and its end,
-    /// or for the no-pump peak.
-    PowerStroke,
-    /// From the end of the power stroke until the injection `T_d(k+1)` has been delivered;
-    /// the bounce of `P_p` is tracked already.
-    Injecting,
-    /// The injection has ended: waiting for the next minimum of `V_e` (of `P_p`) to spark.
-    AwaitingSpark,
-}
-
-impl Mode {
-    /// A stable snake_case name for logs.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Mode::StartupInjection => "startup_injection",
-            Mode::PowerStroke => "power_stroke",
-            Mode::Injecting => "injecting",
-            Mode::AwaitingSpark => "awaiting_spark",
-        }
-    }
-}
-
-/// An on/off actuator held open for a duration rounded to whole samples.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Timer {
-    open: bool,
-    start_s: f64,
-    duration_s: f64,
-}
-
-impl Timer {
-    const CLOSED: Timer = Timer {
-        open: false,
-        start_s: 0.0,
-        duration_s: 0.0,
-    };
-
-    /// Opens at `t_s` for `duration_s` (rounded to whole samples of `dt`); a duration under
-    /// half a sample does not open it. Returns whether it opened.
-    fn start(&mut self, t_s: f64, duration_s: f64, dt: f64) -> bool {
-        *self = Timer {
-            open: duration_s >= 0.5 * dt,
-            start_s: t_s,
-            duration_s,
-        };
-        self.open
-    }
-
-    /// Open, and due to close at `t_s`: it has been open for `round(duration / dt)` samples.
-    fn due(&self, t_s: f64, dt: f64) -> bool {
-        self.open && t_s - self.start_s >= self.duration_s - 0.5 * dt
-    }
-}
-
-/// The pressure-based iterative controller (paper section 4, MODEL.md section 9).
+/// A controller of the FLPEC: sampled sensor readings in, commands out.
 ///
-/// Feed it every sample with [`Controller::on_sample`]; apply the commands it returns for
-/// the next sample period. It holds a fixed, small state and never allocates.
-#[derive(Clone, Debug)]
-pub struct Controller {
-    config: Config,
-    mode: Mode,
-    started: bool,
-    last_t_s: f64,
-    /// The previous sample's own time stamp, if it was plausible.
-    last_stamp_s: Option<f64>,
-    last_pe_pa: f64,
-    smoother: MovingAverage,
-    injector: Timer,
-    exhaust: Timer,
-    injection_end_s: f64,
-    stroke: StrokeDetector,
-    swing: SwingTracker,
-    rest: RestDetector,
-    /// `T_d` of the injection running or last delivered: it fuels the next spark.
-    fuel_injection_s: f64,
-    cycle: Option<CycleRecord>,
-    completed: Option<CycleRecord>,
-    invalid_before_first_cycle: u32,
-}
-
-impl Controller {
-    /// A controller at rest, before its first sample. Fails if `config` does not validate.
-    pub fn new(config: Config) -> Result<Controller, ConfigError> {
-        config.validate()?;
-        Ok(Controller {
-            config,
-            mode: Mode::StartupInjection,
-            started: false,
-            last_t_s: 0.0,
-            last_stamp_s: None,
-            last_pe_pa: config.atmosphere_pressure_pa,
-            smoother: MovingAverage::for_window(DETECTION_WINDOW_S, config.sample_period_s),
-            injector: Timer::CLOSED,
-            exhaust: Timer::CLOSED,
-            injection_end_s: 0.0,
-            stroke: Self::new_stroke(&config),
-            rest: RestDetector::new(
-                REST_BAND_PER_HYSTERESIS * config.detection_hysteresis_pa,
-                config.rest_duration_s,
-            ),
-            swing: SwingTracker::new(
-                config.detection_hysteresis_pa,
-                config.atmosphere_pressure_pa,
-            ),
-            fuel_injection_s: config.initial_injection_s,
-            cycle: None,
-            completed: None,
-            invalid_before_first_cycle: 0,
-        })
+/// Implementations allocate nothing per sample and own all their state, so the trait is the
+/// same for a controller on a microcontroller, one in this workspace, and one written outside
+/// it (the trait is object-safe: the run loop holds a `Box<dyn Controller>`).
+///
+/// A controller that works in cycles (spark to spark) reports each completed cycle once
+/// through [`Controller::take_completed_cycle`], and the one running through
+/// [`Controller::current_cycle`]; the run loop copies them into `summary.json` without knowing
+/// which controller produced them. Controllers without cycles keep the defaults (`None`).
+///
+/// ```
+/// use flpec_control::{Commands, Controller, Output, Sample};
+/// /// Opens the injector for the first 100 samples, then sparks once.
+/// struct Pulse { k: u32 }
+/// impl Controller for Pulse {
+///     fn on_sample(&mut self, _s: &Sample) -> Output {
+///         self.k += 1;
+///         let commands = Commands { injector_open: self.k <= 100, spark: self.k == 101, ..Commands::default() };
+///         Output { commands, ..Output::default() }
+///     }
+///     fn name(&self) -> &'static str { "pulse" }
+/// }
+/// let mut c: Box<dyn Controller> = Box::new(Pulse { k: 0 });
+/// let s = Sample { t_s: 0.0, pc_pa: 1e5, pe_pa: 1e5, pp_pa: 1e5 };
+/// assert!(c.on_sample(&s).commands.injector_open);
+/// assert!(c.take_completed_cycle().is_none());
+/// ```
+pub trait Controller {
+    /// Step on the sample taken at `t_k`; return the commands to hold on `[t_k, t_k + dt)` and
+    /// what was detected at this sample.
+    fn on_sample(&mut self, sample: &Sample) -> Output;
+    /// The record of the last completed cycle, once (`None` when none completed since the
+    /// last call, or for a controller without cycles).
+    fn take_completed_cycle(&mut self) -> Option<CycleRecord> {
+        None
     }
-
-    fn new_stroke(config: &Config) -> StrokeDetector {
-        StrokeDetector::new(
-            config.supply_pressure_pa,
-            config.detection_hysteresis_pa,
-            config.no_pump_arming_pa,
-        )
+    /// The cycle running now, with the fields not yet known `None`.
+    fn current_cycle(&self) -> Option<CycleRecord> {
+        None
     }
-
-    /// The settings this controller runs with.
-    pub fn config(&self) -> &Config {
-        &self.config
-    }
-
-    /// The current mode.
-    pub fn mode(&self) -> Mode {
-        self.mode
-    }
-
-    /// The duration \[s\] of the injection running now or last delivered (`T_d` of the next
-    /// spark): `initial_injection_s` until the first end of stroke.
-    pub fn injection_duration_s(&self) -> f64 {
-        self.fuel_injection_s
-    }
-
-    /// The record of the last completed cycle, once: a cycle completes at the next spark
-    /// (then [`Observed::cycle_completed`] is set). Only the latest is kept, so read it after
-    /// every sample that completes a cycle.
-    pub fn take_completed_cycle(&mut self) -> Option<CycleRecord> {
-        self.completed.take()
-    }
-
-    /// The cycle running now (since the last spark), with the fields not yet known `None`;
-    /// `None` before the first spark.
-    pub fn current_cycle(&self) -> Option<CycleRecord> {
-        self.cycle
-    }
-
-    /// Whether `t_s` comes one sample period (within half of one) after the previous sample's
-    /// own time stamp: after a leap of the clock, two consistent stamps are believed.
-    fn follows_last_stamp(&self, t_s: f64) -> bool {
-        let dt = self.config.sample_period_s;
-        self.last_stamp_s
-            .is_some_and(|s| t_s - s > 0.5 * dt && t_s - s < 1.5 * dt)
-    }
-
-    /// Steps the controller on the sample taken at `t_k` and returns the commands to hold on
-    /// `[t_k, t_k + dt)`, with the events detected at this sample.
-    pub fn on_sample(&mut self, sample: &Sample) -> Output {
-        let cfg = self.config;
-        let dt = cfg.sample_period_s;
-
-        // Read the sample: substitute what is missing.
-        let mut invalid = false;
-        let plausible = sample.t_s.is_finite() && sample.t_s.abs() <= MAX_TIME_S;
-        let t = if !self.started {
-            if plausible {
-                sample.t_s
-            } else {
-                invalid = true;
-                0.0
-            }
-        } else if plausible
-            && sample.t_s > self.last_t_s
-            && (sample.t_s - self.last_t_s <= cfg.timeout_s || self.follows_last_stamp(sample.t_s))
-        {
-            sample.t_s
-        } else {
-            invalid = true;
-            self.last_t_s + dt
-        };
-        self.last_stamp_s = if plausible { Some(sample.t_s) } else { None };
-        self.last_t_s = t;
-        let pp = if sample.pp_pa.is_finite() {
-            Some(
-                self.smoother
-                    .push(sample.pp_pa.clamp(-PRESSURE_LIMIT_PA, PRESSURE_LIMIT_PA)),
-            )
-        } else {
-            invalid = true;
-            None
-        };
-        if sample.pe_pa.is_finite() {
-            self.last_pe_pa = sample.pe_pa.clamp(-PRESSURE_LIMIT_PA, PRESSURE_LIMIT_PA);
-        } else {
-            invalid = true;
-        }
-        if invalid {
-            match self.cycle.as_mut() {
-                Some(c) => c.invalid_samples = c.invalid_samples.saturating_add(1),
-                None => {
-                    self.invalid_before_first_cycle =
-                        self.invalid_before_first_cycle.saturating_add(1)
-                }
-            }
-        }
-
-        let mut ev = Observed::default();
-
-        // Start-up from rest: the first injection opens at the first sample.
-        if !self.started {
-            self.started = true;
-            self.mode = Mode::StartupInjection;
-            ev.injection_started = self.injector.start(t, cfg.initial_injection_s, dt);
-        }
-
-        // The actuator timers.
-        if self.injector.due(t, dt) {
-            self.injector.open = false;
-            self.injection_end_s = t;
-            ev.injection_ended = true;
-            if self.mode == Mode::Injecting {
-                if let Some(c) = self.cycle.as_mut() {
-                    c.t_injection_end_s = Some(t);
-                }
-            }
-        }
-        if self.exhaust.due(t, dt) {
-            self.exhaust.open = false;
-            ev.exhaust_closed = true;
-        }
-
-        // The bounce of P_p after the power stroke, or its absence.
-        let (valley, at_rest) = match (self.mode, pp) {
-            (Mode::Injecting | Mode::AwaitingSpark, Some(p)) => {
-                (self.swing.update(p), self.rest.update(t, p, dt))
-            }
-            _ => (false, false),
-        };
-
-        match self.mode {
-            Mode::StartupInjection => {
-                if !self.injector.open {
-                    self.spark(t, pp, &mut ev);
-                }
-            }
-            Mode::PowerStroke => {
-                let step = match pp {
-                    Some(p) => self.stroke.update(p),
-                    None => StrokeStep::Nothing,
-                };
-                match step {
-                    StrokeStep::PumpingStarted => ev.pumping_started = true,
-                    StrokeStep::EndOfPumping => {
-                        ev.end_of_pumping = true;
-                        self.end_stroke(t, true, pp, &mut ev);
-                    }
-                    StrokeStep::StrokePeak => {
-                        ev.stroke_peak = true;
-                        self.end_stroke(t, false, pp, &mut ev);
-                    }
-                    StrokeStep::Nothing => {
-                        let t_spark = self.cycle.map_or(t, |c| c.t_spark_s);
-                        if t - t_spark >= cfg.timeout_s - 0.5 * dt {
-                            self.recover(Recovery::NoStrokeEndTimeout, &mut ev);
-                            let pumped = self.stroke.pumping_seen();
-                            self.end_stroke(t, pumped, pp, &mut ev);
-                        }
-                    }
-                }
-            }
-            Mode::Injecting => {
-                if !self.injector.open {
-                    self.mode = Mode::AwaitingSpark;
-                }
-            }
-            Mode::AwaitingSpark => {}
-        }
-
-        if self.mode == Mode::AwaitingSpark {
-            if valley {
-                self.spark(t, pp, &mut ev);
-            } else if at_rest {
-                ev.piston_at_rest = true;
-                self.spark(t, pp, &mut ev);
-            } else if t - self.injection_end_s >= cfg.timeout_s - 0.5 * dt {
-                self.recover(Recovery::NoSparkConditionTimeout, &mut ev);
-                self.spark(t, pp, &mut ev);
-            }
-        }
-
-        Output {
-            commands: Commands {
-                injector_open: self.injector.open,
-                spark: ev.spark,
-                exhaust_open: self.exhaust.open,
-            },
-            events: ev,
-        }
-    }
-
-    fn recover(&mut self, why: Recovery, ev: &mut Observed) {
-        ev.recovery = Some(why);
-        if let Some(c) = self.cycle.as_mut() {
-            c.recovery.get_or_insert(why);
-        }
-    }
-
-    /// The end of the power stroke at `t`: the update (24)-(25), then injection and exhaust.
-    fn end_stroke(&mut self, t: f64, pumped: bool, pp: Option<f64>, ev: &mut Observed) {
-        let cfg = self.config;
-        let dt = cfg.sample_period_s;
-        let max_pp = self.stroke.max_pa();
-        let td = self.fuel_injection_s;
-        let pe = self.last_pe_pa;
-        // (24) with the gains of (25). With no valid P_p in the whole stroke there is nothing
-        // to learn from: T_d is kept.
-        let raw = if pumped {
-            td - cfg.small_gain_s_per_pa * (pe - cfg.atmosphere_pressure_pa)
-        } else {
-            match max_pp {
-                Some(m) => td - cfg.large_gain_s_per_pa * (m - cfg.supply_pressure_pa),
-                None => td,
-            }
-        };
-        let raw = if raw.is_finite() { raw } else { td };
-        let next = raw.clamp(cfg.injection_min_s, cfg.injection_max_s);
-
-        if let Some(c) = self.cycle.as_mut() {
-            c.max_pp_pa = max_pp;
-            c.pe_at_pump_end_pa = if pumped { Some(pe) } else { None };
-            c.pumped = Some(pumped);
-            c.t_end_of_stroke_s = Some(t);
-            c.next_injection_s = Some(next);
-        }
-        self.fuel_injection_s = next;
-        ev.injection_started = self.injector.start(t, next, dt);
-        let exhaust_s = cfg.exhaust_duration_s.unwrap_or(next);
-        ev.exhaust_opened = self.exhaust.start(t, exhaust_s, dt);
-        // P_p is falling from the stroke's maximum now. An unknown maximum lets any confirmed
-        // minimum count.
-        self.swing.fall_from(max_pp.unwrap_or(f64::INFINITY));
-        self.rest.restart();
-        if let Some(p) = pp {
-            self.swing.update(p);
-            self.rest.update(t, p, dt);
-        }
-        self.mode = Mode::Injecting;
-    }
-
-    /// The spark at `t`: the running cycle completes and a new one starts.
-    fn spark(&mut self, t: f64, pp: Option<f64>, ev: &mut Observed) {
-        if self.exhaust.open {
-            // Never fire into an open exhaust: it shuts at the spark at the latest.
-            self.exhaust.open = false;
-            ev.exhaust_closed = true;
-        }
-        let (index, invalid) = match self.cycle.take() {
-            Some(mut done) => {
-                done.period_s = Some(t - done.t_spark_s);
-                self.completed = Some(done);
-                ev.cycle_completed = true;
-                (done.index.wrapping_add(1), 0)
-            }
-            None => (0, self.invalid_before_first_cycle),
-        };
-        self.cycle = Some(CycleRecord {
-            index,
-            t_spark_s: t,
-            injection_duration_s: self.fuel_injection_s,
-            max_pp_pa: None,
-            pe_at_pump_end_pa: None,
-            pumped: None,
-            t_end_of_stroke_s: None,
-            next_injection_s: None,
-            t_injection_end_s: None,
-            period_s: None,
-            recovery: None,
-            invalid_samples: invalid,
-        });
-        self.stroke = Self::new_stroke(&self.config);
-        if let Some(p) = pp {
-            // The value at the spark: the reference of the no-pump arming. On this first sample
-            // only pumping can be seen (the end-of-stroke rule cannot be armed yet).
-            if self.stroke.update(p) == StrokeStep::PumpingStarted {
-                ev.pumping_started = true;
-            }
-        }
-        ev.spark = true;
-        self.mode = Mode::PowerStroke;
-    }
+    /// A stable snake_case name for logs and `summary.json` (`"iterative"`, `"schedule"`).
+    fn name(&self) -> &'static str;
 }

@@ -1,7 +1,7 @@
 //! What the controller returns per sample: the commands, and the events it detected.
 
 /// The actuator commands for one sample period (zero-order hold): returned by
-/// [`Controller::on_sample`](crate::Controller::on_sample) at `t_k`, they hold on
+/// [`IterativeController::on_sample`](crate::IterativeController::on_sample) at `t_k`, they hold on
 /// `[t_k, t_k + dt)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Commands {
@@ -65,7 +65,7 @@ pub enum Event {
     /// no minimum of `V_e` will come (the piston sits at its stop, or never moved).
     PistonAtRest,
     /// A cycle completed (at this spark); its record waits in
-    /// [`Controller::take_completed_cycle`](crate::Controller::take_completed_cycle).
+    /// [`IterativeController::take_completed_cycle`](crate::IterativeController::take_completed_cycle).
     CycleCompleted,
     /// The controller recovered from a timeout; the reason is in [`Observed::recovery`].
     Recovery,
@@ -168,7 +168,7 @@ impl Observed {
     }
 }
 
-/// What [`Controller::on_sample`](crate::Controller::on_sample) returns.
+/// What [`IterativeController::on_sample`](crate::IterativeController::on_sample) returns.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Output {
     /// The commands to hold for the next sample period.

@@ -3,15 +3,15 @@
 //!
 //! The controller of the paper's section 4, as `MODEL.md` section 9 states it, written as the
 //! code that would run on the engine's microcontroller: `#![no_std]`, no allocation (the crate
-//! has no dependency at all, not even `alloc`: a [`Controller`] is a fixed-size value stepped in
-//! place), and no NaN ever leaves it (the configuration is validated, non-finite samples are
+//! has no dependency at all, not even `alloc`: an [`IterativeController`] is a fixed-size value
+//! stepped in place), and no NaN ever leaves it (the configuration is validated, non-finite samples are
 //! treated as missing, every computed duration is bounded). It cannot name the plant: all it
 //! sees is a stream of [`Sample`]s (time, `P_c`, `P_e`, `P_p`) at a fixed rate and its own
 //! [`Config`].
 //!
 //! ```
-//! use flpec_control::{Config, Controller, Sample};
-//! let mut controller = Controller::new(Config::default()).unwrap();
+//! use flpec_control::{Config, IterativeController, Sample};
+//! let mut controller = IterativeController::new(Config::default()).unwrap();
 //! let rest = 101_325.0;
 //! let out = controller.on_sample(&Sample { t_s: 0.0, pc_pa: rest, pe_pa: rest, pp_pa: rest });
 //! assert!(out.commands.injector_open); // start-up from rest: the first injection
@@ -19,7 +19,7 @@
 //! ```
 //!
 //! ## Timing
-//! [`Controller::on_sample`] at `t_k` returns the [`Commands`] that hold on `[t_k, t_k+1)`
+//! [`IterativeController::on_sample`] at `t_k` returns the [`Commands`] that hold on `[t_k, t_k+1)`
 //! (zero-order hold). Durations are counted in samples: an injection of `T_d` keeps the
 //! injector open for `round(T_d / dt)` samples from the sample that starts it. A cycle `k`
 //! starts at its spark and completes at the next spark.
@@ -122,7 +122,9 @@
 //! - [`config`] holds [`Config`] (every field with unit, default, meaning and range) and
 //!   [`ConfigError`];
 //! - [`detect`] holds the two detectors, pure and small;
-//! - [`controller`] holds [`Controller`], [`Mode`], [`Sample`];
+//! - [`controller`] holds the [`Controller`] trait every controller implements, and [`Sample`];
+//! - [`iterative`] holds the paper's [`IterativeController`] and its [`Mode`];
+//! - [`schedule`] holds the open-loop [`Schedule`] of the injection and open-combustion tests;
 //! - [`events`] holds [`Commands`], [`Observed`], [`Event`], [`Recovery`], [`Output`];
 //! - [`record`] holds [`CycleRecord`].
 #![warn(missing_docs)]
@@ -131,9 +133,13 @@ pub mod config;
 pub mod controller;
 pub mod detect;
 pub mod events;
+pub mod iterative;
 pub mod record;
+pub mod schedule;
 
 pub use config::{Config, ConfigError, HYSTERESIS_PER_NOISE_STD};
-pub use controller::{Controller, Mode, Sample, MAX_TIME_S, PRESSURE_LIMIT_PA};
+pub use controller::{Controller, Sample, MAX_TIME_S, PRESSURE_LIMIT_PA};
 pub use events::{Commands, Event, Observed, Output, Recovery};
+pub use iterative::{IterativeController, Mode};
 pub use record::CycleRecord;
+pub use schedule::{Schedule, ScheduleError};

@@ -339,7 +339,7 @@ fn exhaust_duration_override_and_shut_at_the_spark() {
             exhaust_duration_s: Some(exhaust_s),
             ..Config::default()
         };
-        let mut c = flpec_control::Controller::new(config).unwrap();
+        let mut c = flpec_control::IterativeController::new(config).unwrap();
         let (steps, _) = run(&mut c, 2500, |_, p0| Stroke::pumping(p0), || 0.0, |_| {});
         let opened = samples_with(&steps, Event::ExhaustOpened);
         let closed = samples_with(&steps, Event::ExhaustClosed);

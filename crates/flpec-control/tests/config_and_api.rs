@@ -1,6 +1,6 @@
 //! Configuration validation, the small API types, and the no_std / no-allocation guarantees.
 
-use flpec_control::{Config, ConfigError, Controller, Event, Mode, Observed, Recovery};
+use flpec_control::{Config, ConfigError, Event, IterativeController, Mode, Observed, Recovery};
 
 #[test]
 fn defaults_are_model_section_10_and_validate() {
@@ -68,7 +68,7 @@ fn every_field_is_range_checked_and_named() {
         set(&mut c);
         let e = c.validate().expect_err(field);
         assert_eq!(e.field, field);
-        assert!(Controller::new(c).is_err(), "{field}");
+        assert!(IterativeController::new(c).is_err(), "{field}");
         let text = e.to_string();
         assert!(text.contains(field), "{text}");
     }
@@ -116,7 +116,7 @@ fn valid_edge_values_are_accepted() {
     };
     assert_eq!(c.validate(), Ok(()));
     // An exhaust of 0 never opens.
-    let mut ctl = Controller::new(c).unwrap();
+    let mut ctl = IterativeController::new(c).unwrap();
     for n in 0..3000 {
         let t = n as f64 * 1e-4;
         let out = ctl.on_sample(&flpec_control::Sample {
@@ -214,5 +214,5 @@ fn crate_is_no_std_without_dependencies_or_alloc() {
         "flpec-control has a dependency: {first_entry:?}"
     );
     // The controller is a plain fixed-size value.
-    assert!(std::mem::size_of::<Controller>() < 1024);
+    assert!(std::mem::size_of::<IterativeController>() < 1024);
 }

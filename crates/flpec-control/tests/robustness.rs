@@ -3,7 +3,9 @@
 mod common;
 
 use common::*;
-use flpec_control::{Config, Controller, CycleRecord, Event, Mode, Output, Recovery, Sample};
+use flpec_control::{
+    Config, CycleRecord, Event, IterativeController, Mode, Output, Recovery, Sample,
+};
 
 /// Cycle 0 runs a clean pumping stroke; from cycle 1 on the engine misfires: P_p stays at the
 /// value it had at the spark. After `resume_at` samples strokes come back.
@@ -278,7 +280,7 @@ fn check_record(r: &CycleRecord, cfg: &Config) {
 fn bounds_hold_under_a_long_run_of_extreme_inputs() {
     let cfg = Config::default();
     let mut rng = Rng::new(2024);
-    let mut c = Controller::new(cfg).unwrap();
+    let mut c = IterativeController::new(cfg).unwrap();
     let mut t = 0.0;
     let (mut sparks, mut last_spark, mut open_run, mut max_open_run) = (0, 0usize, 0, 0);
     let mut max_gap = 0;

@@ -23,11 +23,13 @@ pub mod flow;
 pub mod gas;
 pub mod mechanics;
 pub mod params;
+pub mod plant;
 #[cfg(test)]
 mod test_support;
 
 pub use engine::{Configuration, Engine, Inputs, Part, Spark, Transition};
 pub use params::PlantParams;
+pub use plant::{Actuators, Plant, PlantError, PlantEvent};
 
 /// Errors of the plant.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]

@@ -10,9 +10,9 @@
 
 use std::time::Instant;
 
+use flpec_model::PlantEvent;
 use flpec_sim::output::run_to_dir;
-use flpec_sim::record::Recorder;
-use flpec_sim::{run, Scenario};
+use flpec_sim::{run, Observer, RunEvent, Scenario};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
@@ -25,13 +25,16 @@ struct StepProfile {
     counts: Vec<u64>,
 }
 
-impl Recorder for StepProfile {
-    fn progress(&mut self, t_s: f64, _t_end_s: f64) {
-        let i = (t_s / self.bin_s) as usize;
-        if i >= self.counts.len() {
-            self.counts.resize(i + 1, 0);
+impl Observer for StepProfile {
+    fn on_event(&mut self, event: &RunEvent<'_>) -> std::io::Result<()> {
+        if let RunEvent::Plant(PlantEvent::StepEnd { t_s, .. }) = event {
+            let i = (t_s / self.bin_s) as usize;
+            if i >= self.counts.len() {
+                self.counts.resize(i + 1, 0);
+            }
+            self.counts[i] += 1;
         }
-        self.counts[i] += 1;
+        Ok(())
     }
 }
 

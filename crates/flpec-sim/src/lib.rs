@@ -10,11 +10,11 @@
 pub mod output;
 pub mod plots;
 pub mod record;
-pub mod runner;
+pub mod run;
 pub mod scenario;
 pub mod sensors;
 pub mod summary;
 
-pub use runner::{run, SimError};
+pub use run::{run, run_with, Observer, RunEvent, SimError};
 pub use scenario::{Kind, Scenario, ScenarioError};
 pub use summary::Summary;

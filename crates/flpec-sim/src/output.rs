@@ -3,8 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::plots::{write_plots, CyclePoint, PlotInput};
-use crate::record::{EventsCsv, Memory, Recorder, SummaryJson, TraceCsv};
-use crate::runner::{run, SimError};
+use crate::record::{EventsCsv, Memory, SummaryJson, TraceCsv};
+use crate::run::{run, Observer, SimError};
 use crate::scenario::Scenario;
 use crate::summary::Summary;
 
@@ -23,7 +23,7 @@ pub fn run_to_dir(
     scenario: &Scenario,
     dir: &Path,
     plots: bool,
-    extra: &mut [&mut dyn Recorder],
+    extra: &mut [&mut dyn Observer],
 ) -> Result<RunFiles, SimError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
@@ -32,7 +32,7 @@ pub fn run_to_dir(
     let mut summary_json = SummaryJson::new(&dir.join("summary.json"));
     let mut memory = Memory::default();
     let summary = {
-        let mut recorders: Vec<&mut dyn Recorder> =
+        let mut recorders: Vec<&mut dyn Observer> =
             vec![&mut trace, &mut events, &mut summary_json];
         if plots {
             recorders.push(&mut memory);

@@ -165,6 +165,11 @@ pub const MIN_DEFAULT_HYSTERESIS_PA: f64 = 500.0;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerSettings {
+    /// Which controller runs: `"iterative"` (the paper's pressure-based law, MODEL.md 9) or
+    /// `"schedule"` (the open-loop `[schedule]` of the injection and open-combustion tests).
+    /// Absent: `"iterative"` for `kind = "closed-loop"`, `"schedule"` otherwise.
+    #[serde(rename = "type", skip_serializing_if = "Option::is_none")]
+    pub law: Option<ControllerType>,
     /// `T_d(0)` \[s\]. Default 0.040.
     pub initial_injection_s: f64,
     /// `L_small` \[s/Pa\] of (25). Default 6e-8.
@@ -199,6 +204,7 @@ impl Default for ControllerSettings {
     fn default() -> Self {
         let c = flpec_control::Config::default();
         Self {
+            law: None,
             initial_injection_s: c.initial_injection_s,
             small_gain_s_per_pa: c.small_gain_s_per_pa,
             large_gain_s_per_pa: c.large_gain_s_per_pa,
@@ -209,6 +215,26 @@ impl Default for ControllerSettings {
             timeout_s: c.timeout_s,
             no_pump_arming_pa: c.no_pump_arming_pa,
             rest_duration_s: c.rest_duration_s,
+        }
+    }
+}
+
+/// The controllers a scenario can choose (`[controller] type`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerType {
+    /// The paper's pressure-based iterative controller.
+    Iterative,
+    /// The open-loop schedule of `[schedule]`.
+    Schedule,
+}
+
+impl ControllerType {
+    /// The name used in scenario files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ControllerType::Iterative => "iterative",
+            ControllerType::Schedule => "schedule",
         }
     }
 }
@@ -666,6 +692,14 @@ impl Scenario {
             })?;
         }
         Ok(())
+    }
+
+    /// The controller that runs: `[controller] type`, or the kind's default.
+    pub fn controller_type(&self) -> ControllerType {
+        self.controller.law.unwrap_or(match self.kind {
+            Kind::ClosedLoop => ControllerType::Iterative,
+            _ => ControllerType::Schedule,
+        })
     }
 
     /// The controller's configuration (hysteresis defaulted from the sensor noise).

@@ -1,6 +1,7 @@
 //! The paper's three experiments end to end, on the default parameters (issue 5).
 
-use flpec_sim::record::{Memory, Recorder};
+use flpec_sim::record::Memory;
+use flpec_sim::Observer;
 use flpec_sim::{run, Scenario, Summary};
 
 fn run_builtin(name: &str, sets: &[&str]) -> (Summary, Memory) {
@@ -8,7 +9,7 @@ fn run_builtin(name: &str, sets: &[&str]) -> (Summary, Memory) {
     let scenario = Scenario::load(name, &sets).expect("built-in scenario loads");
     let mut memory = Memory::default();
     let summary = {
-        let mut recorders: Vec<&mut dyn Recorder> = vec![&mut memory];
+        let mut recorders: Vec<&mut dyn Observer> = vec![&mut memory];
         run(&scenario, &mut recorders).expect("run starts")
     };
     assert!(summary.complete, "{name} failed: {:?}", summary.failure);

@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use core::f64::consts::PI;
-use flpec_control::{Config, Controller, CycleRecord, Output, Sample};
+use flpec_control::{Config, CycleRecord, IterativeController, Output, Sample};
 
 pub const P_ATM: f64 = 101_325.0;
 pub const P_S: f64 = 653_000.0;
@@ -245,15 +245,15 @@ pub fn sample(t: f64, pe: f64, pp: f64) -> Sample {
     }
 }
 
-pub fn controller() -> Controller {
-    Controller::new(Config::default()).expect("default config is valid")
+pub fn controller() -> IterativeController {
+    IterativeController::new(Config::default()).expect("default config is valid")
 }
 
 /// Runs `c` over `n_samples`, each stroke given by `stroke_for(k, p0)` from spark `k`, with
 /// `noise` added to `P_p`. Before the first spark the engine is at rest. Returns every step
 /// and the strokes with their spark time.
 pub fn run(
-    c: &mut Controller,
+    c: &mut IterativeController,
     n_samples: usize,
     mut stroke_for: impl FnMut(u32, f64) -> Stroke,
     mut noise: impl FnMut() -> f64,

@@ -1,40 +1,12 @@
-//! Recorders: observers of the run loop. The run loop feeds them trace rows, discrete events,
-//! progress and the final summary; they write files. Physics and the solver never call them.
+//! `trace.csv`, written on a thread of its own.
 
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use crate::plots::Columns;
+use super::create;
+use crate::run::{Observer, RunEvent};
 use crate::summary::Summary;
-
-/// An observer of a run.
-pub trait Recorder {
-    /// The trace's column names (first `t_s`), before the first row.
-    fn start(&mut self, _columns: &[String]) -> io::Result<()> {
-        Ok(())
-    }
-    /// One trace row at an output instant (`values[0]` is `t_s`).
-    fn row(&mut self, _values: &[f64]) -> io::Result<()> {
-        Ok(())
-    }
-    /// A discrete event.
-    fn event(&mut self, _t_s: f64, _event: &str, _detail: &str) -> io::Result<()> {
-        Ok(())
-    }
-    /// Simulated time reached \[s\] (called after every step).
-    fn progress(&mut self, _t_s: f64, _t_end_s: f64) {}
-    /// The run is over (complete or not).
-    fn finish(&mut self, _summary: &Summary) -> io::Result<()> {
-        Ok(())
-    }
-}
-
-fn create(path: &Path) -> io::Result<BufWriter<File>> {
-    File::create(path)
-        .map(|f| BufWriter::with_capacity(1 << 16, f))
-        .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))
-}
 
 /// Writes `trace.csv`: `t_s` then one column per quantity, units in the headers. Numbers are
 /// written with the shortest representation that round-trips (ryu), so equal runs give
@@ -120,7 +92,7 @@ fn write_trace(
     out.flush()
 }
 
-impl Recorder for TraceCsv {
+impl TraceCsv {
     fn start(&mut self, columns: &[String]) -> io::Result<()> {
         let mut file = self
             .file
@@ -148,88 +120,21 @@ impl Recorder for TraceCsv {
         }
         Ok(())
     }
+}
+
+impl Observer for TraceCsv {
+    fn on_event(&mut self, event: &RunEvent<'_>) -> io::Result<()> {
+        match event {
+            RunEvent::Start { columns } => self.start(columns),
+            RunEvent::Row { values } => self.row(values),
+            _ => Ok(()),
+        }
+    }
     fn finish(&mut self, _summary: &Summary) -> io::Result<()> {
         if !self.batch.is_empty() {
             let rest = std::mem::take(&mut self.batch);
             self.send(rest)?;
         }
         self.join()
-    }
-}
-
-/// Writes `events.csv`: `t_s,event,detail`.
-pub struct EventsCsv {
-    out: BufWriter<File>,
-}
-
-impl EventsCsv {
-    /// Create `path` and write the header.
-    pub fn create(path: &Path) -> io::Result<Self> {
-        let mut out = create(path)?;
-        writeln!(out, "t_s,event,detail")?;
-        Ok(EventsCsv { out })
-    }
-}
-
-impl Recorder for EventsCsv {
-    fn event(&mut self, t_s: f64, event: &str, detail: &str) -> io::Result<()> {
-        let detail = detail.replace('"', "'");
-        writeln!(self.out, "{t_s:.9},{event},\"{detail}\"")
-    }
-    fn finish(&mut self, _summary: &Summary) -> io::Result<()> {
-        self.out.flush()
-    }
-}
-
-/// Keeps the trace and the events in memory (for plots and tests).
-#[derive(Default)]
-pub struct Memory {
-    /// The trace.
-    pub trace: Columns,
-    /// The events: `(t_s, event, detail)`.
-    pub events: Vec<(f64, String, String)>,
-}
-
-impl Recorder for Memory {
-    fn start(&mut self, columns: &[String]) -> io::Result<()> {
-        self.trace = Columns {
-            names: columns.to_vec(),
-            data: vec![Vec::new(); columns.len()],
-        };
-        Ok(())
-    }
-    fn row(&mut self, values: &[f64]) -> io::Result<()> {
-        for (c, v) in self.trace.data.iter_mut().zip(values) {
-            c.push(*v);
-        }
-        Ok(())
-    }
-    fn event(&mut self, t_s: f64, event: &str, detail: &str) -> io::Result<()> {
-        self.events
-            .push((t_s, event.to_string(), detail.to_string()));
-        Ok(())
-    }
-}
-
-/// Writes `summary.json` at the end.
-pub struct SummaryJson {
-    path: PathBuf,
-}
-
-impl SummaryJson {
-    /// To be written at `path`.
-    pub fn new(path: &Path) -> Self {
-        SummaryJson {
-            path: path.to_path_buf(),
-        }
-    }
-}
-
-impl Recorder for SummaryJson {
-    fn finish(&mut self, summary: &Summary) -> io::Result<()> {
-        let mut out = create(&self.path)?;
-        serde_json::to_writer_pretty(&mut out, summary).map_err(io::Error::other)?;
-        writeln!(out)?;
-        out.flush()
     }
 }

@@ -1,5 +1,9 @@
 //! `summary.json`: what a run did, its balances, and every combustion and cycle.
 
+mod builder;
+
+pub use builder::{RunEnd, SummaryBuilder};
+
 use serde::Serialize;
 
 use flpec_model::engine::{EnergyBalance, MassBalance};

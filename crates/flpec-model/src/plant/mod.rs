@@ -1,0 +1,435 @@
+//! The plant stepper: the one place that owns the engine, the integrator and the state.
+//!
+//! A [`Plant`] is driven from outside by two calls, as a real engine is by its controller:
+//! [`Plant::advance_to`] integrates to a time, handling every located event and the reset map
+//! (settle the modes, restart) on the way, and [`Plant::apply`] changes the actuator commands
+//! at the current time (a spark ignites the charge there). Between the calls, everything the
+//! plant knows is readable: the state and every derived quantity at the current time, the
+//! balances and the solver's statistics. What happened on the way is reported as typed
+//! [`PlantEvent`]s, drained with [`Plant::drain_events`].
+//!
+//! # Time and the integrator
+//! Steps are not forced onto the instants the plant is advanced to. The integrator runs ahead
+//! of the plant's time by up to one step, and the state at the plant's time is read from its
+//! dense output (of the method's order). When [`Plant::apply`] changes a command at a time
+//! inside the last step, the integration is rolled back there: the interpolated state (with
+//! the old commands, which held up to that instant) becomes the restart point, and an event
+//! located later in that step is forgotten and found again with the new commands. A step's
+//! end, and an event located at it, are reported once the plant's time reaches it. With
+//! [`Plant::set_land_on_targets`] every step is shortened to land on the time asked for.
+//!
+//! ```
+//! use flpec_model::plant::{Actuators, Plant, PlantEvent};
+//! use flpec_model::{Configuration, PlantParams};
+//! use flpec_ode::Options;
+//!
+//! let mut plant = Plant::new(PlantParams::default(), Configuration::Chamber, Options::default())?;
+//! plant.apply(Actuators { injector_open: true, ..Actuators::default() })?;
+//! plant.advance_to(0.005)?;
+//! assert!(plant.evaluation().pc_pa > 1.5e5); // the chamber fills from the supply
+//! let steps = plant.drain_events().filter(|e| matches!(e, PlantEvent::StepEnd { .. })).count();
+//! assert!(steps > 0);
+//! # Ok::<(), flpec_model::plant::PlantError>(())
+//! ```
+
+mod error;
+mod events;
+
+pub use error::PlantError;
+pub use events::{CheckValve, PlantEvent, TransitionKind};
+
+use flpec_ode::{Method, OdeError, Options, Solver, Stats, StepOutcome};
+
+use crate::engine::{Balance, Evaluation, Spark};
+use crate::{Configuration, Engine, Inputs, PlantParams};
+
+/// Check-valve openings and closings are located to this resolution \[s\] (far below the
+/// integrator's steps, about 1e-5 s, and the sensors' 1e-4 s).
+pub const CHECK_VALVE_TIME_RESOLUTION_S: f64 = 1e-9;
+
+/// The actuator commands, held by the plant until the next [`Plant::apply`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Actuators {
+    /// The air/fuel injector is open.
+    pub injector_open: bool,
+    /// The exhaust solenoid is energised (pushes the exhaust valve open).
+    pub exhaust_solenoid_on: bool,
+    /// The spark pulse. Its rising edge ignites the charge (unless an ignition fault is set).
+    /// It is a command like the others: any change of any field restarts the integrator.
+    pub spark: bool,
+}
+
+/// What [`Plant::apply`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Applied {
+    /// The commands changed: the modes were settled and the integrator restarted here.
+    pub restarted: bool,
+    /// The spark's ignition, if a spark's rising edge came with these commands.
+    pub ignition: Option<Ignition>,
+}
+
+/// The outcome of a spark.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Ignition {
+    /// The charge ignited: its energy and mass.
+    Fired(Spark),
+    /// The spark did not ignite (an ignition fault was set): nothing changed in the chamber.
+    Misfired,
+}
+
+/// Work counters of the plant.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PlantStats {
+    /// The integrator's counters.
+    pub solver: Stats,
+    /// Restarts at command changes ([`Plant::apply`] with new commands).
+    pub command_restarts: u64,
+}
+
+/// The engine, its integrator and its state, advanced from outside (see the module docs).
+pub struct Plant {
+    engine: Engine,
+    solver: Solver,
+    /// No step passes it \[s\] (infinite: none).
+    horizon_s: f64,
+    land_on_targets: bool,
+    /// The plant's time \[s\]: the last time advanced to.
+    t_s: f64,
+    /// The state at `t_s`.
+    y: Vec<f64>,
+    /// Every derived quantity at `t_s`.
+    ev: Evaluation,
+    /// The state the balances start from.
+    y0: Vec<f64>,
+    /// The end of the solver's last step has been reported (and its event settled).
+    step_reported: bool,
+    /// The solver's last step ended on located events, not yet settled.
+    event_pending: bool,
+    /// Check valves flowing at `scan_t_s`, in the order of [`CheckValve::ALL`].
+    scan_open: [bool; 3],
+    scan_t_s: f64,
+    held: Actuators,
+    ignition_fault: bool,
+    fuel_energy_j: f64,
+    command_restarts: u64,
+    events: Vec<PlantEvent>,
+    fired: Vec<usize>,
+    scratch: Vec<f64>,
+}
+
+impl Plant {
+    /// Assemble `configuration` from `params`, put it in the initial state of paper 4.2 (every
+    /// volume at `P_atm`, `T_atm`, the piston at rest at `V_e,rlx`, valves shut), with every
+    /// actuator off, and start the integrator with `options` at `t = 0`.
+    pub fn new(
+        params: PlantParams,
+        configuration: Configuration,
+        options: Options,
+    ) -> Result<Plant, PlantError> {
+        let mut engine = Engine::new(params, configuration)?;
+        let mut y = engine.initial_state();
+        engine.set_inputs(Inputs::default());
+        // The initial state is at rest on every stop: settling changes nothing, but a state
+        // that cannot be evaluated is refused here.
+        let start = |cause| {
+            PlantError::Start(OdeError::NonPhysical {
+                t: 0.0,
+                h: 0.0,
+                during: "initial state",
+                cause,
+            })
+        };
+        engine.settle(&mut y).map_err(start)?;
+        let ev = engine.evaluate(&y).map_err(start)?;
+        let solver = Solver::new(&engine, options, 0.0, &y).map_err(PlantError::Start)?;
+        let n = y.len();
+        Ok(Plant {
+            scan_open: CheckValve::ALL.map(|v| v.is_open(&ev)),
+            scan_t_s: 0.0,
+            engine,
+            solver,
+            horizon_s: f64::INFINITY,
+            land_on_targets: false,
+            t_s: 0.0,
+            y0: y.clone(),
+            y,
+            ev,
+            step_reported: true,
+            event_pending: false,
+            held: Actuators::default(),
+            ignition_fault: false,
+            fuel_energy_j: 0.0,
+            command_restarts: 0,
+            events: Vec::with_capacity(64),
+            fired: Vec::new(),
+            scratch: vec![0.0; n],
+        })
+    }
+
+    /// No step will pass `horizon_s` \[s\] (the end of a run): the step that reaches it lands
+    /// on it. `advance_to` beyond it is refused.
+    pub fn set_horizon(&mut self, horizon_s: f64) -> Result<(), PlantError> {
+        self.solver
+            .set_stop_time(horizon_s)
+            .map_err(PlantError::Start)?;
+        self.horizon_s = horizon_s;
+        Ok(())
+    }
+
+    /// Shorten every step to land on the time [`Plant::advance_to`] asks for, instead of
+    /// reading the state there from the dense output (default `false`: as accurate, and
+    /// several times cheaper).
+    pub fn set_land_on_targets(&mut self, land: bool) {
+        self.land_on_targets = land;
+    }
+
+    /// While set, sparks do not ignite ([`Ignition::Misfired`]): a fault of the ignition.
+    pub fn set_ignition_fault(&mut self, fails: bool) {
+        self.ignition_fault = fails;
+    }
+
+    /// Integrate to `t_s` \[s\] (`>=` the current time, within the horizon), handling every
+    /// located event and the reset map on the way. The events are queued for
+    /// [`Plant::drain_events`].
+    pub fn advance_to(&mut self, t_s: f64) -> Result<(), PlantError> {
+        if !(t_s >= self.t_s && t_s <= self.horizon_s) {
+            return Err(PlantError::BadTime {
+                to_s: t_s,
+                t_s: self.t_s,
+                horizon_s: self.horizon_s,
+            });
+        }
+        loop {
+            let step_end = self.solver.t();
+            if step_end > t_s {
+                break;
+            }
+            if !self.step_reported {
+                self.finish_step()?;
+            }
+            if step_end == t_s {
+                break;
+            }
+            let stop = if self.land_on_targets {
+                t_s
+            } else {
+                self.horizon_s
+            };
+            if stop.is_finite() {
+                self.solver
+                    .set_stop_time(stop)
+                    .map_err(PlantError::Solver)?;
+            }
+            let outcome = self.solver.step(&self.engine).map_err(PlantError::Solver)?;
+            self.step_reported = false;
+            self.event_pending = outcome == StepOutcome::Event;
+        }
+        self.scan_check_valves(t_s)?;
+        self.t_s = t_s;
+        self.solver
+            .interpolate(t_s, &mut self.y)
+            .map_err(PlantError::Solver)?;
+        self.ev = self
+            .engine
+            .evaluate(&self.y)
+            .map_err(|e| PlantError::non_physical(t_s, e))?;
+        Ok(())
+    }
+
+    /// The plant's time reaches the end of the solver's last step: report the step end and
+    /// the check valves up to it, then settle a located event there and restart.
+    fn finish_step(&mut self) -> Result<(), PlantError> {
+        let t = self.solver.t();
+        self.scan_check_valves(t)?;
+        let evaluation = self
+            .engine
+            .evaluate(self.solver.y())
+            .map_err(|e| PlantError::non_physical(t, e))?;
+        self.events.push(PlantEvent::StepEnd { t_s: t, evaluation });
+        self.step_reported = true;
+        if self.event_pending {
+            self.event_pending = false;
+            self.y.copy_from_slice(self.solver.y());
+            self.fired.clear();
+            self.fired
+                .extend(self.solver.located_events().iter().map(|e| e.index));
+            let fired = std::mem::take(&mut self.fired);
+            let settled = self.settle(t, &fired);
+            self.fired = fired;
+            settled?;
+            self.solver
+                .reset(&self.engine, t, &self.y)
+                .map_err(PlantError::Solver)?;
+        }
+        Ok(())
+    }
+
+    /// The reset map on `self.y` at `t` (`fired`: the event functions located here); the
+    /// transitions are queued.
+    fn settle(&mut self, t: f64, fired: &[usize]) -> Result<(), PlantError> {
+        let transitions = self
+            .engine
+            .settle_after_events(&mut self.y, fired)
+            .map_err(|e| PlantError::non_physical(t, e))?;
+        self.events
+            .extend(transitions.iter().map(|tr| PlantEvent::transition(t, tr)));
+        Ok(())
+    }
+
+    /// Find the check valves that opened or closed in `(scan_t_s, to_s]` (inside the solver's
+    /// last step), locate each by bisection on the dense output, and queue them in time order.
+    fn scan_check_valves(&mut self, to_s: f64) -> Result<(), PlantError> {
+        if to_s <= self.scan_t_s {
+            return Ok(());
+        }
+        let open_at = |plant: &mut Plant, t: f64| -> Result<[bool; 3], PlantError> {
+            plant
+                .solver
+                .interpolate(t, &mut plant.scratch)
+                .map_err(PlantError::Solver)?;
+            let ev = plant
+                .engine
+                .evaluate(&plant.scratch)
+                .map_err(|e| PlantError::non_physical(t, e))?;
+            Ok(CheckValve::ALL.map(|v| v.is_open(&ev)))
+        };
+        let end = open_at(self, to_s)?;
+        if end != self.scan_open {
+            let mut found: [Option<PlantEvent>; 3] = [None; 3];
+            for (i, valve) in CheckValve::ALL.into_iter().enumerate() {
+                if end[i] == self.scan_open[i] {
+                    continue;
+                }
+                // Bisection keeping `a` on the old side and `b` on the new one.
+                let (mut a, mut b) = (self.scan_t_s, to_s);
+                while b - a > CHECK_VALVE_TIME_RESOLUTION_S {
+                    let mid = 0.5 * (a + b);
+                    if mid <= a || mid >= b {
+                        break;
+                    }
+                    if open_at(self, mid)?[i] == end[i] {
+                        b = mid;
+                    } else {
+                        a = mid;
+                    }
+                }
+                found[i] = Some(PlantEvent::CheckValve {
+                    t_s: b,
+                    valve,
+                    open: end[i],
+                });
+            }
+            let mut found: Vec<PlantEvent> = found.into_iter().flatten().collect();
+            found.sort_by(|x, y| x.t_s().total_cmp(&y.t_s()));
+            self.events.extend(found);
+        }
+        self.scan_open = end;
+        self.scan_t_s = to_s;
+        Ok(())
+    }
+
+    /// Hold `commands` from the current time on. If they differ from those held, the inputs
+    /// change here, a spark's rising edge ignites the charge (or misfires under an ignition
+    /// fault), the modes are settled (a valve may lift off at once), and the integrator is
+    /// restarted here (rolling back the part of its last step beyond the current time).
+    pub fn apply(&mut self, commands: Actuators) -> Result<Applied, PlantError> {
+        if commands == self.held {
+            return Ok(Applied::default());
+        }
+        let t = self.t_s;
+        let rising_spark = commands.spark && !self.held.spark;
+        self.held = commands;
+        self.engine.set_inputs(Inputs {
+            injector_open: commands.injector_open,
+            exhaust_solenoid_on: commands.exhaust_solenoid_on,
+            combustion_valve_held_shut: false,
+        });
+        let ignition = if !rising_spark {
+            None
+        } else if self.ignition_fault {
+            self.events.push(PlantEvent::Misfire { t_s: t });
+            Some(Ignition::Misfired)
+        } else {
+            let spark = self.engine.spark(t, &mut self.y);
+            self.fuel_energy_j += spark.charge_energy_j;
+            self.events.push(PlantEvent::Ignition(spark));
+            Some(Ignition::Fired(spark))
+        };
+        self.settle(t, &[])?;
+        self.solver
+            .reset(&self.engine, t, &self.y)
+            .map_err(PlantError::Solver)?;
+        self.command_restarts += 1;
+        self.step_reported = true;
+        self.event_pending = false;
+        self.ev = self
+            .engine
+            .evaluate(&self.y)
+            .map_err(|e| PlantError::non_physical(t, e))?;
+        self.scan_open = CheckValve::ALL.map(|v| v.is_open(&self.ev));
+        self.scan_t_s = t;
+        Ok(Applied {
+            restarted: true,
+            ignition,
+        })
+    }
+
+    /// The events since the last call, in time order.
+    pub fn drain_events(&mut self) -> std::vec::Drain<'_, PlantEvent> {
+        self.events.drain(..)
+    }
+
+    /// The plant's time \[s\].
+    pub fn t_s(&self) -> f64 {
+        self.t_s
+    }
+    /// The state at the current time (names and units: [`flpec_ode::System::state_name`]).
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+    /// Every derived quantity at the current time.
+    pub fn evaluation(&self) -> &Evaluation {
+        &self.ev
+    }
+    /// The quantities named by [`Engine::output_names`] at the current time, into `out`.
+    pub fn outputs(&self, out: &mut Vec<f64>) -> Result<(), PlantError> {
+        self.engine
+            .outputs(&self.y, out)
+            .map_err(|e| PlantError::non_physical(self.t_s, e))
+    }
+    /// The assembled engine (parameters, layout, modes, output names).
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+    /// The commands held.
+    pub fn actuators(&self) -> Actuators {
+        self.held
+    }
+    /// `sum E_c` of the sparks that ignited \[J\].
+    pub fn fuel_energy_j(&self) -> f64 {
+        self.fuel_energy_j
+    }
+    /// Mass and first-law balances from the start to the current time.
+    pub fn balance(&self) -> Balance {
+        self.engine.balance(&self.y0, &self.y, self.fuel_energy_j)
+    }
+    /// The state the balances start from.
+    pub fn initial_state(&self) -> &[f64] {
+        &self.y0
+    }
+    /// Work counters.
+    pub fn stats(&self) -> PlantStats {
+        PlantStats {
+            solver: self.solver.stats(),
+            command_restarts: self.command_restarts,
+        }
+    }
+    /// The integration method.
+    pub fn method(&self) -> Method {
+        self.solver.method()
+    }
+    /// How far the integrator has gone \[s\] (`>=` [`Plant::t_s`], by up to one step).
+    pub fn integrated_to_s(&self) -> f64 {
+        self.solver.t()
+    }
+}

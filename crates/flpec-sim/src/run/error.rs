@@ -1,0 +1,42 @@
+//! Why a run could not start, and why one stopped part-way.
+
+use flpec_model::PlantError;
+
+use crate::scenario::ScenarioError;
+
+/// Why a run could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// Bad scenario.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The plant rejected its parameters.
+    #[error(transparent)]
+    Model(#[from] flpec_model::ModelError),
+    /// The integrator rejected its settings or the initial state.
+    #[error("{0}")]
+    Start(PlantError),
+    /// An observer failed to write.
+    #[error("writing outputs: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+impl From<PlantError> for SimError {
+    fn from(e: PlantError) -> Self {
+        match e {
+            PlantError::Model(m) => SimError::Model(m),
+            e => SimError::Start(e),
+        }
+    }
+}
+
+/// A failure during the run (the summary then says `complete: false` and why).
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum Failure {
+    /// The plant could not advance.
+    #[error("{0}")]
+    Plant(#[from] PlantError),
+    /// An observer failed to write.
+    #[error("writing outputs: {0}")]
+    Io(#[from] std::io::Error),
+}

@@ -1,0 +1,374 @@
+//! The run loop: advance the plant from sample instant to sample instant, hand each sample to
+//! the controller, apply its commands exactly at the sample instant (zero-order hold), and
+//! emit everything that happens as a typed stream to the observers.
+//!
+//! Samples and trace rows are read from the plant at their instants; the plant's integrator
+//! is not forced onto the 10 kHz grid (see [`flpec_model::plant`] for the rollback at a
+//! command change). Instants are `k dt`, computed from their index (never accumulated), and a
+//! sample comes before a row at the same instant.
+
+mod error;
+mod events;
+
+pub use error::SimError;
+pub use events::{CommandEdge, Observer, RunEvent, SparkRecord};
+
+use std::time::Instant;
+
+use flpec_control::{Commands, Controller, IterativeController, Sample, Schedule};
+use flpec_model::plant::{Actuators, Applied, PlantEvent};
+use flpec_model::Plant;
+use flpec_ode::Options;
+
+use crate::scenario::{ControllerType, Kind, Scenario, ScenarioError};
+use crate::sensors::Sensors;
+use crate::summary::{RunEnd, Summary, SummaryBuilder};
+use error::Failure;
+
+/// The controller a scenario chooses, built from its settings.
+pub fn controller_for(scenario: &Scenario) -> Result<Box<dyn Controller>, ScenarioError> {
+    let dt_sample = 1.0 / scenario.sensors.sample_rate_hz;
+    Ok(match scenario.controller_type() {
+        ControllerType::Iterative => Box::new(
+            IterativeController::new(scenario.controller_config()).map_err(|e| {
+                ScenarioError::Range {
+                    origin: String::new(),
+                    key: format!("controller.{}", e.field),
+                    value: e.value.to_string(),
+                    allowed: e.to_string(),
+                }
+            })?,
+        ),
+        ControllerType::Schedule => {
+            let s = &scenario.schedule;
+            Box::new(
+                Schedule::new(
+                    dt_sample,
+                    s.injection_start_s,
+                    s.injection_duration_s,
+                    s.spark_s,
+                )
+                .map_err(|e| ScenarioError::Range {
+                    origin: String::new(),
+                    key: format!("schedule.{}", e.field),
+                    value: e.value.to_string(),
+                    allowed: "finite and >= 0".into(),
+                })?,
+            )
+        }
+    })
+}
+
+/// The plant a scenario describes, at `t = 0`, with the run's horizon set.
+pub fn plant_for(scenario: &Scenario) -> Result<Plant, SimError> {
+    let s = &scenario.simulation;
+    let options = Options {
+        method: scenario.method()?,
+        rtol: s.rtol,
+        atol: s.atol,
+        max_step_s: if s.max_step_s > 0.0 {
+            s.max_step_s
+        } else {
+            f64::INFINITY
+        },
+        min_step_s: s.min_step_s,
+        ..Options::default()
+    };
+    let mut plant = Plant::new(scenario.plant(), scenario.kind.configuration(), options)?;
+    plant.set_horizon(s.t_end_s)?;
+    plant.set_land_on_targets(s.land_on_samples);
+    Ok(plant)
+}
+
+/// The trace's columns for `scenario` on `plant`.
+fn columns(scenario: &Scenario, plant: &Plant) -> Vec<String> {
+    let mut columns: Vec<String> = vec!["t_s".into()];
+    columns.extend(plant.engine().output_names().iter().map(|s| s.to_string()));
+    if scenario.kind == Kind::ClosedLoop {
+        columns.push("pp_sensor_pa".into());
+        columns.extend(["injector_open".into(), "exhaust_open".into()]);
+    } else {
+        columns.push("injector_open".into());
+    }
+    columns.push("spark".into());
+    columns
+}
+
+/// Run a scenario with the controller it chooses, feeding `observers`. A run that fails
+/// part-way returns `Ok` with `complete = false` and the failure named in the summary; `Err`
+/// means it could not start.
+pub fn run(scenario: &Scenario, observers: &mut [&mut dyn Observer]) -> Result<Summary, SimError> {
+    let controller = controller_for(scenario)?;
+    run_with(scenario, controller, observers)
+}
+
+/// Run a scenario with any controller (one written outside this workspace too), feeding
+/// `observers`. As [`run`] otherwise.
+pub fn run_with(
+    scenario: &Scenario,
+    mut controller: Box<dyn Controller>,
+    observers: &mut [&mut dyn Observer],
+) -> Result<Summary, SimError> {
+    let wall = Instant::now();
+    let plant = plant_for(scenario)?;
+    let columns = columns(scenario, &plant);
+    let mut builder = SummaryBuilder::new(scenario);
+    let mut run = RunLoop {
+        scenario,
+        plant,
+        controller: controller.as_mut(),
+        sensors: Sensors::new(&scenario.sensors),
+        dt_sample: 1.0 / scenario.sensors.sample_rate_hz,
+        dt_out: scenario.simulation.output_interval_s,
+        t_end: scenario.simulation.t_end_s,
+        held: Commands::default(),
+        spark_in_period: false,
+        sensed_pp: scenario.ambient.pressure_pa,
+        sparks_commanded: 0,
+        row: Vec::with_capacity(columns.len()),
+        outputs: Vec::with_capacity(columns.len()),
+        plant_events: Vec::with_capacity(64),
+        builder: &mut builder,
+        observers,
+    };
+    run.emit(&RunEvent::Start { columns: &columns })?;
+    let failure = run.integrate().err();
+    if let Some(f) = &failure {
+        let reason = f.to_string();
+        let t_s = run.plant.t_s();
+        run.emit(&RunEvent::Incomplete {
+            t_s,
+            reason: &reason,
+        })?;
+    }
+    let end = RunEnd {
+        t_reached_s: run.plant.t_s(),
+        balance: run.plant.balance(),
+        stats: run.plant.stats(),
+        method: run.plant.method().name(),
+        reservoir_mass_out_kg: run.plant.engine().reservoir_mass_out_kg(run.plant.state()),
+        heat_released_j: run.plant.engine().heat_released_j(run.plant.state()),
+        current_cycle: run.controller.current_cycle(),
+        failure: failure.map(|f| f.to_string()),
+        wall_time_s: wall.elapsed().as_secs_f64(),
+    };
+    let observers = run.observers;
+    let summary = builder.finish(end);
+    for o in observers.iter_mut() {
+        o.finish(&summary)?;
+    }
+    Ok(summary)
+}
+
+struct RunLoop<'a, 'o, 'b> {
+    scenario: &'a Scenario,
+    plant: Plant,
+    controller: &'a mut dyn Controller,
+    sensors: Sensors,
+    dt_sample: f64,
+    dt_out: f64,
+    t_end: f64,
+    held: Commands,
+    /// The commands of the current sample period carry the spark pulse (trace column).
+    spark_in_period: bool,
+    sensed_pp: f64,
+    sparks_commanded: u32,
+    row: Vec<f64>,
+    outputs: Vec<f64>,
+    plant_events: Vec<PlantEvent>,
+    builder: &'a mut SummaryBuilder,
+    observers: &'o mut [&'b mut dyn Observer],
+}
+
+impl RunLoop<'_, '_, '_> {
+    fn emit(&mut self, event: &RunEvent<'_>) -> std::io::Result<()> {
+        self.builder.on_event(event)?;
+        for o in self.observers.iter_mut() {
+            o.on_event(event)?;
+        }
+        Ok(())
+    }
+
+    /// Every sample and output instant in time order, then the end time.
+    fn integrate(&mut self) -> Result<(), Failure> {
+        let (mut next_sample, mut next_out) = (0u64, 0u64);
+        loop {
+            let ts = next_sample as f64 * self.dt_sample;
+            let mut to = next_out as f64 * self.dt_out;
+            if (to - self.t_end).abs() < 1e-9 * self.dt_out {
+                to = self.t_end; // the last row lands on the end time, not a rounding past it
+            }
+            let sample_due = ts < self.t_end;
+            let out_due = to <= self.t_end;
+            if sample_due && (ts <= to || !out_due) {
+                next_sample += 1;
+                self.advance_to(ts)?;
+                self.sample(ts)?;
+                self.emit(&RunEvent::Progress {
+                    t_s: ts,
+                    t_end_s: self.t_end,
+                })?;
+            } else if out_due {
+                next_out += 1;
+                self.advance_to(to)?;
+                self.output_row(to)?;
+            } else {
+                break;
+            }
+        }
+        self.advance_to(self.t_end)?;
+        Ok(())
+    }
+
+    fn advance_to(&mut self, t: f64) -> Result<(), Failure> {
+        let result = self.plant.advance_to(t);
+        self.forward_plant_events()?; // what happened up to the failure is kept
+        Ok(result?)
+    }
+
+    /// Move the plant's queued events into `self.plant_events` (a buffer reused all run).
+    fn take_plant_events(&mut self) -> Vec<PlantEvent> {
+        let mut events = std::mem::take(&mut self.plant_events);
+        events.clear();
+        events.extend(self.plant.drain_events());
+        events
+    }
+
+    fn emit_plant_events(&mut self, events: Vec<PlantEvent>) -> std::io::Result<()> {
+        let result = events
+            .iter()
+            .try_for_each(|e| self.emit(&RunEvent::Plant(e)));
+        self.plant_events = events;
+        result
+    }
+
+    fn forward_plant_events(&mut self) -> std::io::Result<()> {
+        let events = self.take_plant_events();
+        self.emit_plant_events(events)
+    }
+
+    /// One sample instant: sense, decide, apply.
+    fn sample(&mut self, t: f64) -> Result<(), Failure> {
+        let truth = *self.plant.evaluation();
+        let (pc, pe, mut pp) = self.sensors.sample(truth.pc_pa, truth.pe_pa, truth.pp_pa);
+        if self.scenario.faults.pp_sensor_dead(t) {
+            pp = f64::NAN;
+        }
+        self.sensed_pp = pp;
+        let sensed = Sample {
+            t_s: t,
+            pc_pa: pc,
+            pe_pa: pe,
+            pp_pa: pp,
+        };
+        self.emit(&RunEvent::Sample {
+            truth: &truth,
+            sensed: &sensed,
+        })?;
+        let out = self.controller.on_sample(&sensed);
+        while let Some(record) = self.controller.take_completed_cycle() {
+            self.emit(&RunEvent::Cycle(&record))?;
+        }
+        for event in out.events.iter() {
+            use flpec_control::Event;
+            if matches!(
+                event,
+                Event::Spark
+                    | Event::InjectionStarted
+                    | Event::InjectionEnded
+                    | Event::ExhaustOpened
+                    | Event::ExhaustClosed
+            ) {
+                continue; // logged below from the commands themselves
+            }
+            self.emit(&RunEvent::Detected {
+                t_s: t,
+                event,
+                recovery: out.events.recovery,
+                sensed: &sensed,
+            })?;
+        }
+        self.hold(t, out.commands, truth.pc_pa)
+    }
+
+    /// Hold `commands` from sample instant `t` on.
+    fn hold(&mut self, t: f64, commands: Commands, pc_pa: f64) -> Result<(), Failure> {
+        self.spark_in_period = commands.spark;
+        if commands == self.held {
+            return Ok(());
+        }
+        let edges = [
+            (
+                commands.injector_open,
+                self.held.injector_open,
+                CommandEdge::InjectionStart,
+                CommandEdge::InjectionStop,
+            ),
+            (
+                commands.exhaust_open,
+                self.held.exhaust_open,
+                CommandEdge::ExhaustOpen,
+                CommandEdge::ExhaustClose,
+            ),
+        ];
+        for (now, was, on, off) in edges {
+            if now != was {
+                let edge = if now { on } else { off };
+                self.emit(&RunEvent::Command { t_s: t, edge })?;
+            }
+        }
+        let rising_spark = commands.spark && !self.held.spark;
+        if rising_spark {
+            let misfires = self.scenario.faults.misfires(self.sparks_commanded);
+            self.plant.set_ignition_fault(misfires);
+            self.sparks_commanded += 1;
+        }
+        self.held = commands;
+        let applied = self.plant.apply(Actuators {
+            injector_open: commands.injector_open,
+            exhaust_solenoid_on: commands.exhaust_open,
+            spark: commands.spark,
+        });
+        // The spark is reported before what the reset map found at the same instant.
+        let events = self.take_plant_events();
+        if let Ok(Applied {
+            ignition: Some(ignition),
+            ..
+        }) = applied
+        {
+            let engine = self.plant.engine();
+            let y = self.plant.state();
+            let record = SparkRecord {
+                t_s: t,
+                ignition,
+                pc_pa,
+                reservoir_mass_out_kg: engine.reservoir_mass_out_kg(y),
+                heat_released_j: engine.heat_released_j(y),
+            };
+            self.emit(&RunEvent::Spark(&record))?;
+        }
+        self.emit_plant_events(events)?;
+        applied?;
+        Ok(())
+    }
+
+    fn output_row(&mut self, t: f64) -> Result<(), Failure> {
+        self.plant.outputs(&mut self.outputs)?;
+        self.row.clear();
+        self.row.push(t);
+        self.row.extend_from_slice(&self.outputs);
+        let b = |v: bool| if v { 1.0 } else { 0.0 };
+        if self.scenario.kind == Kind::ClosedLoop {
+            self.row.push(self.sensed_pp);
+            self.row.push(b(self.held.injector_open));
+            self.row.push(b(self.held.exhaust_open));
+        } else {
+            self.row.push(b(self.held.injector_open));
+        }
+        self.row.push(b(self.spark_in_period));
+        let row = std::mem::take(&mut self.row);
+        let emitted = self.emit(&RunEvent::Row { values: &row });
+        self.row = row;
+        Ok(emitted?)
+    }
+}

@@ -1,0 +1,281 @@
+//! The summary, built by an observer of the run's stream (the run loop only hands it the
+//! plant's final balances and counters at the end).
+
+use std::io;
+
+use flpec_control::CycleRecord;
+use flpec_model::engine::Balance;
+use flpec_model::plant::{Ignition, PlantEvent, PlantStats, TransitionKind};
+use flpec_model::Part;
+
+use super::{CombustionSummary, CycleSummary, Performance, SolverSummary, Summary};
+use crate::run::{Observer, RunEvent};
+use crate::scenario::Scenario;
+
+/// What only the end of a run knows: handed to [`SummaryBuilder::finish`] by the run loop.
+#[derive(Clone, Debug)]
+pub struct RunEnd {
+    /// The time reached \[s\].
+    pub t_reached_s: f64,
+    /// The plant's balances from the start to `t_reached_s`.
+    pub balance: Balance,
+    /// The plant's counters.
+    pub stats: PlantStats,
+    /// The integration method's name.
+    pub method: &'static str,
+    /// Mass delivered to the reservoir over the run \[kg\].
+    pub reservoir_mass_out_kg: f64,
+    /// Heat released over the run \[J\].
+    pub heat_released_j: f64,
+    /// The controller's cycle under way, if any.
+    pub current_cycle: Option<CycleRecord>,
+    /// Why the run stopped early, if it did.
+    pub failure: Option<String>,
+    /// Wall time of the run \[s\].
+    pub wall_time_s: f64,
+}
+
+/// Per-spark bookkeeping.
+struct SparkMark {
+    misfire: bool,
+    combustion: CombustionSummary,
+    reservoir_at_spark_kg: f64,
+    heat_at_spark_j: f64,
+}
+
+/// Observes a run and assembles its [`Summary`].
+pub struct SummaryBuilder {
+    scenario: String,
+    kind: &'static str,
+    t_end_s: f64,
+    /// `(r, T_atm, ln(P_s / P_atm))` of the isothermal work per kg delivered \[J/kg\].
+    isothermal: (f64, f64, f64),
+    sparks: Vec<SparkMark>,
+    cycles: Vec<CycleSummary>,
+    /// The controller reports cycles (`summary.json` lists `cycles`).
+    cyclic: bool,
+}
+
+impl SummaryBuilder {
+    /// A builder for a run of `scenario`.
+    pub fn new(scenario: &Scenario) -> SummaryBuilder {
+        SummaryBuilder {
+            scenario: scenario.name.clone(),
+            kind: scenario.kind.as_str(),
+            t_end_s: scenario.simulation.t_end_s,
+            isothermal: (
+                scenario.gas.r_j_per_kg_k,
+                scenario.ambient.temperature_k,
+                (scenario.supply.pressure_pa / scenario.ambient.pressure_pa).ln(),
+            ),
+            sparks: Vec::new(),
+            cycles: Vec::new(),
+            cyclic: scenario.controller_type() == crate::scenario::ControllerType::Iterative,
+        }
+    }
+
+    fn track_peaks(&mut self, t: f64, pc: f64, xv: f64) {
+        if let Some(mark) = self.sparks.last_mut() {
+            let c = &mut mark.combustion;
+            if pc > c.peak_pc_pa {
+                c.peak_pc_pa = pc;
+                c.t_peak_pc_s = t;
+            }
+            c.max_valve_lift_m = c.max_valve_lift_m.max(xv);
+        }
+    }
+
+    fn on_spark(&mut self, s: &crate::run::SparkRecord) {
+        let (misfire, charge_kg, ec_j) = match s.ignition {
+            Ignition::Fired(sp) => (false, sp.charge_kg, sp.charge_energy_j),
+            Ignition::Misfired => (true, 0.0, 0.0),
+        };
+        self.sparks.push(SparkMark {
+            misfire,
+            combustion: CombustionSummary {
+                t_spark_s: s.t_s,
+                charge_kg,
+                ec_j,
+                peak_pc_pa: s.pc_pa,
+                t_peak_pc_s: s.t_s,
+                ..Default::default()
+            },
+            reservoir_at_spark_kg: s.reservoir_mass_out_kg,
+            heat_at_spark_j: s.heat_released_j,
+        });
+    }
+
+    fn on_plant(&mut self, e: &PlantEvent) {
+        match *e {
+            PlantEvent::StepEnd { t_s, evaluation } => {
+                self.track_peaks(t_s, evaluation.pc_pa, evaluation.xv_m)
+            }
+            PlantEvent::Transition {
+                t_s,
+                part: Part::CombustionValve,
+                kind,
+                ..
+            } => {
+                if let Some(mark) = self.sparks.last_mut() {
+                    let c = &mut mark.combustion;
+                    match kind {
+                        TransitionKind::LiftOff if c.valve_liftoff_s.is_none() => {
+                            c.valve_liftoff_s = Some(t_s)
+                        }
+                        TransitionKind::Seat
+                            if c.valve_liftoff_s.is_some() && c.valve_seat_s.is_none() =>
+                        {
+                            c.valve_seat_s = Some(t_s)
+                        }
+                        _ => {}
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Every combustion that fired, each lasting until the next spark that fires.
+    fn combustion(&self, heat_end_j: f64) -> Vec<CombustionSummary> {
+        let n = self.sparks.len();
+        let mut combustion = Vec::with_capacity(n);
+        for i in 0..n {
+            if self.sparks[i].misfire {
+                continue;
+            }
+            let heat_next = self.sparks[i + 1..]
+                .iter()
+                .find(|m| !m.misfire)
+                .map_or(heat_end_j, |m| m.heat_at_spark_j);
+            let mut c = self.sparks[i].combustion.clone();
+            c.heat_released_j = heat_next - self.sparks[i].heat_at_spark_j;
+            combustion.push(c);
+        }
+        combustion
+    }
+
+    /// The cycles, with what the plant did in each; and the mean injection of the last five.
+    fn cycles(&mut self, current: Option<CycleRecord>) -> (Vec<CycleSummary>, Option<f64>) {
+        let mut cycles = std::mem::take(&mut self.cycles);
+        if let Some(rec) = current {
+            if cycles.last().is_none_or(|l| l.index < rec.index) {
+                cycles.push(cycle_summary(&rec));
+            }
+        }
+        for cy in cycles.iter_mut() {
+            let i = cy.index as usize;
+            if let Some(mark) = self.sparks.get(i) {
+                cy.misfire = mark.misfire;
+                cy.peak_pc_pa = mark.combustion.peak_pc_pa;
+                cy.pumped_mass_kg = self
+                    .sparks
+                    .get(i + 1)
+                    .map(|next| next.reservoir_at_spark_kg - mark.reservoir_at_spark_kg);
+            }
+        }
+        let tail: Vec<f64> = cycles
+            .iter()
+            .rev()
+            .take(5)
+            .map(|c| c.injection_duration_s)
+            .collect();
+        let converged = (!tail.is_empty()).then(|| tail.iter().sum::<f64>() / tail.len() as f64);
+        (cycles, converged)
+    }
+
+    /// The summary of the run, from what was observed and what only its end knows.
+    pub fn finish(mut self, end: RunEnd) -> Summary {
+        let combustion = self.combustion(end.heat_released_j);
+        // A controller that reports cycles lists them (an external one too).
+        let cyclic = self.cyclic || !self.cycles.is_empty() || end.current_cycle.is_some();
+        let (cycles, converged) = if cyclic {
+            let (c, k) = self.cycles(end.current_cycle);
+            (Some(c), k)
+        } else {
+            (None, None)
+        };
+        let balance = end.balance;
+        let fuel_energy_j = balance.energy.fuel_energy_j;
+        let pumped = end.reservoir_mass_out_kg;
+        let (r, t_atm, log_ratio) = self.isothermal;
+        let isothermal_work_j = pumped * r * t_atm * log_ratio;
+        let t_reached = end.t_reached_s;
+        let st = end.stats.solver;
+        let performance = Performance {
+            pumped_mass_kg: pumped,
+            fuel_energy_j,
+            supply_mass_used_kg: balance.mass.supply_in_kg,
+            isothermal_work_j,
+            isothermal_efficiency: if fuel_energy_j > 0.0 {
+                isothermal_work_j / fuel_energy_j
+            } else {
+                0.0
+            },
+            net_delivered_kg: pumped - balance.mass.supply_in_kg,
+            spark_rate_hz: if t_reached > 0.0 {
+                combustion.len() as f64 / t_reached
+            } else {
+                0.0
+            },
+        };
+        Summary {
+            scenario: self.scenario,
+            kind: self.kind.into(),
+            complete: end.failure.is_none(),
+            failure: end.failure,
+            t_end_s: self.t_end_s,
+            t_reached_s: t_reached,
+            solver: SolverSummary {
+                method: end.method.into(),
+                steps: st.steps,
+                rejected_steps: st.rejected_steps,
+                rhs_evaluations: st.rhs_evaluations,
+                jacobian_evaluations: st.jacobian_evaluations,
+                lu_factorisations: st.lu_factorisations,
+                events: st.events,
+                command_restarts: end.stats.command_restarts,
+            },
+            wall_time_s: end.wall_time_s,
+            mass_balance: balance.mass,
+            energy_balance: balance.energy,
+            combustion,
+            cycles,
+            converged_injection_duration_s: converged,
+            pumped_mass_kg: pumped,
+            performance,
+        }
+    }
+}
+
+impl Observer for SummaryBuilder {
+    fn on_event(&mut self, event: &RunEvent<'_>) -> io::Result<()> {
+        match event {
+            RunEvent::Sample { truth, sensed } => {
+                self.track_peaks(sensed.t_s, truth.pc_pa, truth.xv_m)
+            }
+            RunEvent::Spark(s) => self.on_spark(s),
+            RunEvent::Plant(e) => self.on_plant(e),
+            RunEvent::Cycle(rec) => self.cycles.push(cycle_summary(rec)),
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+fn cycle_summary(rec: &CycleRecord) -> CycleSummary {
+    CycleSummary {
+        index: rec.index,
+        t_spark_s: rec.t_spark_s,
+        period_s: rec.period_s,
+        injection_duration_s: rec.injection_duration_s,
+        max_pp_pa: rec.max_pp_pa,
+        pe_at_pump_end_pa: rec.pe_at_pump_end_pa,
+        pumped: rec.pumped,
+        pumped_mass_kg: None,
+        next_injection_s: rec.next_injection_s,
+        t_end_of_stroke_s: rec.t_end_of_stroke_s,
+        recovery: rec.recovery.map(|r| r.as_str().to_string()),
+        peak_pc_pa: 0.0,
+        misfire: false,
+    }
+}
