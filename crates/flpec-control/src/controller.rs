@@ -34,6 +34,9 @@ pub struct Sample {
     pub pe_pa: f64,
     /// `P_p`, pump chamber pressure \[Pa\]: every event is detected on it.
     pub pp_pa: f64,
+    /// `P_s`, reservoir pressure \[Pa\], where a reservoir sensor is fitted; NaN where not
+    /// (an infinite supply at a known pressure). The paper's law ignores it.
+    pub ps_pa: f64,
 }
 
 /// A controller of the FLPEC: sampled sensor readings in, commands out.
@@ -60,7 +63,7 @@ pub struct Sample {
 ///     fn name(&self) -> &'static str { "pulse" }
 /// }
 /// let mut c: Box<dyn Controller> = Box::new(Pulse { k: 0 });
-/// let s = Sample { t_s: 0.0, pc_pa: 1e5, pe_pa: 1e5, pp_pa: 1e5 };
+/// let s = Sample { t_s: 0.0, pc_pa: 1e5, pe_pa: 1e5, pp_pa: 1e5, ps_pa: f64::NAN };
 /// assert!(c.on_sample(&s).commands.injector_open);
 /// assert!(c.take_completed_cycle().is_none());
 /// ```

@@ -13,7 +13,8 @@
 //! use flpec_control::{Config, IterativeController, Sample};
 //! let mut controller = IterativeController::new(Config::default()).unwrap();
 //! let rest = 101_325.0;
-//! let out = controller.on_sample(&Sample { t_s: 0.0, pc_pa: rest, pe_pa: rest, pp_pa: rest });
+//! let sample = Sample { t_s: 0.0, pc_pa: rest, pe_pa: rest, pp_pa: rest, ps_pa: f64::NAN };
+//! let out = controller.on_sample(&sample);
 //! assert!(out.commands.injector_open); // start-up from rest: the first injection
 //! assert!(out.events.injection_started);
 //! ```

@@ -123,6 +123,7 @@ mod tests {
             pc_pa: 1e5,
             pe_pa: 1e5,
             pp_pa: 1e5,
+            ps_pa: f64::NAN,
         }
     }
 

@@ -124,6 +124,7 @@ fn valid_edge_values_are_accepted() {
             pc_pa: 101_325.0,
             pe_pa: 101_325.0,
             pp_pa: 101_325.0,
+            ps_pa: f64::NAN,
         });
         assert!(!out.commands.exhaust_open && !out.events.exhaust_opened);
     }

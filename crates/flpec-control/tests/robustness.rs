@@ -215,6 +215,7 @@ fn non_finite_samples_are_skipped_and_counted() {
                 pc_pa: f64::NAN,
                 pe_pa: pe,
                 pp_pa: pp,
+                ps_pa: f64::NAN,
             });
             if o.commands.spark && t_spark.is_none() {
                 t_spark = Some(t);
@@ -327,6 +328,7 @@ fn bounds_hold_under_a_long_run_of_extreme_inputs() {
             pc_pa: extreme_value(&mut rng),
             pe_pa: pe,
             pp_pa: pp,
+            ps_pa: f64::NAN,
         });
         let k = out.commands;
         assert!(

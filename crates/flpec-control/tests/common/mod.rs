@@ -242,6 +242,7 @@ pub fn sample(t: f64, pe: f64, pp: f64) -> Sample {
         pc_pa: P_ATM,
         pe_pa: pe,
         pp_pa: pp,
+        ps_pa: f64::NAN,
     }
 }
 

@@ -260,6 +260,7 @@ impl RunLoop<'_, '_, '_> {
             pc_pa: pc,
             pe_pa: pe,
             pp_pa: pp,
+            ps_pa: f64::NAN,
         };
         self.emit(&RunEvent::Sample {
             truth: &truth,
