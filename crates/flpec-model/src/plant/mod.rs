@@ -127,7 +127,17 @@ impl Plant {
         options: Options,
     ) -> Result<Plant, PlantError> {
         let mut engine = Engine::new(params, configuration)?;
-        let mut y = engine.initial_state();
+        let y = engine.initial_state();
+        Plant::from_state(engine, y, options)
+    }
+
+    /// A plant started at `t = 0` from any state `y` of `engine` (a test's or a study's own
+    /// initial condition), with every actuator off. The modes are settled on `y` first.
+    pub fn from_state(
+        mut engine: Engine,
+        mut y: Vec<f64>,
+        options: Options,
+    ) -> Result<Plant, PlantError> {
         engine.set_inputs(Inputs::default());
         // The initial state is at rest on every stop: settling changes nothing, but a state
         // that cannot be evaluated is refused here.
@@ -234,6 +244,38 @@ impl Plant {
             .evaluate(&self.y)
             .map_err(|e| PlantError::non_physical(t_s, e))?;
         Ok(())
+    }
+
+    /// Advance to the end of the integrator's next step, or to `t_max_s` if that comes first
+    /// (for callers that want to see every step: tests, a step-by-step viewer). Returns the
+    /// time reached \[s\].
+    pub fn advance_one_step(&mut self, t_max_s: f64) -> Result<f64, PlantError> {
+        if self.solver.t() <= self.t_s {
+            if !self.step_reported {
+                self.finish_step()?;
+            }
+            if self.solver.t() >= t_max_s.min(self.horizon_s) {
+                let t = t_max_s.min(self.horizon_s).max(self.t_s);
+                self.advance_to(t)?;
+                return Ok(t);
+            }
+            let stop = if self.land_on_targets {
+                t_max_s.min(self.horizon_s)
+            } else {
+                self.horizon_s
+            };
+            if stop.is_finite() {
+                self.solver
+                    .set_stop_time(stop)
+                    .map_err(PlantError::Solver)?;
+            }
+            let outcome = self.solver.step(&self.engine).map_err(PlantError::Solver)?;
+            self.step_reported = false;
+            self.event_pending = outcome == StepOutcome::Event;
+        }
+        let t = self.solver.t().min(t_max_s);
+        self.advance_to(t)?;
+        Ok(t)
     }
 
     /// The plant's time reaches the end of the solver's last step: report the step end and
