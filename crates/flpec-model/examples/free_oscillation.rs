@@ -16,9 +16,10 @@
 use std::error::Error;
 use std::f64::consts::PI;
 
-use flpec_model::engine::{Configuration, Engine, Inputs};
+use flpec_model::engine::{Configuration, Engine};
 use flpec_model::mechanics::LiquidPiston;
 use flpec_model::params::PlantParams;
+use flpec_model::Plant;
 use flpec_ode::{Direction, Method, NonPhysical, Options, Solver, StepOutcome, System};
 
 /// Equation (23) alone: `M V_e'' = (P - P) A^2 - k (V_e - V_e,rlx) - b V_e'`, without end stops.
@@ -132,50 +133,39 @@ fn main() -> Result<(), Box<dyn Error>> {
         y[i] = patm * volume / (params.gas.r_j_per_kg_k * tatm);
         y[i + 1] = patm * volume / (gamma - 1.0);
     }
-    engine.set_inputs(Inputs::default());
-    engine.settle(&mut y).map_err(|e| e.to_string())?;
-    let mut solver = Solver::new(&engine, options, 0.0, &y)?;
-    solver.set_stop_time(0.2)?;
+    let mut plant = Plant::from_state(engine, y, options)?;
+    plant.set_horizon(0.2)?;
+    // V_e sampled every 2 us from the plant; an extremum where V_e' changes sign, refined by the
+    // parabola through the three samples around it.
+    let dt = 2e-6;
     let mut device_extrema = vec![(0.0, v0)];
+    let mut last: [(f64, f64); 2] = [(0.0, v0), (0.0, v0)];
     let mut rate_before = 0.0f64;
-    let mut scratch = vec![0.0; y.len()];
-    loop {
-        let outcome = solver.step(&engine)?;
-        // An extremum inside the step: bisect the dense output's V_e' for its zero.
-        let rate = solver.y()[piston_i + 1];
-        if rate * rate_before < 0.0 {
-            let (mut a, mut b) = (solver.last_step_start(), solver.t());
-            for _ in 0..60 {
-                let mid = 0.5 * (a + b);
-                solver.interpolate(mid, &mut scratch)?;
-                if scratch[piston_i + 1] * rate_before > 0.0 {
-                    a = mid;
-                } else {
-                    b = mid;
-                }
-            }
-            solver.interpolate(b, &mut scratch)?;
-            device_extrema.push((b, scratch[piston_i]));
+    for k in 1..=100_000u32 {
+        let t = (f64::from(k) * dt).min(0.2);
+        plant.advance_to(t)?;
+        let ev = plant.evaluation();
+        let (v, rate) = (ev.ve_m3, ev.ve_rate_m3_per_s);
+        if rate * rate_before < 0.0 && k >= 2 {
+            let [(t0, v_0), (t1, v_1)] = last;
+            let (t2, v_2) = (t, v);
+            // Vertex of the parabola through the three points (equal spacing `dt`).
+            let denom = v_0 - 2.0 * v_1 + v_2;
+            let s = if denom != 0.0 {
+                0.5 * (v_0 - v_2) / denom
+            } else {
+                0.0
+            };
+            let tv = t1 + s * (t2 - t0) / 2.0;
+            let vv = v_1 - 0.25 * (v_0 - v_2) * s;
+            device_extrema.push((tv, vv));
         }
         if rate != 0.0 {
             rate_before = rate;
         }
-        match outcome {
-            StepOutcome::Event => {
-                // No event is expected (the valves stay shut, the stops are out of reach), but
-                // a run loop settles whatever comes.
-                let t = solver.t();
-                y.copy_from_slice(solver.y());
-                let fired: Vec<usize> = solver.located_events().iter().map(|e| e.index).collect();
-                engine
-                    .settle_after_events(&mut y, &fired)
-                    .map_err(|e| e.to_string())?;
-                solver.reset(&engine, t, &y)?;
-            }
-            StepOutcome::StopTime => break,
-            StepOutcome::Stepped => {}
-        }
+        last = [last[1], (t, v)];
     }
+    let engine = plant.engine();
 
     // The device's closed form: (23) linearised about its static equilibrium V*, where the
     // adiabatic gas springs P_j (V_j0 / V_j)^gamma_j add gamma_j P_j A^2 / V_j to k.

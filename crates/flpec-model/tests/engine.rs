@@ -1,5 +1,5 @@
-//! The assembled engine (issue 3, "The assembled engine"), driven the way the simulator's run
-//! loop drives it: integrate to an event or a stop time, settle the modes, restart.
+//! The assembled engine (issue 3, "The assembled engine"), driven through the plant stepper
+//! as the simulator's run loop drives it.
 //!
 //! - every valve shut, no combustion: mass to round-off, energy to the integration tolerance;
 //! - a stroke driven by a spark, everything running: both balances close, the valve lifts off,
@@ -13,30 +13,25 @@ use flpec_model::engine::layout::acc;
 use flpec_model::engine::{Balance, Configuration, Engine, Inputs, Part, Spark, Transition};
 use flpec_model::mechanics::{Contact, LiquidPiston};
 use flpec_model::params::{ChargeBasis, PlantParams};
-use flpec_ode::{Method, Options, Solver, StepOutcome, System};
+use flpec_model::plant::{Actuators, Ignition, Plant, PlantEvent};
+use flpec_ode::{Method, Options, System};
 
 // ---------------------------------------------------------------------------------------------
-// The run loop, reduced to what these tests need.
+// The engine driven through the plant stepper, as the run loop drives it.
 // ---------------------------------------------------------------------------------------------
 
-/// One integration of the engine: the solver, the current state and what happened so far.
+/// One integration of the engine: the plant and what happened so far.
 struct Run {
-    engine: Engine,
-    solver: Solver,
-    /// The state at `solver.t()` after the last settle.
-    y: Vec<f64>,
-    /// The state the balances start from (after the initial settle).
-    y0: Vec<f64>,
-    /// `sum E_c` over the sparks [J].
-    fuel_energy_j: f64,
+    plant: Plant,
+    held: Actuators,
     sparks: Vec<Spark>,
     /// Every mode change, with its time and the settled state there.
     transitions: Vec<(f64, Transition, Vec<f64>)>,
 }
 
 impl Run {
-    /// Assemble, take the initial state of paper 4.2, let `edit` change it, set the inputs,
-    /// settle and start the solver at `t = 0`.
+    /// Assemble, take the initial state of paper 4.2, let `edit` change it, start the plant at
+    /// `t = 0` and apply the inputs. Steps land on every time the tests stop at.
     fn start(
         params: PlantParams,
         configuration: Configuration,
@@ -47,78 +42,71 @@ impl Run {
         let mut engine = Engine::new(params, configuration).expect("valid parameters");
         let mut y = engine.initial_state();
         edit(&engine, &mut y);
-        engine.set_inputs(inputs);
-        let settled = engine.settle(&mut y).expect("physical initial state");
-        let transitions = settled.into_iter().map(|tr| (0.0, tr, y.clone())).collect();
-        let solver = Solver::new(&engine, options, 0.0, &y).expect("solver starts");
-        Run {
-            engine,
-            solver,
-            y0: y.clone(),
-            y,
-            fuel_energy_j: 0.0,
+        let mut plant = Plant::from_state(engine, y, options).expect("plant starts");
+        plant.set_land_on_targets(true);
+        let mut run = Run {
+            plant,
+            held: Actuators::default(),
             sparks: Vec::new(),
-            transitions,
-        }
+            transitions: Vec::new(),
+        };
+        run.apply(Some(inputs), false);
+        run
     }
 
-    /// Integrate to `t_stop`, settling at every state event; `observe` sees every step's end.
-    fn run_to(&mut self, t_stop: f64, mut observe: impl FnMut(&Solver, &Engine)) {
-        self.solver.set_stop_time(t_stop).unwrap();
-        loop {
-            let outcome = self
-                .solver
-                .step(&self.engine)
+    /// Integrate to `t_stop`; `observe` sees the plant at every step's end (after the reset
+    /// map, at an event).
+    fn run_to(&mut self, t_stop: f64, mut observe: impl FnMut(&Plant)) {
+        while self.plant.t_s() < t_stop {
+            self.plant
+                .advance_one_step(t_stop)
                 .unwrap_or_else(|e| panic!("{e}"));
-            observe(&self.solver, &self.engine);
-            match outcome {
-                StepOutcome::Event => {
-                    let t = self.solver.t();
-                    self.y.copy_from_slice(self.solver.y());
-                    let fired: Vec<usize> = self
-                        .solver
-                        .located_events()
-                        .iter()
-                        .map(|e| e.index)
-                        .collect();
-                    self.settle(t, &fired);
-                    self.solver.reset(&self.engine, t, &self.y).unwrap();
-                }
-                StepOutcome::StopTime => break,
-                StepOutcome::Stepped => {}
-            }
+            self.collect();
+            observe(&self.plant);
         }
-        self.y.copy_from_slice(self.solver.y());
     }
 
     /// At the current time: change the inputs and/or spark, settle, restart.
     fn apply(&mut self, inputs: Option<Inputs>, spark: bool) {
-        let t = self.solver.t();
-        self.y.copy_from_slice(self.solver.y());
-        if let Some(inputs) = inputs {
-            self.engine.set_inputs(inputs);
+        if let Some(i) = inputs {
+            self.held.injector_open = i.injector_open;
+            self.held.exhaust_solenoid_on = i.exhaust_solenoid_on;
         }
-        if spark {
-            let s = self.engine.spark(t, &mut self.y);
-            self.fuel_energy_j += s.charge_energy_j;
+        self.held.spark = spark;
+        let applied = self.plant.apply(self.held).expect("commands apply");
+        if let Some(Ignition::Fired(s)) = applied.ignition {
             self.sparks.push(s);
         }
-        self.settle(t, &[]);
-        self.solver.reset(&self.engine, t, &self.y).unwrap();
+        self.collect();
     }
 
-    fn settle(&mut self, t: f64, fired: &[usize]) {
-        let settled = self
-            .engine
-            .settle_after_events(&mut self.y, fired)
-            .unwrap_or_else(|e| panic!("t = {t}: {e}"));
-        for tr in settled {
-            self.transitions.push((t, tr, self.y.clone()));
+    fn collect(&mut self) {
+        let y = self.plant.state().to_vec();
+        for e in self.plant.drain_events().collect::<Vec<_>>() {
+            if let PlantEvent::Transition {
+                t_s,
+                part,
+                from,
+                to,
+                impact_velocity,
+                impact_loss_j,
+                ..
+            } = e
+            {
+                let tr = Transition {
+                    part,
+                    from,
+                    to,
+                    impact_velocity,
+                    impact_loss_j,
+                };
+                self.transitions.push((t_s, tr, y.clone()));
+            }
         }
     }
 
     fn balance(&self) -> Balance {
-        self.engine.balance(&self.y0, &self.y, self.fuel_energy_j)
+        self.plant.balance()
     }
 
     fn transitions_of(&self, part: Part) -> impl Iterator<Item = &(f64, Transition, Vec<f64>)> {
@@ -184,15 +172,16 @@ fn closed_ringing(dv_m3: f64, method: Method, rtol: f64) -> (Run, f64, usize) {
         },
     );
     let piston = LiquidPiston {
-        params: run.engine.params().piston.clone(),
+        params: run.plant.engine().params().piston.clone(),
     };
-    let i = run.engine.layout().piston.unwrap();
+    let i = run.plant.engine().layout().piston.unwrap();
     // The piston's initial mechanical energy: at rest, all of it in the diaphragms.
-    let mechanical_j = piston.kinetic_energy_j(run.y0[i + 1]) + piston.spring_energy_j(run.y0[i]);
+    let mechanical_j = piston.kinetic_energy_j(run.plant.initial_state()[i + 1])
+        + piston.spring_energy_j(run.plant.initial_state()[i]);
     let mut reversals = 0;
     let mut last_rate = 0.0f64;
-    run.run_to(0.2, |s, _| {
-        let rate = s.y()[i + 1];
+    run.run_to(0.2, |p| {
+        let rate = p.state()[i + 1];
         if rate * last_rate < 0.0 {
             reversals += 1;
         }
@@ -280,9 +269,9 @@ fn spark_driven_stroke_closes_both_balances() {
             options(method, 1e-8),
             |_, _| {},
         );
-        run.run_to(t_spark, |_, _| {});
+        run.run_to(t_spark, |_| {});
         run.apply(Some(Inputs::default()), true);
-        run.run_to(t_exhaust, |_, _| {});
+        run.run_to(t_exhaust, |_| {});
         run.apply(
             Some(Inputs {
                 exhaust_solenoid_on: true,
@@ -290,15 +279,15 @@ fn spark_driven_stroke_closes_both_balances() {
             }),
             false,
         );
-        run.run_to(t_exhaust + exhaust_s, |_, _| {});
+        run.run_to(t_exhaust + exhaust_s, |_| {});
         run.apply(Some(Inputs::default()), false);
-        run.run_to(t_end, |_, _| {});
+        run.run_to(t_end, |_| {});
         let b = run.balance();
         let tag = format!("{method}");
 
         // The charge of the default basis is the mixture injected since t = 0.
         let spark = run.sparks[0];
-        let a = run.engine.layout().accumulators;
+        let a = run.plant.engine().layout().accumulators;
         // (The supply integral is frozen after the injection, up to the round-off of Rodas4's
         // linear solves.)
         assert!(
@@ -306,7 +295,7 @@ fn spark_driven_stroke_closes_both_balances() {
             "{tag}: {spark:?}"
         );
         assert!(
-            (run.y[a + acc::SUPPLY_MASS] / spark.charge_kg - 1.0).abs() < 1e-14,
+            (run.plant.state()[a + acc::SUPPLY_MASS] / spark.charge_kg - 1.0).abs() < 1e-14,
             "{tag}"
         );
         assert!(
@@ -346,10 +335,16 @@ fn spark_driven_stroke_closes_both_balances() {
             *t_lift > t_spark,
             "{tag}: lift-off at {t_lift} before the spark"
         );
-        let ev = run.engine.evaluate(y_lift).unwrap();
-        let latch = run.engine.params().combustion_valve.latch_force_n;
-        let area =
-            std::f64::consts::PI * run.engine.params().combustion_valve.head_radius_m.powi(2);
+        let ev = run.plant.engine().evaluate(y_lift).unwrap();
+        let latch = run.plant.engine().params().combustion_valve.latch_force_n;
+        let area = std::f64::consts::PI
+            * run
+                .plant
+                .engine()
+                .params()
+                .combustion_valve
+                .head_radius_m
+                .powi(2);
         let excess = (ev.pc_pa - ev.pe_pa) * area - latch;
         assert!(
             excess.abs() < 1e-6 * latch,
@@ -367,7 +362,7 @@ fn spark_driven_stroke_closes_both_balances() {
         );
         println!(
             "{tag}: E_c {:.3} J, residual {:.2e} J = {r:.2e} of it, mass {:.1e}, reservoir {:.4e} kg, lift-off {t_lift:.6} s, steps {}",
-            b.energy.fuel_energy_j, b.energy.residual_j, b.mass.relative, b.mass.reservoir_out_kg, run.solver.stats().steps
+            b.energy.fuel_energy_j, b.energy.residual_j, b.mass.relative, b.mass.reservoir_out_kg, run.plant.stats().solver.steps
         );
         delivered.push(b.mass.reservoir_out_kg);
     }
@@ -414,7 +409,7 @@ fn choked_injection_raises_chamber_pressure_at_the_closed_form_rate() {
         options(Method::Rodas4, 1e-10),
         |_, _| {},
     );
-    let i_u = run.engine.layout().c + 1;
+    let i_u = run.plant.engine().layout().c + 1;
     // dP_c/dt at the state y, from the engine alone: P_c is linear in the chamber's internal
     // energy, so a central difference of evaluate() along the right-hand side is exact for any
     // step; a wide one (5 % of U_c) keeps the round-off of forming y +- h f near 1e-15.
@@ -433,9 +428,14 @@ fn choked_injection_raises_chamber_pressure_at_the_closed_form_rate() {
     let mut samples = Vec::new();
     for k in 1..=30 {
         let t = k as f64 * 1e-3;
-        run.run_to(t, |_, _| {});
-        let pc = run.engine.evaluate(&run.y).unwrap().pc_pa;
-        let rate = rate_at(&run.engine, &run.y);
+        run.run_to(t, |_| {});
+        let pc = run
+            .plant
+            .engine()
+            .evaluate(run.plant.state())
+            .unwrap()
+            .pc_pa;
+        let rate = rate_at(run.plant.engine(), run.plant.state());
         let band_edge = ps * (1.0 - prm.flow.regularisation_band);
         if pc <= critical * ps {
             assert!(
@@ -473,9 +473,9 @@ fn choked_injection_raises_chamber_pressure_at_the_closed_form_rate() {
     }
     // Independently of the chamber's temperature: a hot chamber at the same pressure fills at
     // the same rate while choked.
-    let mut y = run.y0.clone();
-    set_chamber(&run.engine, &mut y, 2.5e5, 1500.0);
-    let rate = rate_at(&run.engine, &y);
+    let mut y = run.plant.initial_state().to_vec();
+    set_chamber(run.plant.engine(), &mut y, 2.5e5, 1500.0);
+    let rate = rate_at(run.plant.engine(), &y);
     assert!(
         (rate / choked_rate - 1.0).abs() < 1e-12,
         "hot chamber: {rate} vs {choked_rate}"
@@ -546,9 +546,9 @@ fn filling_chamber_lifts_the_valve_at_the_instant_it_crosses_the_threshold() {
     );
     let mut below_until_lift = true;
     let mut lifted = false;
-    run.run_to(0.040, |s, e| {
-        if e.contact(Part::CombustionValve) == Contact::Lower && !lifted {
-            let pc = e.evaluate(s.y()).unwrap().pc_pa;
+    run.run_to(0.040, |p| {
+        if p.engine().contact(Part::CombustionValve) == Contact::Lower && !lifted {
+            let pc = p.evaluation().pc_pa;
             below_until_lift &= pc <= threshold * (1.0 + 1e-9);
         } else {
             lifted = true;
@@ -564,7 +564,7 @@ fn filling_chamber_lifts_the_valve_at_the_instant_it_crosses_the_threshold() {
         .expect("the valve lifts off")
         .clone();
     assert_eq!((tr.from, tr.to), (Contact::Lower, Contact::Free));
-    let pc = run.engine.evaluate(&y).unwrap().pc_pa;
+    let pc = run.plant.engine().evaluate(&y).unwrap().pc_pa;
     println!(
         "lift-off at t = {t:.9} s, P_c / threshold - 1 = {:.1e}",
         pc / threshold - 1.0
@@ -705,9 +705,9 @@ fn open_chamber_combustion_reproduces_the_papers_charge_energy() {
         options(Method::Rodas4, 1e-8),
         |_, _| {},
     );
-    run.run_to(0.040, |_, _| {});
+    run.run_to(0.040, |_| {});
     assert_eq!(
-        run.engine.contact(Part::CombustionValve),
+        run.plant.engine().contact(Part::CombustionValve),
         Contact::Lower,
         "latched through the injection"
     );
@@ -715,7 +715,10 @@ fn open_chamber_combustion_reproduces_the_papers_charge_energy() {
     let spark = run.sparks[0];
     // `E_c = dH_r m_c(t_s)`: all the gas in the chamber.
     assert_eq!(spark.charge_kg, spark.chamber_mass_kg);
-    assert_eq!(spark.charge_kg, run.y[run.engine.layout().c]);
+    assert_eq!(
+        spark.charge_kg,
+        run.plant.state()[run.plant.engine().layout().c]
+    );
     assert!((spark.charge_energy_j / (dh * spark.charge_kg) - 1.0).abs() < 1e-15);
     assert!(
         (spark.charge_energy_j / 130.2 - 1.0).abs() < 0.02,
@@ -728,7 +731,7 @@ fn open_chamber_combustion_reproduces_the_papers_charge_energy() {
         spark.charge_energy_j, spark.charge_kg
     );
     // The combustion then opens the valve and the chamber discharges; both balances close.
-    run.run_to(0.060, |_, _| {});
+    run.run_to(0.060, |_| {});
     assert!(run
         .transitions_of(Part::CombustionValve)
         .any(|(t, tr, _)| *t > 0.040 && tr.label() == "lift_off"));
@@ -765,7 +768,7 @@ fn balance_over_a_window_counts_only_its_own_impacts() {
             y[e.layout().piston.unwrap()] = e.params().piston.relaxed_volume_m3 + 60e-6;
         },
     );
-    run.run_to(0.1, |_, _| {});
+    run.run_to(0.1, |_| {});
     // The piston hit V_e,min on its first return stroke, before the window starts.
     let (t_impact, tr, _) = run
         .transitions_of(Part::Piston)
@@ -776,8 +779,8 @@ fn balance_over_a_window_counts_only_its_own_impacts() {
         t_impact < 0.1 && tr.impact_loss_j > 1.0,
         "{t_impact} {tr:?}"
     );
-    let y_mid = run.y.clone();
-    run.run_to(0.2, |_, _| {});
+    let y_mid = run.plant.state().to_vec();
+    run.run_to(0.2, |_| {});
     assert_eq!(
         run.transitions_of(Part::Piston).count(),
         1,
@@ -785,7 +788,7 @@ fn balance_over_a_window_counts_only_its_own_impacts() {
     );
     let whole = run.balance();
     assert!(whole.energy.residual_j.abs() < 1e-6, "{:?}", whole.energy);
-    let window = run.engine.balance(&y_mid, &run.y, 0.0);
+    let window = run.plant.engine().balance(&y_mid, run.plant.state(), 0.0);
     assert!(
         window.energy.residual_j.abs() < 1e-6,
         "window [0.1, 0.2] s: residual {:e} J, impact losses booked {:e} J although none happened in it",
