@@ -15,6 +15,6 @@ pub mod scenario;
 pub mod sensors;
 pub mod summary;
 
-pub use run::{run, run_with, Observer, RunEvent, SimError};
+pub use run::{run, run_with, run_with_options, Observer, RunEvent, RunOptions, SimError};
 pub use scenario::{Kind, Scenario, ScenarioError};
 pub use summary::Summary;

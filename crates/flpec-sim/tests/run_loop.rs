@@ -259,3 +259,65 @@ fn a_plant_driven_from_outside_the_run_loop_by_a_controller_of_its_own() {
     assert!(b.energy.relative < 1e-5, "energy {:e}", b.energy.relative);
     assert_eq!(b.energy.fuel_energy_j, spark.charge_energy_j);
 }
+
+/// Collects rows and probes.
+#[derive(Default)]
+struct Rows {
+    rows: Vec<Vec<f64>>,
+    probes: Vec<Vec<f64>>,
+}
+
+impl Observer for Rows {
+    fn on_event(&mut self, event: &RunEvent<'_>) -> std::io::Result<()> {
+        match event {
+            RunEvent::Row { values } => self.rows.push(values.to_vec()),
+            RunEvent::Probe { values } => self.probes.push(values.to_vec()),
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn probes_read_the_trace_at_any_instant_and_the_trace_can_be_off() {
+    use flpec_sim::{run::controller_for, run_with_options, RunOptions};
+    let s = scenario("closed-loop", &["simulation.t_end_s=0.1"]);
+    let mut full = Rows::default();
+    let a = run(&s, &mut [&mut full]).unwrap();
+    // Probes on row instants (rows every 1e-4 s) and between them.
+    let probes: Vec<f64> = (0..200)
+        .map(|k| f64::from(k) * 5e-4 + 2.5e-5 * f64::from(k % 2))
+        .collect();
+    let probes: Vec<f64> = probes.into_iter().filter(|t| *t <= 0.1).collect();
+    let mut probed = Rows::default();
+    let options = RunOptions {
+        trace: false,
+        probes_s: &probes,
+    };
+    let b = run_with_options(
+        &s,
+        controller_for(&s).unwrap(),
+        &options,
+        &mut [&mut probed],
+    )
+    .unwrap();
+    assert!(probed.rows.is_empty(), "no trace rows");
+    assert_eq!(probed.probes.len(), probes.len());
+    // The summary does not depend on what is reported.
+    assert_eq!(a.cycles, b.cycles);
+    assert_eq!(a.combustion, b.combustion);
+    assert_eq!(a.solver, b.solver);
+    for (p, t) in probed.probes.iter().zip(&probes) {
+        assert_eq!(p[0], *t);
+        if let Some(row) = full.rows.iter().find(|r| r[0] == *t) {
+            assert_eq!(p, row, "a probe on a row instant is that row");
+        }
+    }
+    // Unsorted or out-of-range probes are refused.
+    let bad = [0.05, 0.01];
+    let options = RunOptions {
+        trace: false,
+        probes_s: &bad,
+    };
+    assert!(run_with_options(&s, controller_for(&s).unwrap(), &options, &mut []).is_err());
+}

@@ -75,6 +75,7 @@ pub fn event_line(event: &RunEvent<'_>) -> Option<(f64, String, String)> {
         RunEvent::Start { .. }
         | RunEvent::Sample { .. }
         | RunEvent::Row { .. }
+        | RunEvent::Probe { .. }
         | RunEvent::Cycle(_)
         | RunEvent::Progress { .. } => return None,
     })

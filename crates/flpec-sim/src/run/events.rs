@@ -69,6 +69,11 @@ pub enum RunEvent<'a> {
         /// One value per column of [`RunEvent::Start`].
         values: &'a [f64],
     },
+    /// The trace's columns at a requested instant ([`super::RunOptions::probes_s`]).
+    Probe {
+        /// One value per column of [`RunEvent::Start`].
+        values: &'a [f64],
+    },
     /// Something the plant reported (a valve lift-off, an impact, a check valve, a step end).
     Plant(&'a PlantEvent),
     /// What the controller detected at a sample (end of pumping, a recovery, ...).

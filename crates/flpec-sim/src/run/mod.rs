@@ -13,6 +13,7 @@ mod events;
 pub use error::SimError;
 pub use events::{CommandEdge, Observer, RunEvent, SparkRecord};
 
+use std::cmp::Ordering;
 use std::time::Instant;
 
 use flpec_control::{Commands, Controller, IterativeController, Sample, Schedule};
@@ -102,13 +103,71 @@ pub fn run(scenario: &Scenario, observers: &mut [&mut dyn Observer]) -> Result<S
     run_with(scenario, controller, observers)
 }
 
+/// How a run reports, beyond its summary.
+#[derive(Clone, Debug)]
+pub struct RunOptions<'p> {
+    /// Emit a [`RunEvent::Row`] at every `simulation.output_interval_s` (default `true`).
+    /// Studies and fits that need only the summary turn it off: the rows are most of a run's
+    /// output cost.
+    pub trace: bool,
+    /// Extra instants \[s\], ascending, within `[0, t_end_s]`, at which a
+    /// [`RunEvent::Probe`] carries the trace's columns (read from the dense output, so they
+    /// cost no steps): measured data's time stamps, for a fit.
+    pub probes_s: &'p [f64],
+}
+
+impl Default for RunOptions<'_> {
+    fn default() -> Self {
+        RunOptions {
+            trace: true,
+            probes_s: &[],
+        }
+    }
+}
+
 /// Run a scenario with any controller (one written outside this workspace too), feeding
 /// `observers`. As [`run`] otherwise.
 pub fn run_with(
     scenario: &Scenario,
-    mut controller: Box<dyn Controller>,
+    controller: Box<dyn Controller>,
     observers: &mut [&mut dyn Observer],
 ) -> Result<Summary, SimError> {
+    run_with_options(scenario, controller, &RunOptions::default(), observers)
+}
+
+/// [`run_with`], reporting as `options` say.
+pub fn run_with_options(
+    scenario: &Scenario,
+    mut controller: Box<dyn Controller>,
+    options: &RunOptions<'_>,
+    observers: &mut [&mut dyn Observer],
+) -> Result<Summary, SimError> {
+    let t_end = scenario.simulation.t_end_s;
+    if let Some(bad) = options
+        .probes_s
+        .windows(2)
+        .find(|w| {
+            !matches!(
+                w[0].partial_cmp(&w[1]),
+                Some(Ordering::Less | Ordering::Equal)
+            )
+        })
+        .map(|w| w[1])
+        .or_else(|| {
+            options
+                .probes_s
+                .iter()
+                .copied()
+                .find(|t| !(0.0..=t_end).contains(t))
+        })
+    {
+        return Err(SimError::Scenario(ScenarioError::Range {
+            origin: String::new(),
+            key: "probe time".into(),
+            value: format!("{bad:e}"),
+            allowed: format!("ascending, within [0, t_end_s = {t_end:e}] s"),
+        }));
+    }
     let wall = Instant::now();
     let plant = plant_for(scenario)?;
     let columns = columns(scenario, &plant);
@@ -128,6 +187,8 @@ pub fn run_with(
         row: Vec::with_capacity(columns.len()),
         outputs: Vec::with_capacity(columns.len()),
         plant_events: Vec::with_capacity(64),
+        trace: options.trace,
+        probes_s: options.probes_s,
         builder: &mut builder,
         observers,
     };
@@ -176,6 +237,8 @@ struct RunLoop<'a, 'o, 'b> {
     row: Vec<f64>,
     outputs: Vec<f64>,
     plant_events: Vec<PlantEvent>,
+    trace: bool,
+    probes_s: &'a [f64],
     builder: &'a mut SummaryBuilder,
     observers: &'o mut [&'b mut dyn Observer],
 }
@@ -189,9 +252,10 @@ impl RunLoop<'_, '_, '_> {
         Ok(())
     }
 
-    /// Every sample and output instant in time order, then the end time.
+    /// Every sample, output and probe instant in time order (at one instant: the sample,
+    /// then the row, then the probe), then the end time.
     fn integrate(&mut self) -> Result<(), Failure> {
-        let (mut next_sample, mut next_out) = (0u64, 0u64);
+        let (mut next_sample, mut next_out, mut next_probe) = (0u64, 0u64, 0usize);
         loop {
             let ts = next_sample as f64 * self.dt_sample;
             let mut to = next_out as f64 * self.dt_out;
@@ -199,7 +263,15 @@ impl RunLoop<'_, '_, '_> {
                 to = self.t_end; // the last row lands on the end time, not a rounding past it
             }
             let sample_due = ts < self.t_end;
-            let out_due = to <= self.t_end;
+            let out_due = self.trace && to <= self.t_end;
+            if let Some(&tp) = self.probes_s.get(next_probe) {
+                if (!sample_due || tp < ts) && (!out_due || tp < to) {
+                    next_probe += 1;
+                    self.advance_to(tp)?;
+                    self.output_row(tp, true)?;
+                    continue;
+                }
+            }
             if sample_due && (ts <= to || !out_due) {
                 next_sample += 1;
                 self.advance_to(ts)?;
@@ -211,7 +283,7 @@ impl RunLoop<'_, '_, '_> {
             } else if out_due {
                 next_out += 1;
                 self.advance_to(to)?;
-                self.output_row(to)?;
+                self.output_row(to, false)?;
             } else {
                 break;
             }
@@ -353,7 +425,8 @@ impl RunLoop<'_, '_, '_> {
         Ok(())
     }
 
-    fn output_row(&mut self, t: f64) -> Result<(), Failure> {
+    /// A trace row at `t`, as a [`RunEvent::Row`] or (`probe`) a [`RunEvent::Probe`].
+    fn output_row(&mut self, t: f64, probe: bool) -> Result<(), Failure> {
         self.plant.outputs(&mut self.outputs)?;
         self.row.clear();
         self.row.push(t);
@@ -368,7 +441,11 @@ impl RunLoop<'_, '_, '_> {
         }
         self.row.push(b(self.spark_in_period));
         let row = std::mem::take(&mut self.row);
-        let emitted = self.emit(&RunEvent::Row { values: &row });
+        let emitted = if probe {
+            self.emit(&RunEvent::Probe { values: &row })
+        } else {
+            self.emit(&RunEvent::Row { values: &row })
+        };
         self.row = row;
         Ok(emitted?)
     }
