@@ -1,0 +1,190 @@
+//! Scenario files: TOML with serde, every key defaulted, `--set KEY=VALUE` overrides by dotted
+//! key, validated once at load with errors that name the file or flag, the key, the value and
+//! the allowed range.
+//!
+//! - [`schema`]'s sections are the file's tables, each a plain serde struct with defaults;
+//! - `overrides` applies `--set KEY=VALUE` by dotted key before deserialising;
+//! - `validate` checks every value once, naming the key and its allowed range;
+//! - `convert` turns a scenario into what the plant and the controller take.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use flpec_model::params::{
+    Ambient, BreatheIn, Combustion, CombustionChamber, CombustionValveParams, ExhaustValveParams,
+    FlowParams, GasSection, Injector, PistonParams, PumpParams, Supply,
+};
+
+mod convert;
+mod error;
+mod overrides;
+mod schema;
+mod validate;
+
+pub use error::ScenarioError;
+pub use schema::{
+    ControllerSettings, ControllerType, Faults, Kind, Schedule, SensorSettings, SimulationSettings,
+    MIN_DEFAULT_HYSTERESIS_PA,
+};
+
+use overrides::{apply_set, one_line};
+
+/// The built-in scenarios, name and file text (the files under `scenarios/`).
+pub const BUILT_IN: [(&str, &str); 4] = [
+    (
+        "injection",
+        include_str!("../../../../scenarios/injection.toml"),
+    ),
+    (
+        "open-combustion",
+        include_str!("../../../../scenarios/open-combustion.toml"),
+    ),
+    (
+        "closed-loop",
+        include_str!("../../../../scenarios/closed-loop.toml"),
+    ),
+    (
+        "misfire",
+        include_str!("../../../../scenarios/misfire.toml"),
+    ),
+];
+
+/// A whole scenario file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Scenario name, used for the default output folder.
+    pub name: String,
+    /// One line on what it shows.
+    #[serde(default)]
+    pub description: String,
+    /// What it simulates.
+    pub kind: Kind,
+    /// `[simulation]`
+    #[serde(default)]
+    pub simulation: SimulationSettings,
+    /// `[schedule]` (injection and open-combustion).
+    #[serde(default)]
+    pub schedule: Schedule,
+    /// `[ambient]`
+    #[serde(default)]
+    pub ambient: Ambient,
+    /// `[supply]`
+    #[serde(default)]
+    pub supply: Supply,
+    /// `[gas]`
+    #[serde(default)]
+    pub gas: GasSection,
+    /// `[combustion_chamber]`
+    #[serde(default)]
+    pub combustion_chamber: CombustionChamber,
+    /// `[injector]`
+    #[serde(default)]
+    pub injector: Injector,
+    /// `[breathe_in]`
+    #[serde(default)]
+    pub breathe_in: BreatheIn,
+    /// `[combustion]`
+    #[serde(default)]
+    pub combustion: Combustion,
+    /// `[combustion_valve]`
+    #[serde(default)]
+    pub combustion_valve: CombustionValveParams,
+    /// `[exhaust_valve]`
+    #[serde(default)]
+    pub exhaust_valve: ExhaustValveParams,
+    /// `[piston]`
+    #[serde(default)]
+    pub piston: PistonParams,
+    /// `[pump]`
+    #[serde(default)]
+    pub pump: PumpParams,
+    /// `[flow]`
+    #[serde(default)]
+    pub flow: FlowParams,
+    /// `[sensors]`
+    #[serde(default)]
+    pub sensors: SensorSettings,
+    /// `[controller]`
+    #[serde(default)]
+    pub controller: ControllerSettings,
+    /// `[faults]`
+    #[serde(default)]
+    pub faults: Faults,
+}
+
+impl Scenario {
+    /// Load a scenario by built-in name or path, apply `--set` overrides in order, validate.
+    pub fn load(source: &str, sets: &[String]) -> Result<Scenario, ScenarioError> {
+        let (origin, text) = match BUILT_IN.iter().find(|(n, _)| *n == source) {
+            Some((name, text)) if !Path::new(source).exists() => {
+                (format!("built-in scenario {name}"), text.to_string())
+            }
+            _ => {
+                let text = std::fs::read_to_string(source).map_err(|e| ScenarioError::Read {
+                    path: source.to_string(),
+                    reason: e.to_string(),
+                })?;
+                (source.to_string(), text)
+            }
+        };
+        Self::from_toml(&origin, &text, sets)
+    }
+
+    /// Parse scenario text (`origin` names it in errors), apply overrides, validate.
+    pub fn from_toml(origin: &str, text: &str, sets: &[String]) -> Result<Scenario, ScenarioError> {
+        let mut table: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| ScenarioError::Malformed {
+                    origin: origin.into(),
+                    message: one_line(&e.to_string()),
+                })?;
+        let mut set_keys = Vec::new();
+        for flag in sets {
+            set_keys.push((apply_set(&mut table, flag)?, flag.clone()));
+        }
+        let origin_of = |key: &str| {
+            set_keys
+                .iter()
+                .rev()
+                .find(|(k, _)| {
+                    k == key
+                        || key.starts_with(&format!("{k}."))
+                        || k.starts_with(&format!("{key}."))
+                })
+                .map_or(origin.to_string(), |(_, f)| format!("--set {f}"))
+        };
+        let scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table))
+            .map_err(|e| {
+                let key = e.path().to_string();
+                let message = one_line(&e.inner().to_string());
+                let full_key = key.clone();
+                ScenarioError::Key {
+                    origin: origin_of(&full_key),
+                    key: full_key,
+                    message,
+                }
+            })?;
+        scenario.validate().map_err(|e| match e {
+            ScenarioError::Range {
+                key,
+                value,
+                allowed,
+                ..
+            } => ScenarioError::Range {
+                origin: origin_of(&key),
+                key,
+                value,
+                allowed,
+            },
+            other => other,
+        })?;
+        Ok(scenario)
+    }
+
+    /// The fully resolved scenario as TOML (valid as a scenario file).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# cannot serialise: {e}\n"))
+    }
+}

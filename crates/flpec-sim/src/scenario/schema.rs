@@ -1,0 +1,243 @@
+//! The sections of a scenario file: plain serde structs, units in the key names, every field
+//! defaulted.
+
+use serde::{Deserialize, Serialize};
+
+use flpec_model::Configuration;
+
+/// What a scenario simulates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Kind {
+    /// Figure 5: the chamber alone, the injector open on a schedule.
+    Injection,
+    /// Figure 6: injection, spark, the valve venting to the atmosphere.
+    OpenCombustion,
+    /// Figure 8: the whole device with the controller and noisy sensors.
+    ClosedLoop,
+}
+
+impl Kind {
+    /// The scenario-file spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Kind::Injection => "injection",
+            Kind::OpenCombustion => "open-combustion",
+            Kind::ClosedLoop => "closed-loop",
+        }
+    }
+    /// The plant configuration it needs.
+    pub fn configuration(self) -> Configuration {
+        match self {
+            Kind::Injection => Configuration::Chamber,
+            Kind::OpenCombustion => Configuration::OpenChamber,
+            Kind::ClosedLoop => Configuration::Device,
+        }
+    }
+}
+
+/// `[simulation]`: the run's length, the integrator and the trace sampling.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationSettings {
+    /// End time \[s\]. Default 1.0.
+    pub t_end_s: f64,
+    /// Relative tolerance \[-\] of the integrator. Default 1e-6.
+    pub rtol: f64,
+    /// Absolute tolerance \[-\], relative to each state's nominal magnitude (the engine states
+    /// it: e.g. 1e-5 kg for a chamber's mass). Default 1e-6.
+    pub atol: f64,
+    /// Interval of `trace.csv` rows \[s\]. Default 1e-4.
+    pub output_interval_s: f64,
+    /// Integration method: `"rodas4"` (L-stable Rosenbrock) or `"dopri5"` (Dormand-Prince
+    /// 5(4)). Default `"rodas4"`: on the closed loop it takes 4.6x fewer steps and about 25 %
+    /// less time than Dormand-Prince at rtol 1e-6, which is stability-bound by the dead
+    /// volumes (see `cargo run --release -p flpec-sim --example bench`).
+    pub method: String,
+    /// Largest step \[s\]. Default: unbounded (`0` = unbounded).
+    pub max_step_s: f64,
+    /// Smallest step \[s\] a rejection may shrink to before the run stops with an error (steps
+    /// shortened to land on events and sample instants are exempt). Default 0: only round-off
+    /// limits it.
+    pub min_step_s: f64,
+    /// Land a step on every sensor sample instant instead of reading the samples from the
+    /// integrator's dense output. Default `false`: dense output is as accurate (it is of the
+    /// method's order) and the benchmark shows it several times cheaper.
+    pub land_on_samples: bool,
+}
+
+impl Default for SimulationSettings {
+    fn default() -> Self {
+        Self {
+            t_end_s: 1.0,
+            rtol: 1e-6,
+            atol: 1e-6,
+            output_interval_s: 1e-4,
+            method: "rodas4".into(),
+            max_step_s: 0.0,
+            min_step_s: 0.0,
+            land_on_samples: false,
+        }
+    }
+}
+
+/// `[schedule]`: open-loop commands for the injection and open-combustion tests.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Schedule {
+    /// Injector opens \[s\]. Default 0.
+    pub injection_start_s: f64,
+    /// Injector open for \[s\]. Default 0.040.
+    pub injection_duration_s: f64,
+    /// Spark time \[s\]; absent: no spark.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spark_s: Option<f64>,
+}
+
+impl Default for Schedule {
+    fn default() -> Self {
+        Self {
+            injection_start_s: 0.0,
+            injection_duration_s: 0.040,
+            spark_s: None,
+        }
+    }
+}
+
+/// `[sensors]`: sampling and band-limited noise (MODEL.md 8).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorSettings {
+    /// Sample rate \[Hz\] of the sensors and the controller. Default 10000.
+    pub sample_rate_hz: f64,
+    /// Standard deviation \[Pa\] of the white noise per sample on `P_p`, before the filter.
+    /// Default 2000.
+    pub pump_noise_std_pa: f64,
+    /// The same on `P_c` and `P_e` (independent streams) \[Pa\]. Default 0.
+    pub chamber_noise_std_pa: f64,
+    /// Bandwidth \[Hz\] of the second-order Butterworth low-pass. Default 1000.
+    pub noise_bandwidth_hz: f64,
+    /// Seed of the ChaCha8 generator. Default 1.
+    pub seed: u64,
+}
+
+impl Default for SensorSettings {
+    fn default() -> Self {
+        Self {
+            sample_rate_hz: 10_000.0,
+            pump_noise_std_pa: 2000.0,
+            chamber_noise_std_pa: 0.0,
+            noise_bandwidth_hz: 1000.0,
+            seed: 1,
+        }
+    }
+}
+
+/// The least default detection hysteresis \[Pa\] (a noiseless sensor).
+pub const MIN_DEFAULT_HYSTERESIS_PA: f64 = 500.0;
+
+/// `[controller]`: the pressure-based iterative controller (MODEL.md 9).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerSettings {
+    /// Which controller runs: `"iterative"` (the paper's pressure-based law, MODEL.md 9) or
+    /// `"schedule"` (the open-loop `[schedule]` of the injection and open-combustion tests).
+    /// Absent: `"iterative"` for `kind = "closed-loop"`, `"schedule"` otherwise.
+    #[serde(rename = "type", skip_serializing_if = "Option::is_none")]
+    pub law: Option<ControllerType>,
+    /// `T_d(0)` \[s\]. Default 0.040.
+    pub initial_injection_s: f64,
+    /// `L_small` \[s/Pa\] of (25). Default 6e-8.
+    pub small_gain_s_per_pa: f64,
+    /// `L_large` \[s/Pa\] of (25). Default 1e-7.
+    pub large_gain_s_per_pa: f64,
+    /// Lower bound of `T_d` \[s\]. Default 0.005.
+    pub injection_min_s: f64,
+    /// Upper bound of `T_d` \[s\]. Default 0.080.
+    pub injection_max_s: f64,
+    /// Exhaust open time \[s\]; absent: the cycle's injection duration.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exhaust_duration_s: Option<f64>,
+    /// Detection hysteresis \[Pa\]; absent: 3 x the filtered noise standard deviation of
+    /// `P_p`, and at least 500 Pa (so that a noiseless sensor still has a threshold above the
+    /// plant's own ripple).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detection_hysteresis_pa: Option<f64>,
+    /// Timeout \[s\] for an expected event. Default 0.060.
+    pub timeout_s: f64,
+    /// Rise of `P_p` above its value at the spark that arms the no-pump end of stroke \[Pa\].
+    /// Default 20000.
+    pub no_pump_arming_pa: f64,
+    /// How long `P_p` must stay within 2 h for the piston to count as at rest and the spark to
+    /// fire without waiting for a `P_p` minimum \[s\]. Default 0.020.
+    pub rest_duration_s: f64,
+}
+
+impl Default for ControllerSettings {
+    /// The controller crate's own defaults (one source of truth); only the hysteresis is left
+    /// to be derived from the sensor noise.
+    fn default() -> Self {
+        let c = flpec_control::Config::default();
+        Self {
+            law: None,
+            initial_injection_s: c.initial_injection_s,
+            small_gain_s_per_pa: c.small_gain_s_per_pa,
+            large_gain_s_per_pa: c.large_gain_s_per_pa,
+            injection_min_s: c.injection_min_s,
+            injection_max_s: c.injection_max_s,
+            exhaust_duration_s: c.exhaust_duration_s,
+            detection_hysteresis_pa: None,
+            timeout_s: c.timeout_s,
+            no_pump_arming_pa: c.no_pump_arming_pa,
+            rest_duration_s: c.rest_duration_s,
+        }
+    }
+}
+
+/// The controllers a scenario can choose (`[controller] type`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerType {
+    /// The paper's pressure-based iterative controller.
+    Iterative,
+    /// The open-loop schedule of `[schedule]`.
+    Schedule,
+}
+
+impl ControllerType {
+    /// The name used in scenario files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ControllerType::Iterative => "iterative",
+            ControllerType::Schedule => "schedule",
+        }
+    }
+}
+
+/// `[faults]`: what goes wrong on purpose, to see the controller cope (the paper's
+/// conclusion names misfiring as the case its controller lacks).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Faults {
+    /// Indices (0 = the first) of commanded sparks that do not ignite: the charge stays in the
+    /// chamber unburned and counts towards the next spark that fires. Default none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub misfire_sparks: Vec<u32>,
+    /// Start \[s\] of a dropout of the `P_p` sensor: it reads no value (NaN) from here...
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pp_sensor_dropout_start_s: Option<f64>,
+    /// ...until here \[s\] (exclusive).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pp_sensor_dropout_end_s: Option<f64>,
+}
+
+impl Faults {
+    /// Whether commanded spark `index` misfires.
+    pub fn misfires(&self, index: u32) -> bool {
+        self.misfire_sparks.contains(&index)
+    }
+    /// Whether the `P_p` sensor is dead at `t_s`.
+    pub fn pp_sensor_dead(&self, t_s: f64) -> bool {
+        matches!((self.pp_sensor_dropout_start_s, self.pp_sensor_dropout_end_s), (Some(a), Some(b)) if t_s >= a && t_s < b)
+    }
+}
