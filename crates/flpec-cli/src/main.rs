@@ -1,17 +1,20 @@
 //! `flpec`: simulate the free liquid-piston engine compressor from a scenario file.
 //!
 //! Exit status: 0 success; 2 bad input (usage, unreadable or malformed file, unknown key,
-//! value out of range); 1 the simulation could not complete (what was written is marked
-//! incomplete in `summary.json`).
+//! value out of range, an unusable `--out`); 1 the simulation could not complete, or an
+//! output could not be written (what was written is marked incomplete in `summary.json`);
+//! 130 interrupted (SIGINT; outputs marked incomplete); 141 stdout closed early (a broken
+//! pipe, as `head` does: quiet, no message).
 
 // Doc comments here are clap's help text, written for a terminal, not for rustdoc.
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-use clap::{Parser, Subcommand};
+use clap::{error::ErrorKind, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use flpec_sim::output::run_to_dir;
@@ -68,7 +71,10 @@ enum Command {
     List,
 }
 
-/// Feeds an indicatif bar with simulated time.
+/// Set by SIGINT: the run stops at the next sample, its outputs marked incomplete.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Feeds an indicatif bar with simulated time, and stops the run on SIGINT.
 struct Progress {
     bar: ProgressBar,
     last_ms: u64,
@@ -77,6 +83,12 @@ struct Progress {
 impl Observer for Progress {
     fn on_event(&mut self, event: &RunEvent<'_>) -> std::io::Result<()> {
         if let RunEvent::Progress { t_s, .. } = event {
+            if INTERRUPTED.load(Ordering::Relaxed) {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::Interrupted,
+                    "interrupted (SIGINT)",
+                ));
+            }
             let ms = (t_s * 1e3) as u64;
             if ms != self.last_ms {
                 self.last_ms = ms;
@@ -87,109 +99,179 @@ impl Observer for Progress {
     }
 }
 
-fn load(scenario: &str, sets: &[String]) -> Result<Scenario, ExitCode> {
-    Scenario::load(scenario, sets).map_err(|e| {
-        eprintln!("flpec: error: {e}");
-        ExitCode::from(2)
-    })
+/// How the process ends.
+enum Exit {
+    Ok,
+    /// Bad input: the message is printed.
+    Usage(String),
+    /// The run or an output failed: the message is printed.
+    Failed(String),
+    /// SIGINT.
+    Interrupted(String),
+    /// stdout was closed by the reader.
+    BrokenPipe,
+}
+
+/// Write to stdout; a closed pipe ends the process quietly, another error names stdout.
+fn out(text: &str) -> Result<(), Exit> {
+    let mut o = std::io::stdout().lock();
+    o.write_all(text.as_bytes())
+        .and_then(|_| o.flush())
+        .map_err(|e| match e.kind() {
+            std::io::ErrorKind::BrokenPipe => Exit::BrokenPipe,
+            _ => Exit::Failed(format!("writing to stdout: {e}")),
+        })
+}
+
+/// Write a line to stderr; if stderr itself cannot be written there is no one to tell.
+fn note(text: &str) {
+    let _ = writeln!(std::io::stderr().lock(), "{text}");
+}
+
+fn load(scenario: &str, sets: &[String]) -> Result<Scenario, Exit> {
+    Scenario::load(scenario, sets).map_err(|e| Exit::Usage(e.to_string()))
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match cli.command {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
+            return finish(out(&e.to_string()).map(|_| Exit::Ok).unwrap_or_else(|x| x));
+        }
+        Err(e) => {
+            // One line: clap's first, with the hint to --help.
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("bad usage").trim();
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            return finish(Exit::Usage(format!("{first} (see flpec --help)")));
+        }
+    };
+    finish(command(cli.command).unwrap_or_else(|x| x))
+}
+
+fn finish(exit: Exit) -> ExitCode {
+    match exit {
+        Exit::Ok => ExitCode::SUCCESS,
+        Exit::Usage(m) => {
+            note(&format!("flpec: error: {m}"));
+            ExitCode::from(2)
+        }
+        Exit::Failed(m) => {
+            note(&format!("flpec: error: {m}"));
+            ExitCode::from(1)
+        }
+        Exit::Interrupted(m) => {
+            note(&format!("flpec: {m}"));
+            ExitCode::from(130)
+        }
+        Exit::BrokenPipe => ExitCode::from(141),
+    }
+}
+
+fn command(command: Command) -> Result<Exit, Exit> {
+    match command {
         Command::List => {
-            for (name, text) in BUILT_IN {
-                let description = Scenario::from_toml(name, text, &[])
+            let mut text = String::new();
+            for (name, source) in BUILT_IN {
+                let description = Scenario::from_toml(name, source, &[])
                     .map(|s| s.description)
                     .unwrap_or_default();
-                println!("{name:<16} {description}");
+                text.push_str(&format!("{name:<16} {description}\n"));
             }
-            ExitCode::SUCCESS
+            out(&text)?;
+            Ok(Exit::Ok)
         }
-        Command::Check { scenario, sets } => match load(&scenario, &sets) {
-            Ok(s) => {
-                print!("{}", s.to_toml());
-                eprintln!("flpec: {scenario}: valid");
-                ExitCode::SUCCESS
-            }
-            Err(code) => code,
-        },
+        Command::Check { scenario, sets } => {
+            let s = load(&scenario, &sets)?;
+            out(&s.to_toml())?;
+            note(&format!("flpec: {scenario}: valid"));
+            Ok(Exit::Ok)
+        }
         Command::Params { scenario, sets } => {
-            match load(scenario.as_deref().unwrap_or("closed-loop"), &sets) {
-                Ok(s) => {
-                    print!("{}", s.to_toml());
-                    ExitCode::SUCCESS
-                }
-                Err(code) => code,
-            }
+            let s = load(scenario.as_deref().unwrap_or("closed-loop"), &sets)?;
+            out(&s.to_toml())?;
+            Ok(Exit::Ok)
         }
         Command::Run {
             scenario,
-            out,
+            out: out_dir,
             sets,
             no_plots,
             quiet,
-        } => {
-            let s = match load(&scenario, &sets) {
-                Ok(s) => s,
-                Err(code) => return code,
-            };
-            let dir = out.unwrap_or_else(|| PathBuf::from("out").join(&s.name));
-            let bar = if quiet || !std::io::stderr().is_terminal() {
-                ProgressBar::hidden()
-            } else {
-                let b = ProgressBar::with_draw_target(
-                    Some((s.simulation.t_end_s * 1e3) as u64),
-                    ProgressDrawTarget::stderr(),
-                );
-                b.set_style(
-                    ProgressStyle::with_template(
-                        "{spinner} {msg} [{bar:40}] {pos}/{len} ms simulated ({elapsed})",
-                    )
-                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
-                );
-                b.set_message(s.name.clone());
-                b
-            };
-            let mut progress = Progress {
-                bar: bar.clone(),
-                last_ms: u64::MAX,
-            };
-            let result = run_to_dir(&s, &dir, !no_plots, &mut [&mut progress]);
-            bar.finish_and_clear();
-            match result {
-                Err(e @ (SimError::Scenario(_) | SimError::Model(_))) => {
-                    eprintln!("flpec: error: {e}");
-                    ExitCode::from(2)
-                }
-                Err(e) => {
-                    eprintln!("flpec: error: {e}");
-                    ExitCode::from(1)
-                }
-                Ok(files) => {
-                    let sm = &files.summary;
-                    if !quiet {
-                        println!(
-                            "{}: {} at t = {:.4} s; {} sparks; mass residual {:.1e}, first-law residual {:.1e} (relative); {} steps in {:.3} s; outputs in {}{}",
-                            sm.scenario,
-                            if sm.complete { "complete" } else { "INCOMPLETE" },
-                            sm.t_reached_s,
-                            sm.combustion.len(),
-                            sm.mass_balance.relative,
-                            sm.energy_balance.relative,
-                            sm.solver.steps,
-                            sm.wall_time_s,
-                            dir.display(),
-                            if files.plots.is_empty() { String::new() } else { format!(" ({} plot files)", files.plots.len()) },
-                        );
-                    }
-                    if let Some(f) = &sm.failure {
-                        eprintln!("flpec: error: the simulation stopped early: {f}; outputs in {} are marked incomplete", dir.display());
-                        return ExitCode::from(1);
-                    }
-                    ExitCode::SUCCESS
-                }
-            }
+        } => run(&scenario, out_dir, &sets, no_plots, quiet),
+    }
+}
+
+fn progress_bar(s: &Scenario, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::with_draw_target(
+        Some((s.simulation.t_end_s * 1e3) as u64),
+        ProgressDrawTarget::stderr(),
+    );
+    b.set_style(
+        ProgressStyle::with_template(
+            "{spinner} {msg} [{bar:40}] {pos}/{len} ms simulated ({elapsed})",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    b.set_message(s.name.clone());
+    b
+}
+
+fn run(
+    scenario: &str,
+    out_dir: Option<PathBuf>,
+    sets: &[String],
+    no_plots: bool,
+    quiet: bool,
+) -> Result<Exit, Exit> {
+    let s = load(scenario, sets)?;
+    let dir = out_dir.unwrap_or_else(|| PathBuf::from("out").join(s.file_name()));
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed));
+    let bar = progress_bar(&s, quiet);
+    let mut progress = Progress {
+        bar: bar.clone(),
+        last_ms: u64::MAX,
+    };
+    let result = run_to_dir(&s, &dir, !no_plots, &mut [&mut progress]);
+    bar.finish_and_clear();
+    let files = match result {
+        Err(e @ (SimError::Scenario(_) | SimError::Model(_) | SimError::OutDir { .. })) => {
+            return Err(Exit::Usage(e.to_string()))
         }
+        Err(e) => return Err(Exit::Failed(e.to_string())),
+        Ok(files) => files,
+    };
+    let sm = &files.summary;
+    if !quiet {
+        out(&format!(
+            "{}: {} at t = {:.4} s; {} sparks; mass residual {:.1e}, first-law residual {:.1e} (relative); {} steps in {:.3} s; outputs in {}{}\n",
+            sm.scenario,
+            if sm.complete { "complete" } else { "INCOMPLETE" },
+            sm.t_reached_s,
+            sm.combustion.len(),
+            sm.mass_balance.relative,
+            sm.energy_balance.relative,
+            sm.solver.steps,
+            sm.wall_time_s,
+            dir.display(),
+            if files.plots.is_empty() { String::new() } else { format!(" ({} plot files)", files.plots.len()) },
+        ))?;
+    }
+    for w in &sm.warnings {
+        note(&format!("flpec: warning: {w}"));
+    }
+    match &sm.failure {
+        Some(f) if INTERRUPTED.load(Ordering::Relaxed) => Err(Exit::Interrupted(format!(
+            "{f}; outputs in {} are marked incomplete",
+            dir.display()
+        ))),
+        Some(f) => Err(Exit::Failed(format!(
+            "the simulation stopped early: {f}; outputs in {} are marked incomplete",
+            dir.display()
+        ))),
+        None => Ok(Exit::Ok),
     }
 }

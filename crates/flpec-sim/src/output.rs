@@ -1,12 +1,23 @@
 //! A run with its files: `trace.csv`, `events.csv`, `summary.json` and `plots/` in a folder.
+//!
+//! A folder never holds the outputs of two runs, and never presents a partial run as complete:
+//! before anything else, the outputs of an earlier run are removed and a `summary.json` saying
+//! `"complete": false, "status": "running"` is written; the final `summary.json` replaces it
+//! (written to a temporary name and renamed) only after the trace, the events and the plots
+//! are all on disk. A run that fails, is interrupted or fills the disk leaves that marker or a
+//! summary with `complete: false` and the reason.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::plots::{write_plots, CyclePoint, PlotInput};
-use crate::record::{EventsCsv, Memory, SummaryJson, TraceCsv};
+use crate::record::{EventsCsv, Memory, TraceCsv};
 use crate::run::{run, Observer, SimError};
 use crate::scenario::Scenario;
 use crate::summary::Summary;
+
+/// The files a run writes into its folder (and `plots/`).
+pub const OUTPUT_FILES: [&str; 3] = ["trace.csv", "events.csv", "summary.json"];
 
 /// What [`run_to_dir`] produced.
 pub struct RunFiles {
@@ -16,31 +27,94 @@ pub struct RunFiles {
     pub plots: Vec<PathBuf>,
 }
 
-/// Run `scenario` and write its outputs into `dir` (created if missing). `extra` recorders
-/// (a progress bar) are fed too. Plots are drawn unless `plots` is false; a failed run's
-/// plots are marked incomplete.
+/// Make `dir` a usable, empty-of-our-outputs folder: created if missing, refused if it is a
+/// file or cannot be written; the outputs of an earlier run removed.
+pub fn prepare_dir(dir: &Path) -> Result<(), SimError> {
+    let refuse = |reason: String| SimError::OutDir {
+        path: dir.display().to_string(),
+        reason,
+    };
+    if dir.exists() && !dir.is_dir() {
+        return Err(refuse("exists and is not a folder".into()));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| refuse(e.to_string()))?;
+    for name in OUTPUT_FILES {
+        let p = dir.join(name);
+        if p.exists() {
+            std::fs::remove_file(&p).map_err(|e| refuse(format!("cannot remove {name}: {e}")))?;
+        }
+    }
+    let plots = dir.join("plots");
+    if plots.is_dir() {
+        std::fs::remove_dir_all(&plots)
+            .map_err(|e| refuse(format!("cannot remove plots/: {e}")))?;
+    }
+    Ok(())
+}
+
+/// Write `text` to `path` atomically: a temporary name in the same folder, then a rename.
+fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
+    let tmp = path.with_extension("json.partial");
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(text.as_bytes())?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", path.display())))
+}
+
+fn write_summary(dir: &Path, summary: &Summary) -> std::io::Result<()> {
+    let mut text = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
+    text.push('\n');
+    write_atomic(&dir.join("summary.json"), &text)
+}
+
+/// Run `scenario` and write its outputs into `dir` (created if missing; see the module docs
+/// for what a folder can hold). `extra` observers (a progress bar) are fed too. Plots are
+/// drawn unless `plots` is false; a failed run's plots are marked incomplete.
 pub fn run_to_dir(
     scenario: &Scenario,
     dir: &Path,
     plots: bool,
     extra: &mut [&mut dyn Observer],
 ) -> Result<RunFiles, SimError> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
+    prepare_dir(dir)?;
+    let marker = serde_json::json!({
+        "scenario": scenario.name,
+        "complete": false,
+        "status": "running",
+    });
+    write_atomic(&dir.join("summary.json"), &format!("{marker:#}\n"))?;
     let mut trace = TraceCsv::create(&dir.join("trace.csv"))?;
     let mut events = EventsCsv::create(&dir.join("events.csv"))?;
-    let mut summary_json = SummaryJson::new(&dir.join("summary.json"));
     let mut memory = Memory::default();
-    let summary = {
-        let mut recorders: Vec<&mut dyn Observer> =
-            vec![&mut trace, &mut events, &mut summary_json];
+    let result = {
+        let mut observers: Vec<&mut dyn Observer> = vec![&mut trace, &mut events];
         if plots {
-            recorders.push(&mut memory);
+            observers.push(&mut memory);
         }
         for r in extra.iter_mut() {
-            recorders.push(&mut **r);
+            observers.push(&mut **r);
         }
-        run(scenario, &mut recorders)?
+        run(scenario, &mut observers)
+    };
+    let mut summary = match result {
+        Ok(s) => s,
+        Err(e) => {
+            // The marker says incomplete; say why, if the disk still lets us.
+            let failed = serde_json::json!({
+                "scenario": scenario.name,
+                "complete": false,
+                "status": "failed",
+                "failure": e.to_string(),
+            });
+            let _ = write_atomic(&dir.join("summary.json"), &format!("{failed:#}\n"));
+            return Err(e);
+        }
     };
     let mut written = Vec::new();
     if plots {
@@ -64,9 +138,19 @@ pub fn run_to_dir(
             atmosphere_pressure_pa: scenario.ambient.pressure_pa,
             complete: summary.complete,
         };
-        written = write_plots(&input, &dir.join("plots"))
-            .map_err(|e| SimError::Io(std::io::Error::other(e.to_string())))?;
+        match write_plots(&input, &dir.join("plots")) {
+            Ok(w) => written = w,
+            Err(e) => {
+                summary.complete = false;
+                summary.failure = Some(format!("writing plots: {e}"));
+                write_summary(dir, &summary)?;
+                return Err(SimError::Io(std::io::Error::other(format!(
+                    "writing plots: {e}"
+                ))));
+            }
+        }
     }
+    write_summary(dir, &summary)?;
     Ok(RunFiles {
         summary,
         plots: written,

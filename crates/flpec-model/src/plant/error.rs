@@ -24,6 +24,14 @@ pub enum PlantError {
         /// What, in words.
         what: String,
     },
+    /// The run's budget ([`super::Budget`]) is spent.
+    #[error("at t = {t_s:.9} s: stopped: {what}")]
+    Budget {
+        /// When \[s\].
+        t_s: f64,
+        /// Which limit, with its value.
+        what: String,
+    },
     /// [`super::Plant::advance_to`] was asked for a time before the plant's, or past its
     /// horizon, or not finite.
     #[error("cannot advance to t = {to_s:e} s: the plant is at t = {t_s:e} s with horizon {horizon_s:e} s")]

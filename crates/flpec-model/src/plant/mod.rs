@@ -86,6 +86,25 @@ pub struct PlantStats {
     pub command_restarts: u64,
 }
 
+/// Limits that stop a plant that would otherwise run for ever (a stiff design taking tiny
+/// steps, a step bound far below the run's length). Checked after every accepted step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Budget {
+    /// Accepted steps at most. Default: unlimited.
+    pub max_steps: u64,
+    /// Wall time \[s\] since [`Plant::set_budget`] at most. Default: unlimited.
+    pub max_wall_s: f64,
+}
+
+impl Default for Budget {
+    fn default() -> Self {
+        Budget {
+            max_steps: u64::MAX,
+            max_wall_s: f64::INFINITY,
+        }
+    }
+}
+
 /// The engine, its integrator and its state, advanced from outside (see the module docs).
 pub struct Plant {
     engine: Engine,
@@ -112,6 +131,8 @@ pub struct Plant {
     ignition_fault: bool,
     fuel_energy_j: f64,
     command_restarts: u64,
+    budget: Budget,
+    started: std::time::Instant,
     events: Vec<PlantEvent>,
     fired: Vec<usize>,
     scratch: Vec<f64>,
@@ -170,6 +191,8 @@ impl Plant {
             ignition_fault: false,
             fuel_energy_j: 0.0,
             command_restarts: 0,
+            budget: Budget::default(),
+            started: std::time::Instant::now(),
             events: Vec::with_capacity(64),
             fired: Vec::new(),
             scratch: vec![0.0; n],
@@ -191,6 +214,47 @@ impl Plant {
     /// several times cheaper).
     pub fn set_land_on_targets(&mut self, land: bool) {
         self.land_on_targets = land;
+    }
+
+    /// Stop with [`PlantError::Budget`] once `budget` is spent (the wall clock starts now).
+    pub fn set_budget(&mut self, budget: Budget) {
+        self.budget = budget;
+        self.started = std::time::Instant::now();
+    }
+
+    /// One integrator step, within the budget.
+    fn take_step(&mut self, stop_s: f64) -> Result<(), PlantError> {
+        if stop_s.is_finite() {
+            self.solver
+                .set_stop_time(stop_s)
+                .map_err(PlantError::Solver)?;
+        }
+        let outcome = self.solver.step(&self.engine).map_err(PlantError::Solver)?;
+        self.step_reported = false;
+        self.event_pending = outcome == StepOutcome::Event;
+        let steps = self.solver.stats().steps;
+        if steps > self.budget.max_steps {
+            return Err(PlantError::Budget {
+                t_s: self.solver.t(),
+                what: format!(
+                    "{steps} steps, more than simulation.max_steps = {}",
+                    self.budget.max_steps
+                ),
+            });
+        }
+        if steps.is_multiple_of(256) && self.budget.max_wall_s.is_finite() {
+            let wall = self.started.elapsed().as_secs_f64();
+            if wall > self.budget.max_wall_s {
+                return Err(PlantError::Budget {
+                    t_s: self.solver.t(),
+                    what: format!(
+                        "{wall:.1} s of wall time, more than simulation.max_wall_s = {} s",
+                        self.budget.max_wall_s
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// While set, sparks do not ignite ([`Ignition::Misfired`]): a fault of the ignition.
@@ -225,14 +289,7 @@ impl Plant {
             } else {
                 self.horizon_s
             };
-            if stop.is_finite() {
-                self.solver
-                    .set_stop_time(stop)
-                    .map_err(PlantError::Solver)?;
-            }
-            let outcome = self.solver.step(&self.engine).map_err(PlantError::Solver)?;
-            self.step_reported = false;
-            self.event_pending = outcome == StepOutcome::Event;
+            self.take_step(stop)?;
         }
         self.scan_check_valves(t_s)?;
         self.t_s = t_s;
@@ -264,14 +321,7 @@ impl Plant {
             } else {
                 self.horizon_s
             };
-            if stop.is_finite() {
-                self.solver
-                    .set_stop_time(stop)
-                    .map_err(PlantError::Solver)?;
-            }
-            let outcome = self.solver.step(&self.engine).map_err(PlantError::Solver)?;
-            self.step_reported = false;
-            self.event_pending = outcome == StepOutcome::Event;
+            self.take_step(stop)?;
         }
         let t = self.solver.t().min(t_max_s);
         self.advance_to(t)?;

@@ -10,7 +10,8 @@ use crate::summary::Summary;
 
 /// Writes `trace.csv`: `t_s` then one column per quantity, units in the headers. Numbers are
 /// written with the shortest representation that round-trips (ryu), so equal runs give
-/// byte-identical files.
+/// byte-identical files. A sensor sample that is missing (`pp_sensor_pa` during a
+/// `[faults]` dropout) is an empty field; no other value can be missing.
 ///
 /// Formatting and writing run on a thread of their own, fed in batches of rows, so that on a
 /// machine with two cores the trace costs the simulation almost nothing; the rows arrive in
@@ -79,11 +80,11 @@ fn write_trace(
                 if i > 0 {
                     line.push(',');
                 }
-                line.push_str(if v.is_finite() {
-                    number.format_finite(*v)
-                } else {
-                    "nan"
-                });
+                // Only a missing sensor sample is not finite (the run loop refuses any other
+                // non-finite value): it is an empty field.
+                if v.is_finite() {
+                    line.push_str(number.format_finite(*v));
+                }
             }
             line.push('\n');
             out.write_all(line.as_bytes())?;

@@ -19,6 +19,14 @@ pub enum SimError {
     /// An observer failed to write.
     #[error("writing outputs: {0}")]
     Io(#[from] std::io::Error),
+    /// The output folder cannot be used (a usage error, as bad input).
+    #[error("--out {path}: {reason}")]
+    OutDir {
+        /// The folder.
+        path: String,
+        /// Why not.
+        reason: String,
+    },
 }
 
 impl From<PlantError> for SimError {
@@ -36,7 +44,15 @@ pub(crate) enum Failure {
     /// The plant could not advance.
     #[error("{0}")]
     Plant(#[from] PlantError),
-    /// An observer failed to write.
-    #[error("writing outputs: {0}")]
+    /// An observer failed to write, or stopped the run ([`std::io::ErrorKind::Interrupted`]).
+    #[error("{}", io_message(.0))]
     Io(#[from] std::io::Error),
+}
+
+fn io_message(e: &std::io::Error) -> String {
+    if e.kind() == std::io::ErrorKind::Interrupted {
+        format!("stopped: {e}")
+    } else {
+        format!("writing outputs: {e}")
+    }
 }

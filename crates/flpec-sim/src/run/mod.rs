@@ -78,6 +78,10 @@ pub fn plant_for(scenario: &Scenario) -> Result<Plant, SimError> {
     let mut plant = Plant::new(scenario.plant(), scenario.kind.configuration(), options)?;
     plant.set_horizon(s.t_end_s)?;
     plant.set_land_on_targets(s.land_on_samples);
+    plant.set_budget(flpec_model::plant::Budget {
+        max_steps: s.max_steps,
+        max_wall_s: s.max_wall_s,
+    });
     Ok(plant)
 }
 
@@ -428,6 +432,13 @@ impl RunLoop<'_, '_, '_> {
     /// A trace row at `t`, as a [`RunEvent::Row`] or (`probe`) a [`RunEvent::Probe`].
     fn output_row(&mut self, t: f64, probe: bool) -> Result<(), Failure> {
         self.plant.outputs(&mut self.outputs)?;
+        if let Some(i) = self.outputs.iter().position(|v| !v.is_finite()) {
+            let name = self.plant.engine().output_names()[i];
+            return Err(Failure::Plant(flpec_model::PlantError::NonPhysical {
+                t_s: t,
+                what: format!("{name} = {} (not finite)", self.outputs[i]),
+            }));
+        }
         self.row.clear();
         self.row.push(t);
         self.row.extend_from_slice(&self.outputs);

@@ -112,6 +112,10 @@ pub struct Scenario {
     /// `[faults]`
     #[serde(default)]
     pub faults: Faults,
+    /// The sections the file and the `--set` flags gave (for the warnings about sections a
+    /// scenario's kind or controller ignores); not part of the file format.
+    #[serde(skip)]
+    pub sections_given: Vec<String>,
 }
 
 impl Scenario {
@@ -155,7 +159,12 @@ impl Scenario {
                 })
                 .map_or(origin.to_string(), |(_, f)| format!("--set {f}"))
         };
-        let scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table))
+        let sections_given: Vec<String> = table
+            .iter()
+            .filter(|(_, v)| v.is_table())
+            .map(|(k, _)| k.clone())
+            .collect();
+        let mut scenario: Scenario = serde_path_to_error::deserialize(toml::Value::Table(table))
             .map_err(|e| {
                 let key = e.path().to_string();
                 let message = one_line(&e.inner().to_string());
@@ -166,6 +175,7 @@ impl Scenario {
                     message,
                 }
             })?;
+        scenario.sections_given = sections_given;
         scenario.validate().map_err(|e| match e {
             ScenarioError::Range {
                 key,
@@ -181,6 +191,57 @@ impl Scenario {
             other => other,
         })?;
         Ok(scenario)
+    }
+
+    /// A scenario of `kind` with every default (no file): what a scenario's values are
+    /// compared with.
+    pub fn default_for(kind: Kind) -> Scenario {
+        Scenario {
+            name: String::new(),
+            description: String::new(),
+            kind,
+            simulation: Default::default(),
+            schedule: Default::default(),
+            ambient: Default::default(),
+            supply: Default::default(),
+            gas: Default::default(),
+            combustion_chamber: Default::default(),
+            injector: Default::default(),
+            breathe_in: Default::default(),
+            combustion: Default::default(),
+            combustion_valve: Default::default(),
+            exhaust_valve: Default::default(),
+            piston: Default::default(),
+            pump: Default::default(),
+            flow: Default::default(),
+            sensors: Default::default(),
+            controller: Default::default(),
+            faults: Default::default(),
+            sections_given: Vec::new(),
+        }
+    }
+
+    /// The name made safe as a folder name: letters, digits, `-`, `_` and `.` kept, anything
+    /// else `_`, no leading `.`; `"scenario"` if nothing is left. `out/<this>` is the default
+    /// output folder, so a name can never point outside `out/`.
+    pub fn file_name(&self) -> String {
+        let s: String = self
+            .name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let s = s.trim_start_matches('.');
+        if s.is_empty() {
+            "scenario".into()
+        } else {
+            s.into()
+        }
     }
 
     /// The fully resolved scenario as TOML (valid as a scenario file).

@@ -64,6 +64,11 @@ pub struct SimulationSettings {
     /// integrator's dense output. Default `false`: dense output is as accurate (it is of the
     /// method's order) and the benchmark shows it several times cheaper.
     pub land_on_samples: bool,
+    /// Accepted integration steps at most: a run that needs more stops with exit 1, naming
+    /// the time reached. Default 5e6 (the closed loop takes about 8e3 per simulated second).
+    pub max_steps: u64,
+    /// Wall time \[s\] at most: a run that takes longer stops with exit 1. Default 600.
+    pub max_wall_s: f64,
 }
 
 impl Default for SimulationSettings {
@@ -77,6 +82,8 @@ impl Default for SimulationSettings {
             max_step_s: 0.0,
             min_step_s: 0.0,
             land_on_samples: false,
+            max_steps: 5_000_000,
+            max_wall_s: 600.0,
         }
     }
 }

@@ -32,9 +32,109 @@ fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
     )
 }
 
+/// The plant's sections, whose values must lie within [`PLAUSIBLE_FACTOR`] of the default.
+const PLANT_SECTIONS: [&str; 12] = [
+    "ambient",
+    "supply",
+    "gas",
+    "combustion_chamber",
+    "injector",
+    "breathe_in",
+    "combustion",
+    "combustion_valve",
+    "exhaust_valve",
+    "piston",
+    "pump",
+    "flow",
+];
+
+/// A plant parameter with a positive default must lie within this factor of it either way:
+/// three orders of magnitude covers every device of this kind that could be built (a piston
+/// of 0.5 g to 500 kg, a chamber of 0.07 cm^3 to 70 l), and refuses the values that would
+/// only fail later inside the integrator (`piston.mass_kg = 1e308`).
+pub const PLAUSIBLE_FACTOR: f64 = 1e3;
+
+/// Tighter physical ranges where the factor rule is too loose: (key suffix, low, high, unit).
+const PHYSICAL: [(&str, f64, f64, &str); 4] = [
+    ("gas.gamma_", 1.01, 1.7, "(a ratio of specific heats)"),
+    ("temperature_k", 150.0, 3000.0, "K"),
+    ("ambient.pressure_pa", 1e4, 2e5, "Pa"),
+    ("supply.pressure_pa", 1e4, 1e8, "Pa"),
+];
+
+/// Every numeric leaf of a TOML table, by dotted key.
+fn leaves(prefix: &str, v: &toml::Value, out: &mut Vec<(String, f64)>) {
+    match v {
+        toml::Value::Table(t) => {
+            for (k, v) in t {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                leaves(&key, v, out);
+            }
+        }
+        toml::Value::Float(f) => out.push((prefix.to_string(), *f)),
+        toml::Value::Integer(i) => out.push((prefix.to_string(), *i as f64)),
+        _ => {}
+    }
+}
+
 impl Scenario {
+    /// The plant's parameters within the orders of magnitude a real device could have
+    /// ([`PLAUSIBLE_FACTOR`] of the default, or the physical range of [`PHYSICAL`]).
+    fn validate_plausible(&self) -> Result<(), ScenarioError> {
+        let (Ok(given), Ok(default)) = (
+            toml::Value::try_from(self),
+            toml::Value::try_from(Scenario::default_for(self.kind)),
+        ) else {
+            return Ok(()); // serialising our own structs cannot fail
+        };
+        let (mut g, mut d) = (Vec::new(), Vec::new());
+        for sec in PLANT_SECTIONS {
+            if let (Some(a), Some(b)) = (given.get(sec), default.get(sec)) {
+                leaves(sec, a, &mut g);
+                leaves(sec, b, &mut d);
+            }
+        }
+        for (key, v) in g {
+            if let Some((_, lo, hi, unit)) = PHYSICAL
+                .iter()
+                .find(|(k, ..)| key.ends_with(k) || key.starts_with(k))
+            {
+                require(
+                    v.is_finite() && (*lo..=*hi).contains(&v),
+                    &key,
+                    v,
+                    format!("[{}, {}] {unit}", compact(*lo), compact(*hi)),
+                )?;
+                continue;
+            }
+            let Some(&(_, dv)) = d.iter().find(|(k, _)| *k == key) else {
+                continue;
+            };
+            if dv > 0.0 && v > 0.0 {
+                let (lo, hi) = (dv / PLAUSIBLE_FACTOR, dv * PLAUSIBLE_FACTOR);
+                require(
+                    (lo..=hi).contains(&v),
+                    &key,
+                    v,
+                    format!(
+                        "[{}, {}] (1000x either side of the default {}: a device that could be built)",
+                        compact(lo),
+                        compact(hi),
+                        compact(dv)
+                    ),
+                )?;
+            }
+        }
+        Ok(())
+    }
+
     /// Validate every value once; the error names the key, the value and the allowed range.
     pub fn validate(&self) -> Result<(), ScenarioError> {
+        self.validate_plausible()?;
         self.plant().validate().map_err(|e| match e {
             flpec_model::ModelError::InvalidParameter {
                 key,
@@ -55,17 +155,19 @@ impl Scenario {
     fn validate_simulation(&self) -> Result<(), ScenarioError> {
         let s = &self.simulation;
         require(
-            s.t_end_s.is_finite() && s.t_end_s > 0.0,
+            s.t_end_s.is_finite() && s.t_end_s > 0.0 && s.t_end_s <= 1e4,
             "simulation.t_end_s",
             s.t_end_s,
-            "> 0 and finite",
+            "(0, 1e4] s",
         )?;
         within("simulation.rtol", s.rtol, 1e-13, 0.1)?;
+        within("simulation.atol", s.atol, 1e-14, 1.0)?;
+        require(s.max_steps >= 1, "simulation.max_steps", 0.0, ">= 1")?;
         require(
-            s.atol.is_finite() && s.atol > 0.0 && s.atol <= 1.0,
-            "simulation.atol",
-            s.atol,
-            "(0, 1]",
+            s.max_wall_s.is_finite() && s.max_wall_s > 0.0,
+            "simulation.max_wall_s",
+            s.max_wall_s,
+            "> 0 and finite",
         )?;
         require(
             s.output_interval_s.is_finite() && s.output_interval_s > 0.0,
@@ -86,12 +188,27 @@ impl Scenario {
             ">= 0 (0 = unbounded)",
         )?;
         require(
+            s.max_step_s == 0.0 || s.max_step_s >= s.t_end_s * 1e-8,
+            "simulation.max_step_s",
+            s.max_step_s,
+            format!(
+                "0 (unbounded) or >= t_end_s / 1e8 = {} s",
+                compact(s.t_end_s * 1e-8)
+            ),
+        )?;
+        require(
             s.min_step_s.is_finite()
                 && s.min_step_s >= 0.0
                 && (s.max_step_s == 0.0 || s.min_step_s < s.max_step_s),
             "simulation.min_step_s",
             s.min_step_s,
             ">= 0 and below simulation.max_step_s",
+        )?;
+        require(
+            s.min_step_s < 1e-3 * s.t_end_s,
+            "simulation.min_step_s",
+            s.min_step_s,
+            format!("below t_end_s / 1000 = {} s", compact(1e-3 * s.t_end_s)),
         )?;
         self.method()?;
         Ok(())
@@ -115,7 +232,12 @@ impl Scenario {
             ("sensors.pump_noise_std_pa", n.pump_noise_std_pa),
             ("sensors.chamber_noise_std_pa", n.chamber_noise_std_pa),
         ] {
-            require(v.is_finite() && v >= 0.0, key, v, ">= 0 and finite")?;
+            require(
+                v.is_finite() && (0.0..=1e6).contains(&v),
+                key,
+                v,
+                "[0, 1e6] Pa",
+            )?;
         }
         let nyquist = 0.5 * n.sample_rate_hz;
         require(

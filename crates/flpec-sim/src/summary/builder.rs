@@ -54,6 +54,14 @@ pub struct SummaryBuilder {
     cycles: Vec<CycleSummary>,
     /// The controller reports cycles (`summary.json` lists `cycles`).
     cyclic: bool,
+    /// Warnings known from the scenario alone (ignored sections).
+    scenario_warnings: Vec<String>,
+    /// The assembly has a combustion valve / a pump.
+    has_valve: bool,
+    has_pump: bool,
+    valve_lift_offs: u32,
+    /// The piston's last mode change: time and whether it came to rest on `V_e,max`.
+    piston_last: Option<(f64, bool)>,
 }
 
 impl SummaryBuilder {
@@ -71,6 +79,11 @@ impl SummaryBuilder {
             sparks: Vec::new(),
             cycles: Vec::new(),
             cyclic: scenario.controller_type() == crate::scenario::ControllerType::Iterative,
+            scenario_warnings: ignored_sections(scenario),
+            has_valve: scenario.kind != crate::scenario::Kind::Injection,
+            has_pump: scenario.kind == crate::scenario::Kind::ClosedLoop,
+            valve_lift_offs: 0,
+            piston_last: None,
         }
     }
 
@@ -112,10 +125,19 @@ impl SummaryBuilder {
             }
             PlantEvent::Transition {
                 t_s,
+                part: Part::Piston,
+                to,
+                ..
+            } => self.piston_last = Some((t_s, to == flpec_model::mechanics::Contact::Upper)),
+            PlantEvent::Transition {
+                t_s,
                 part: Part::CombustionValve,
                 kind,
                 ..
             } => {
+                if kind == TransitionKind::LiftOff {
+                    self.valve_lift_offs += 1;
+                }
                 if let Some(mark) = self.sparks.last_mut() {
                     let c = &mut mark.combustion;
                     match kind {
@@ -218,7 +240,9 @@ impl SummaryBuilder {
                 0.0
             },
         };
+        let warnings = self.warnings(&combustion, cycles.as_deref(), &end, pumped);
         Summary {
+            warnings,
             scenario: self.scenario,
             kind: self.kind.into(),
             complete: end.failure.is_none(),
@@ -245,6 +269,118 @@ impl SummaryBuilder {
             performance,
         }
     }
+}
+
+impl SummaryBuilder {
+    /// The diagnostics of a finished run (see [`Summary::warnings`]).
+    fn warnings(
+        &self,
+        combustion: &[CombustionSummary],
+        cycles: Option<&[CycleSummary]>,
+        end: &RunEnd,
+        pumped_kg: f64,
+    ) -> Vec<String> {
+        let mut w = self.scenario_warnings.clone();
+        let fired = combustion.len();
+        if self.has_valve && fired > 0 && self.valve_lift_offs == 0 {
+            w.push(format!(
+                "the combustion valve never lifted in {fired} combustions: the combustion cannot \
+                 open it against its latch (combustion.*, combustion_valve.latch_force_n)"
+            ));
+        }
+        if self.has_pump && fired > 0 && pumped_kg == 0.0 {
+            w.push(format!(
+                "the engine never pumped: no air reached the reservoir in {fired} combustions \
+                 (supply.pressure_pa against the stroke's P_p)"
+            ));
+        }
+        if let Some((t, true)) = self.piston_last {
+            if self.has_pump && end.t_reached_s - t > 0.2 * end.t_reached_s {
+                w.push(format!(
+                    "the piston stalled: parked at V_e,max from t = {t:.4} s to the end"
+                ));
+            }
+        }
+        if let Some(c) = cycles {
+            let done: Vec<&CycleSummary> = c.iter().filter(|c| c.period_s.is_some()).collect();
+            if done.len() >= 3 && done.iter().all(|c| c.recovery.is_some()) {
+                w.push(format!(
+                    "every one of {} completed cycles ended on a controller timeout",
+                    done.len()
+                ));
+            }
+        }
+        let (m, e) = (end.balance.mass.relative, end.balance.energy.relative);
+        if m > MASS_BAR {
+            w.push(format!(
+                "mass balance not closed: relative residual {m:.1e} (bar {MASS_BAR:e}); tighten simulation.rtol"
+            ));
+        }
+        if e > ENERGY_BAR {
+            w.push(format!(
+                "first-law balance not closed: relative residual {e:.1e} (bar {ENERGY_BAR:e}); tighten simulation.rtol"
+            ));
+        }
+        w
+    }
+}
+
+/// The bars above which a balance residual is reported as a warning: round-off for the mass
+/// (a linear invariant of the integration), the integration's accuracy for the energy.
+pub const MASS_BAR: f64 = 1e-9;
+/// See [`MASS_BAR`].
+pub const ENERGY_BAR: f64 = 1e-5;
+
+/// Sections given that the scenario's kind or controller does not read.
+fn ignored_sections(s: &Scenario) -> Vec<String> {
+    use crate::scenario::{ControllerType, Kind};
+    let given = |name: &str| s.sections_given.iter().any(|g| g == name);
+    let mut w = Vec::new();
+    let mut ignored = |section: &str, why: &str| {
+        if given(section) {
+            w.push(format!("[{section}] is ignored: {why}"));
+        }
+    };
+    match s.controller_type() {
+        ControllerType::Iterative => ignored("schedule", "the iterative controller runs"),
+        ControllerType::Schedule => {}
+    }
+    match s.kind {
+        Kind::Injection => {
+            for sec in [
+                "combustion_valve",
+                "exhaust_valve",
+                "piston",
+                "pump",
+                "faults",
+            ] {
+                ignored(
+                    sec,
+                    "kind = \"injection\" assembles the combustion chamber alone",
+                );
+            }
+        }
+        Kind::OpenCombustion => {
+            for sec in ["exhaust_valve", "piston", "pump"] {
+                ignored(
+                    sec,
+                    "kind = \"open-combustion\" has no expansion chamber or pump",
+                );
+            }
+        }
+        Kind::ClosedLoop => {}
+    }
+    if s.controller_type() == ControllerType::Schedule && given("controller") {
+        let only_type = s.controller
+            == crate::scenario::ControllerSettings {
+                law: s.controller.law,
+                ..Default::default()
+            };
+        if !only_type {
+            w.push("[controller] settings are ignored: the open-loop schedule runs".into());
+        }
+    }
+    w
 }
 
 impl Observer for SummaryBuilder {

@@ -140,4 +140,9 @@ pub struct Summary {
     pub pumped_mass_kg: f64,
     /// Delivered air against fuel burned.
     pub performance: Performance,
+    /// What a reader should know before trusting or using this run: a design that does not
+    /// work (the combustion valve never lifted, the engine never pumped, the piston stalled,
+    /// every cycle ended on a timeout), a balance above its bar, a section the scenario
+    /// ignores. Empty when there is nothing to say.
+    pub warnings: Vec<String>,
 }
