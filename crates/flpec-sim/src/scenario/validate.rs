@@ -188,12 +188,12 @@ impl Scenario {
             ">= 0 (0 = unbounded)",
         )?;
         require(
-            s.max_step_s == 0.0 || s.max_step_s >= s.t_end_s * 1e-8,
+            s.max_step_s == 0.0 || s.max_step_s >= s.t_end_s * 1e-6,
             "simulation.max_step_s",
             s.max_step_s,
             format!(
-                "0 (unbounded) or >= t_end_s / 1e8 = {} s",
-                compact(s.t_end_s * 1e-8)
+                "0 (unbounded) or >= t_end_s / 1e6 = {} s",
+                compact(s.t_end_s * 1e-6)
             ),
         )?;
         require(

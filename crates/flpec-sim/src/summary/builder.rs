@@ -282,6 +282,8 @@ impl SummaryBuilder {
     ) -> Vec<String> {
         let mut w = self.scenario_warnings.clone();
         let fired = combustion.len();
+        // What a design does is judged on a run that finished.
+        let fired = if end.failure.is_none() { fired } else { 0 };
         if self.has_valve && fired > 0 && self.valve_lift_offs == 0 {
             w.push(format!(
                 "the combustion valve never lifted in {fired} combustions: the combustion cannot \
@@ -295,7 +297,8 @@ impl SummaryBuilder {
             ));
         }
         if let Some((t, true)) = self.piston_last {
-            if self.has_pump && end.t_reached_s - t > 0.2 * end.t_reached_s {
+            if self.has_pump && end.failure.is_none() && end.t_reached_s - t > 0.2 * end.t_reached_s
+            {
                 w.push(format!(
                     "the piston stalled: parked at V_e,max from t = {t:.4} s to the end"
                 ));
@@ -303,7 +306,8 @@ impl SummaryBuilder {
         }
         if let Some(c) = cycles {
             let done: Vec<&CycleSummary> = c.iter().filter(|c| c.period_s.is_some()).collect();
-            if done.len() >= 3 && done.iter().all(|c| c.recovery.is_some()) {
+            if end.failure.is_none() && done.len() >= 3 && done.iter().all(|c| c.recovery.is_some())
+            {
                 w.push(format!(
                     "every one of {} completed cycles ended on a controller timeout",
                     done.len()
