@@ -8,7 +8,10 @@
 //!
 //! Two methods ([`Method`]): Dormand-Prince 5(4) ([`Method::DormandPrince5`], explicit, for
 //! non-stiff problems) and Rodas4 ([`Method::Rodas4`], L-stable linearly implicit Rosenbrock,
-//! for stiff ones), with the same event machinery and the same API.
+//! for stiff ones), with the same event machinery and the same API. Rodas4 uses the system's
+//! Jacobian, analytic or by finite differences ([`System::jacobian`] documents the increment,
+//! its error and the check of its rounding); [`test_set`] has the standard stiff problems'
+//! table of digits and cost.
 //!
 //! # Event semantics
 //!
@@ -90,6 +93,7 @@ mod options;
 mod solver;
 mod system;
 mod tableau;
+pub mod test_set;
 
 pub use error::{OdeError, RejectionCause};
 pub use options::{Method, Options};

@@ -8,7 +8,11 @@ pub enum Method {
     /// Dormand-Prince 5(4) (Hairer, Norsett & Wanner I, II.5, Table 5.2): explicit, 7 stages
     /// with FSAL (6 right-hand sides per step), 4th-order dense output, PI step-size control
     /// (ibid. II.4). Cheap per step; its step is bounded by stability (`|h lambda| <~ 3.3`),
-    /// so it is the wrong choice when fast, uninteresting modes are present.
+    /// so it is the wrong choice when fast, uninteresting modes are present: on the test
+    /// set's stiff problems ([`crate::test_set`]) it takes about 10,400 to 11,900 steps on
+    /// HIRES at any rtol from 1e-4 to 1e-8 (Rodas4: 90 to 2100) and 1.16 million on VDPOL
+    /// (eps = 1e-6), and ROBER (to t = 1e11) and POLLU are out of its reach. It is correct
+    /// where it finishes.
     DormandPrince5,
     /// Rodas4 (Hairer & Wanner II, VI.4, the coefficients of `rodas.f`): a stiffly accurate,
     /// L-stable linearly implicit Rosenbrock method of order 4 with an embedded order-3 error

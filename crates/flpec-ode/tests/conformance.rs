@@ -1,8 +1,12 @@
 //! The conformance suite: every method runs every reference problem. Each assertion compares
 //! against an exact solution, a published reference, or a property of the event semantics
-//! documented in the crate root.
+//! documented in the crate root. The standard stiff problems of the Test Set for IVP Solvers
+//! (HIRES, VDPOL, ROBER, POLLU), with analytic and finite-difference Jacobians, are in
+//! `conformance/test_set.rs`.
 
 mod common;
+#[path = "conformance/test_set.rs"]
+mod test_set;
 
 use common::*;
 use flpec_ode::{
@@ -492,6 +496,8 @@ fn statistics_snapshot() {
             jacobian_evaluations: 0,
             lu_factorisations: 0,
             events: 0,
+            jacobian_columns_widened: 0,
+            jacobian_columns_round_off: 0,
         },
         Stats {
             steps: 95,
@@ -500,6 +506,8 @@ fn statistics_snapshot() {
             jacobian_evaluations: 95,
             lu_factorisations: 98,
             events: 0,
+            jacobian_columns_widened: 0,
+            jacobian_columns_round_off: 0,
         },
     ];
     for (method, expected) in Method::ALL.into_iter().zip(expect) {

@@ -119,6 +119,48 @@ impl<S: System> System for WithQuadratures<'_, S> {
         }
         Ok(())
     }
+    /// The inner system's analytic Jacobian, if it gives one, with the quadratures' rows.
+    fn jacobian(&self, t: f64, y: &[f64], jac: &mut [f64]) -> Option<Result<(), NonPhysical>> {
+        let (n, m) = (self.slots.len(), self.inner_at.len());
+        let mut buf = self.y_in.borrow_mut();
+        let (yi, _) = &mut *buf;
+        for (k, &p) in self.inner_at.iter().enumerate() {
+            yi[k] = y[p];
+        }
+        let mut inner = vec![0.0; m * m];
+        if let Err(e) = self.inner.jacobian(t, yi, &mut inner)? {
+            return Some(Err(e));
+        }
+        let last = m - 1;
+        jac.fill(0.0);
+        for (p, s) in self.slots.iter().enumerate() {
+            // Row p: d(dydt[p]) / d(inner state k), at column inner_at[k].
+            for k in 0..m {
+                jac[p * n + self.inner_at[k]] = match *s {
+                    Slot::Inner(i) => inner[i * m + k],
+                    Slot::Quad(q) => match q % 3 {
+                        0 => {
+                            if k == 0 {
+                                2.0 * yi[0]
+                            } else {
+                                0.0
+                            }
+                        }
+                        1 => {
+                            let a = if k == 1 % m { yi[last] } else { 0.0 };
+                            let b = if k == last { yi[1 % m] } else { 0.0 };
+                            (q as f64) * (a + b) - inner[k]
+                        }
+                        _ => {
+                            let a = if k == 0 { yi[0].cos() } else { 0.0 };
+                            a + if k == q % m { 1.0 } else { 0.0 }
+                        }
+                    },
+                };
+            }
+        }
+        Some(Ok(()))
+    }
     fn is_autonomous(&self) -> bool {
         self.inner.is_autonomous()
     }
@@ -134,14 +176,35 @@ fn run<S: System>(sys: &S, y0: &[f64], t_end: f64, o: Options) -> (Vec<f64>, flp
     (s.y().to_vec(), s.stats())
 }
 
-fn assert_same(a: &[f64], b: &[f64], what: &str) {
+/// The two runs agree to `bound`, relative, state by state.
+fn assert_same_within(a: &[f64], b: &[f64], bound: f64, what: &str) {
     for (i, (x, y)) in a.iter().zip(b).enumerate() {
         let rel = (x - y).abs() / x.abs().max(y.abs()).max(1e-300);
         assert!(
-            rel < 1e-12 || (x - y).abs() < 1e-300,
+            rel < bound || (x - y).abs() < 1e-300,
             "{what}: state {i}: {x:e} vs {y:e} (relative {rel:e})"
         );
     }
+}
+
+/// With an analytic Jacobian the block solve and the full solve agree to round-off.
+fn assert_same(a: &[f64], b: &[f64], what: &str) {
+    assert_same_within(a, b, 1e-12, what);
+}
+
+/// With finite-difference Jacobians the two runs agree to the rounding of those Jacobians:
+/// after the first step their states differ in the last bits, so their difference quotients
+/// differ by their rounding, and a Rosenbrock solution carries its Jacobian's errors. That
+/// rounding is about `eps F_i / delta_j` per entry, `F_i` the size of the terms that `f_i`
+/// sums (Robertson's `y2' = 0.04 y1 - 1e4 y2 y3 - 3e7 y2^2` cancels terms of 0.03 to near 0).
+/// With the former increment `sqrt(eps) max(|y_j|, 1)` the runs agreed to 3e-13..5e-13, its
+/// truncation error (0.45 in `df3/dy2` late in ROBER) being the same in both; with the
+/// increment that follows the state, `sqrt(eps) max(|y_j|, h |f_j|, atol_j)`, near the optimum
+/// for `y2` (`delta* = sqrt(eps 0.03 / 3e7) ~ 5e-13`), measured 2.3e-11 (appended), 8.7e-11
+/// (interleaved) and 3.0e-12 (forced decay), all below 1e-4 of the tolerance. The block solve
+/// itself is checked to 1e-12 by `quadratures_with_an_analytic_jacobian_give_the_full_solve`.
+fn assert_same_fd(a: &[f64], b: &[f64], what: &str) {
+    assert_same_within(a, b, 1e-9, what);
 }
 
 #[test]
@@ -162,7 +225,7 @@ fn quadratures_give_the_full_solve_solution_with_fewer_right_hand_sides() {
         let y0 = full.initial_state(&[1.0, 0.0, 0.0]);
         let (y_full, s_full) = run(&full, &y0, 40.0, o.clone());
         let (y_fast, s_fast) = run(&fast, &y0, 40.0, o.clone());
-        assert_same(&y_full, &y_fast, layout);
+        assert_same_fd(&y_full, &y_fast, layout);
         // The inner states still agree with the reference.
         for (y, r) in fast.inner_state(&y_fast).iter().zip(&ROBERTSON_T40) {
             assert!(((y - r) / r).abs() < 1e-5, "{layout}: {y:e} vs {r:e}");
@@ -175,11 +238,42 @@ fn quadratures_give_the_full_solve_solution_with_fewer_right_hand_sides() {
         );
         assert_eq!(s_full.jacobian_evaluations, s_fast.jacobian_evaluations);
         assert_eq!(
-            s_full.rhs_evaluations - s_fast.rhs_evaluations,
+            (s_full.rhs_evaluations - s_full.jacobian_columns_widened)
+                - (s_fast.rhs_evaluations - s_fast.jacobian_columns_widened),
             nq as u64 * s_fast.jacobian_evaluations,
             "{layout}: {s_full:?} vs {s_fast:?}"
         );
         assert_eq!(s_fast.jacobian_evaluations, s_fast.steps);
+    }
+}
+
+#[test]
+fn quadratures_with_an_analytic_jacobian_give_the_full_solve() {
+    // Robertson to t = 40 with its analytic Jacobian, the quadratures' rows analytic too: the
+    // block solve against the full LU, nothing else differing.
+    let o = Options {
+        method: Method::Rodas4,
+        rtol: 1e-6,
+        atol: 1e-10,
+        ..Options::default()
+    };
+    let rober = stiff::Rober {
+        analytic_jacobian: true,
+    };
+    for layout in ["appended", "interleaved"] {
+        let make = |flag| match layout {
+            "appended" => WithQuadratures::appended(&rober, 4, flag),
+            _ => WithQuadratures::interleaved(&rober, 4, flag),
+        };
+        let (full, fast) = (make(false), make(true));
+        let y0 = full.initial_state(&[1.0, 0.0, 0.0]);
+        let (y_full, s_full) = run(&full, &y0, 40.0, o.clone());
+        let (y_fast, s_fast) = run(&fast, &y0, 40.0, o.clone());
+        assert_same(&y_full, &y_fast, layout);
+        assert_eq!(s_full, s_fast, "{layout}");
+        for (y, r) in fast.inner_state(&y_fast).iter().zip(&ROBERTSON_T40) {
+            assert!(((y - r) / r).abs() < 1e-5, "{layout}: {y:e} vs {r:e}");
+        }
     }
 }
 
@@ -199,7 +293,7 @@ fn quadratures_of_a_non_autonomous_problem() {
     let y0 = full.initial_state(&[1.0]);
     let (y_full, s_full) = run(&full, &y0, 5.0, o.clone());
     let (y_fast, s_fast) = run(&fast, &y0, 5.0, o);
-    assert_same(&y_full, &y_fast, "forced decay");
+    assert_same_fd(&y_full, &y_fast, "forced decay");
     assert!(
         ((fast.inner_state(&y_fast)[0] - ForcedDecay::exact(5.0, 1.0))
             / ForcedDecay::exact(5.0, 1.0))
@@ -207,7 +301,8 @@ fn quadratures_of_a_non_autonomous_problem() {
             < 1e-6
     );
     assert_eq!(
-        s_full.rhs_evaluations - s_fast.rhs_evaluations,
+        (s_full.rhs_evaluations - s_full.jacobian_columns_widened)
+            - (s_fast.rhs_evaluations - s_fast.jacobian_columns_widened),
         2 * s_fast.jacobian_evaluations
     );
 }
@@ -238,7 +333,9 @@ fn quadratures_of_the_stiff_hybrid_chain() {
     for (s, columns) in [(s_full, n), (s_fast, n - nq as u64)] {
         assert_eq!(
             s.rhs_evaluations,
-            2 + columns * s.jacobian_evaluations + 6 * s.lu_factorisations,
+            2 + columns * s.jacobian_evaluations
+                + s.jacobian_columns_widened
+                + 6 * s.lu_factorisations,
             "{s:?}"
         );
     }

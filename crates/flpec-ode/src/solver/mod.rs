@@ -65,6 +65,15 @@ pub struct Stats {
     pub lu_factorisations: u64,
     /// Located events (each event function at each located instant counts once).
     pub events: u64,
+    /// Finite-difference Jacobian columns whose first increment left a rounding error that
+    /// would matter to the step, and that were differenced again with a wider one (one more
+    /// right-hand side each; see [`System::jacobian`]).
+    pub jacobian_columns_widened: u64,
+    /// Finite-difference Jacobian columns whose rounding error would still matter to the step
+    /// with the widest increment, `sqrt(eps) max(|y_j|, atol_j, absolute_tolerance_scale_j)`:
+    /// those columns may be wrong. Non-zero is a warning: give an analytic [`System::jacobian`], or
+    /// a larger [`System::absolute_tolerance_scale`] for the states concerned.
+    pub jacobian_columns_round_off: u64,
 }
 
 /// An integrator for one [`System`], advanced one step per call of [`Solver::step`].
@@ -89,8 +98,7 @@ pub struct Solver {
     /// Absolute tolerance per state.
     atol: Vec<f64>,
     /// `System::absolute_tolerance_scale` of each state: the floor of the finite-difference
-    /// increment, so that states of small magnitude (masses of 1e-9 kg) are perturbed
-    /// relative to their own scale, not to 1e-5.
+    /// Jacobian's widest increment (the first increment follows `|y_j|` and `atol_j`).
     scales: Vec<f64>,
     y_new: Vec<f64>,
     f_new: Vec<f64>,

@@ -21,7 +21,7 @@ impl Solver {
     ) -> Result<Result<f64, Rejection>, OdeError> {
         let n = self.n;
         if !self.jac_current {
-            self.compute_jacobian(sys)?;
+            self.compute_jacobian(sys, h)?;
             self.jac_current = true;
         }
         let hg = h * GAMMA;

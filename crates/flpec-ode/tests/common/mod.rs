@@ -2,6 +2,8 @@
 //! conformance suite and the benchmark.
 #![allow(dead_code)]
 
+pub mod stiff;
+
 use flpec_ode::{Direction, NonPhysical, OdeError, Options, Solver, StepOutcome, System};
 
 /// Standard gravity [m/s^2].
@@ -290,7 +292,7 @@ impl System for Robertson {
 }
 
 /// Integrate a problem without events from `t0` to `t_end` (landing on it exactly).
-pub fn integrate<S: System>(
+pub fn integrate<S: System + ?Sized>(
     sys: &S,
     options: Options,
     t0: f64,
