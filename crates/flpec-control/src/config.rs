@@ -95,6 +95,38 @@ impl Default for Config {
     }
 }
 
+/// Where a controller takes the supply (reservoir) pressure `P_s` from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum SupplyPressureSource {
+    /// The constant [`Config::supply_pressure_pa`]: the paper's infinite supply, today's
+    /// behaviour. The default.
+    #[default]
+    Fixed,
+    /// The reservoir sensor, [`Sample::ps_pa`](crate::Sample::ps_pa), filtered and held
+    /// through short gaps (see
+    /// [`IterativeController::with_supply_pressure_source`](crate::IterativeController::with_supply_pressure_source)).
+    Sensor,
+}
+
+impl SupplyPressureSource {
+    /// Every source, for parsers and documentation.
+    pub const ALL: [SupplyPressureSource; 2] =
+        [SupplyPressureSource::Fixed, SupplyPressureSource::Sensor];
+
+    /// A stable snake_case name for settings files and logs (`"fixed"`, `"sensor"`).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SupplyPressureSource::Fixed => "fixed",
+            SupplyPressureSource::Sensor => "sensor",
+        }
+    }
+
+    /// The source named `name` (as [`SupplyPressureSource::as_str`] spells it), if any.
+    pub fn from_name(name: &str) -> Option<SupplyPressureSource> {
+        Self::ALL.into_iter().find(|s| s.as_str() == name)
+    }
+}
+
 /// A [`Config`] field out of its allowed range (or not finite).
 ///
 /// The allowed range is `min..max`, each end closed or open as `min_inclusive` and
@@ -144,19 +176,19 @@ impl fmt::Display for ConfigError {
 impl core::error::Error for ConfigError {}
 
 /// One range check: `value` finite and within the range.
-struct Check {
-    field: &'static str,
-    value: f64,
-    min: f64,
-    min_inclusive: bool,
-    max: f64,
-    max_inclusive: bool,
-    unit: &'static str,
-    bound_from: &'static str,
+pub(crate) struct Check {
+    pub(crate) field: &'static str,
+    pub(crate) value: f64,
+    pub(crate) min: f64,
+    pub(crate) min_inclusive: bool,
+    pub(crate) max: f64,
+    pub(crate) max_inclusive: bool,
+    pub(crate) unit: &'static str,
+    pub(crate) bound_from: &'static str,
 }
 
 impl Check {
-    fn run(self) -> Result<(), ConfigError> {
+    pub(crate) fn run(self) -> Result<(), ConfigError> {
         let v = self.value;
         let above = if self.min_inclusive {
             v >= self.min
@@ -185,7 +217,8 @@ impl Check {
     }
 }
 
-fn closed(
+/// A check of a closed range `[min, max]`.
+pub(crate) fn closed(
     field: &'static str,
     value: f64,
     min: f64,

@@ -28,7 +28,9 @@ pub enum StrokeStep {
 /// The power-stroke detector: pumping seen, end of pumping, or the no-pump peak of `P_p`.
 ///
 /// Rules (MODEL.md section 9), with `h` the hysteresis, `P_0` the first valid `P_p` of the
-/// stroke (at the spark) and `max` the running maximum of `P_p` since the spark:
+/// stroke (at the spark), `max` the running maximum of `P_p` since the spark and `P_s` the
+/// supply (reservoir) pressure given with each sample (a constant for the paper's infinite
+/// supply, the sensed value of this sample for a finite reservoir):
 /// - pumping is seen when `P_p > P_s + h`; this also arms the end-of-stroke rule;
 /// - otherwise the rule is armed once `P_p >= P_0 + no_pump_arming`;
 /// - once armed, the stroke ends when `P_p < min(max, P_s) - h`: that is `P_p < P_s - h`
@@ -38,27 +40,35 @@ pub enum StrokeStep {
 ///   that is almost pumping is never cut short by noise on its top.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StrokeDetector {
-    supply_pa: f64,
     hysteresis_pa: f64,
     arming_pa: f64,
     start_pa: Option<f64>,
     max_pa: Option<f64>,
+    max_excess_pa: Option<f64>,
     pumping_seen: bool,
     armed: bool,
 }
 
 impl StrokeDetector {
-    /// A detector for a new stroke, before its first sample.
-    pub fn new(supply_pa: f64, hysteresis_pa: f64, arming_pa: f64) -> Self {
+    /// A detector for a new stroke with hysteresis `h` and no-pump arming rise \[Pa\], before
+    /// its first sample.
+    pub fn new(hysteresis_pa: f64, arming_pa: f64) -> Self {
         StrokeDetector {
-            supply_pa,
             hysteresis_pa,
             arming_pa,
             start_pa: None,
             max_pa: None,
+            max_excess_pa: None,
             pumping_seen: false,
             armed: false,
         }
+    }
+
+    /// The running maximum of `P_p - P_s` in this stroke \[Pa\] (each sample against its own
+    /// `P_s`): the pumping margin, negative for a stroke that did not reach `P_s`; `None`
+    /// before any valid sample.
+    pub fn max_excess_pa(&self) -> Option<f64> {
+        self.max_excess_pa
     }
 
     /// Whether `P_p > P_s + h` has been seen in this stroke.
@@ -71,16 +81,21 @@ impl StrokeDetector {
         self.max_pa
     }
 
-    /// Feeds one finite sample of `P_p` \[Pa\].
-    pub fn update(&mut self, pp_pa: f64) -> StrokeStep {
+    /// Feeds one finite sample of `P_p` with the `P_s` of the same sample \[Pa\].
+    pub fn update(&mut self, pp_pa: f64, supply_pa: f64) -> StrokeStep {
         let start = *self.start_pa.get_or_insert(pp_pa);
         let max = match self.max_pa {
             Some(m) if m >= pp_pa => m,
             _ => pp_pa,
         };
         self.max_pa = Some(max);
+        let excess = pp_pa - supply_pa;
+        self.max_excess_pa = Some(match self.max_excess_pa {
+            Some(m) if m >= excess => m,
+            _ => excess,
+        });
         let h = self.hysteresis_pa;
-        if !self.pumping_seen && pp_pa > self.supply_pa + h {
+        if !self.pumping_seen && pp_pa > supply_pa + h {
             self.pumping_seen = true;
             self.armed = true;
             return StrokeStep::PumpingStarted;
@@ -88,7 +103,7 @@ impl StrokeDetector {
         if !self.armed && pp_pa >= start + self.arming_pa {
             self.armed = true;
         }
-        if !self.armed || pp_pa >= max.min(self.supply_pa) - h {
+        if !self.armed || pp_pa >= max.min(supply_pa) - h {
             StrokeStep::Nothing
         } else if self.pumping_seen {
             StrokeStep::EndOfPumping
@@ -330,26 +345,40 @@ mod tests {
 
     #[test]
     fn stroke_detector_needs_arming_before_a_peak() {
-        let mut d = StrokeDetector::new(653e3, 2800.0, 20e3);
+        let mut d = StrokeDetector::new(2800.0, 20e3);
         // A 10 kPa bump and back: never armed, so no peak.
         for p in [101e3, 106e3, 111e3, 106e3, 101e3, 95e3] {
-            assert_eq!(d.update(p), StrokeStep::Nothing);
+            assert_eq!(d.update(p, 653e3), StrokeStep::Nothing);
         }
         // Now rise 25 kPa above the start and fall 3 kPa: a peak.
-        assert_eq!(d.update(126e3), StrokeStep::Nothing);
-        assert_eq!(d.update(123e3), StrokeStep::StrokePeak);
+        assert_eq!(d.update(126e3, 653e3), StrokeStep::Nothing);
+        assert_eq!(d.update(123e3, 653e3), StrokeStep::StrokePeak);
+        assert_eq!(d.max_excess_pa(), Some(126e3 - 653e3));
     }
 
     #[test]
     fn stroke_peak_near_supply_waits_for_supply_minus_h() {
-        let mut d = StrokeDetector::new(653e3, 2800.0, 20e3);
-        assert_eq!(d.update(101e3), StrokeStep::Nothing);
+        let mut d = StrokeDetector::new(2800.0, 20e3);
+        assert_eq!(d.update(101e3, 653e3), StrokeStep::Nothing);
         // Above P_s but not by h: not pumping.
-        assert_eq!(d.update(654e3), StrokeStep::Nothing);
+        assert_eq!(d.update(654e3, 653e3), StrokeStep::Nothing);
         // 3.5 kPa below the max, more than h, but still above P_s - h: not yet.
-        assert_eq!(d.update(650.5e3), StrokeStep::Nothing);
-        assert_eq!(d.update(650.1e3), StrokeStep::StrokePeak);
+        assert_eq!(d.update(650.5e3, 653e3), StrokeStep::Nothing);
+        assert_eq!(d.update(650.1e3, 653e3), StrokeStep::StrokePeak);
         assert!(!d.pumping_seen());
+    }
+
+    #[test]
+    fn stroke_thresholds_follow_the_supply_of_each_sample() {
+        // A reservoir rising from 600 to 610 kPa while P_p pumps into it.
+        let mut d = StrokeDetector::new(2800.0, 20e3);
+        assert_eq!(d.update(101e3, 600e3), StrokeStep::Nothing);
+        assert_eq!(d.update(603e3, 600e3), StrokeStep::PumpingStarted);
+        assert_eq!(d.update(640e3, 605e3), StrokeStep::Nothing);
+        // Against the P_s of its own sample: 608 kPa is still above 610 - h, 607 is not.
+        assert_eq!(d.update(608e3, 610e3), StrokeStep::Nothing);
+        assert_eq!(d.update(607e3, 610e3), StrokeStep::EndOfPumping);
+        assert_eq!(d.max_excess_pa(), Some(35e3));
     }
 
     #[test]

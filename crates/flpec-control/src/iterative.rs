@@ -1,14 +1,16 @@
 //! The paper's pressure-based iterative controller (section 4, MODEL.md 9): a state machine
 //! stepped once per sensor sample.
 
-use crate::config::{Config, ConfigError};
-use crate::controller::{Controller, Sample, MAX_TIME_S, PRESSURE_LIMIT_PA};
+use crate::config::{Config, ConfigError, SupplyPressureSource};
+use crate::controller::{Controller, Sample};
 use crate::detect::{
     MovingAverage, RestDetector, StrokeDetector, StrokeStep, SwingTracker, DETECTION_WINDOW_S,
     REST_BAND_PER_HYSTERESIS,
 };
 use crate::events::{Commands, Observed, Output, Recovery};
+use crate::input::{pressure, Clock, HeldLevel};
 use crate::record::CycleRecord;
+use crate::timer::Timer;
 
 /// The controller's mode (see the state diagram in the crate docs). The exhaust valve runs on
 /// its own timer and is not a mode.
@@ -38,38 +40,6 @@ impl Mode {
     }
 }
 
-/// An on/off actuator held open for a duration rounded to whole samples.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Timer {
-    open: bool,
-    start_s: f64,
-    duration_s: f64,
-}
-
-impl Timer {
-    const CLOSED: Timer = Timer {
-        open: false,
-        start_s: 0.0,
-        duration_s: 0.0,
-    };
-
-    /// Opens at `t_s` for `duration_s` (rounded to whole samples of `dt`); a duration under
-    /// half a sample does not open it. Returns whether it opened.
-    fn start(&mut self, t_s: f64, duration_s: f64, dt: f64) -> bool {
-        *self = Timer {
-            open: duration_s >= 0.5 * dt,
-            start_s: t_s,
-            duration_s,
-        };
-        self.open
-    }
-
-    /// Open, and due to close at `t_s`: it has been open for `round(duration / dt)` samples.
-    fn due(&self, t_s: f64, dt: f64) -> bool {
-        self.open && t_s - self.start_s >= self.duration_s - 0.5 * dt
-    }
-}
-
 /// The pressure-based iterative controller (paper section 4, MODEL.md section 9).
 ///
 /// Feed it every sample with [`IterativeController::on_sample`]; apply the commands it returns for
@@ -78,10 +48,10 @@ impl Timer {
 pub struct IterativeController {
     config: Config,
     mode: Mode,
-    started: bool,
-    last_t_s: f64,
-    /// The previous sample's own time stamp, if it was plausible.
-    last_stamp_s: Option<f64>,
+    clock: Clock,
+    /// Where `P_s` comes from, and the sensed one (used with [`SupplyPressureSource::Sensor`]).
+    supply_source: SupplyPressureSource,
+    sensed_supply: HeldLevel,
     last_pe_pa: f64,
     smoother: MovingAverage,
     injector: Timer,
@@ -104,9 +74,9 @@ impl IterativeController {
         Ok(IterativeController {
             config,
             mode: Mode::StartupInjection,
-            started: false,
-            last_t_s: 0.0,
-            last_stamp_s: None,
+            clock: Clock::new(),
+            supply_source: SupplyPressureSource::Fixed,
+            sensed_supply: HeldLevel::new(config.sample_period_s, config.timeout_s),
             last_pe_pa: config.atmosphere_pressure_pa,
             smoother: MovingAverage::for_window(DETECTION_WINDOW_S, config.sample_period_s),
             injector: Timer::CLOSED,
@@ -129,11 +99,36 @@ impl IterativeController {
     }
 
     fn new_stroke(config: &Config) -> StrokeDetector {
-        StrokeDetector::new(
-            config.supply_pressure_pa,
-            config.detection_hysteresis_pa,
-            config.no_pump_arming_pa,
-        )
+        StrokeDetector::new(config.detection_hysteresis_pa, config.no_pump_arming_pa)
+    }
+
+    /// The same controller with `P_s` taken from `source` (default
+    /// [`SupplyPressureSource::Fixed`], the paper's constant `supply_pressure_pa`). With
+    /// [`SupplyPressureSource::Sensor`], every use of `P_s` (pumping `P_p > P_s + h`, its end
+    /// `P_p < P_s - h`, the no-pump branch of (24)) takes the 0.8 ms mean of the sensed
+    /// [`Sample::ps_pa`] at the current sample, like `P_p`'s; through missing readings the last
+    /// mean is held for up to `timeout_s`, and `supply_pressure_pa` is used before the first
+    /// valid reading and after a longer gap (a nominal value swapped in sample by sample would
+    /// move the thresholds and could fake an end of pumping).
+    pub fn with_supply_pressure_source(mut self, source: SupplyPressureSource) -> Self {
+        self.supply_source = source;
+        self
+    }
+
+    /// Where `P_s` comes from.
+    pub fn supply_pressure_source(&self) -> SupplyPressureSource {
+        self.supply_source
+    }
+
+    /// `P_s` \[Pa\] at the sample at `t_s`.
+    fn supply_pa(&self, t_s: f64) -> f64 {
+        match self.supply_source {
+            SupplyPressureSource::Fixed => self.config.supply_pressure_pa,
+            SupplyPressureSource::Sensor => self
+                .sensed_supply
+                .fresh(t_s)
+                .unwrap_or(self.config.supply_pressure_pa),
+        }
     }
 
     /// The settings this controller runs with.
@@ -165,14 +160,6 @@ impl IterativeController {
         self.cycle
     }
 
-    /// Whether `t_s` comes one sample period (within half of one) after the previous sample's
-    /// own time stamp: after a leap of the clock, two consistent stamps are believed.
-    fn follows_last_stamp(&self, t_s: f64) -> bool {
-        let dt = self.config.sample_period_s;
-        self.last_stamp_s
-            .is_some_and(|s| t_s - s > 0.5 * dt && t_s - s < 1.5 * dt)
-    }
-
     /// Steps the controller on the sample taken at `t_k` and returns the commands to hold on
     /// `[t_k, t_k + dt)`, with the events detected at this sample.
     pub fn on_sample(&mut self, sample: &Sample) -> Output {
@@ -180,40 +167,24 @@ impl IterativeController {
         let dt = cfg.sample_period_s;
 
         // Read the sample: substitute what is missing.
-        let mut invalid = false;
-        let plausible = sample.t_s.is_finite() && sample.t_s.abs() <= MAX_TIME_S;
-        let t = if !self.started {
-            if plausible {
-                sample.t_s
-            } else {
+        let tick = self.clock.read(sample.t_s, dt, cfg.timeout_s);
+        let t = tick.t_s;
+        let mut invalid = tick.replaced;
+        let pp = match pressure(sample.pp_pa) {
+            Some(p) => Some(self.smoother.push(p)),
+            None => {
                 invalid = true;
-                0.0
+                None
             }
-        } else if plausible
-            && sample.t_s > self.last_t_s
-            && (sample.t_s - self.last_t_s <= cfg.timeout_s || self.follows_last_stamp(sample.t_s))
-        {
-            sample.t_s
-        } else {
-            invalid = true;
-            self.last_t_s + dt
         };
-        self.last_stamp_s = if plausible { Some(sample.t_s) } else { None };
-        self.last_t_s = t;
-        let pp = if sample.pp_pa.is_finite() {
-            Some(
-                self.smoother
-                    .push(sample.pp_pa.clamp(-PRESSURE_LIMIT_PA, PRESSURE_LIMIT_PA)),
-            )
-        } else {
-            invalid = true;
-            None
-        };
-        if sample.pe_pa.is_finite() {
-            self.last_pe_pa = sample.pe_pa.clamp(-PRESSURE_LIMIT_PA, PRESSURE_LIMIT_PA);
-        } else {
-            invalid = true;
+        match pressure(sample.pe_pa) {
+            Some(p) => self.last_pe_pa = p,
+            None => invalid = true,
         }
+        if self.supply_source == SupplyPressureSource::Sensor {
+            self.sensed_supply.update(t, pressure(sample.ps_pa));
+        }
+        let ps = self.supply_pa(t);
         if invalid {
             match self.cycle.as_mut() {
                 Some(c) => c.invalid_samples = c.invalid_samples.saturating_add(1),
@@ -227,8 +198,7 @@ impl IterativeController {
         let mut ev = Observed::default();
 
         // Start-up from rest: the first injection opens at the first sample.
-        if !self.started {
-            self.started = true;
+        if tick.first {
             self.mode = Mode::StartupInjection;
             ev.injection_started = self.injector.start(t, cfg.initial_injection_s, dt);
         }
@@ -260,30 +230,30 @@ impl IterativeController {
         match self.mode {
             Mode::StartupInjection => {
                 if !self.injector.open {
-                    self.spark(t, pp, &mut ev);
+                    self.spark(t, pp, ps, &mut ev);
                 }
             }
             Mode::PowerStroke => {
                 let step = match pp {
-                    Some(p) => self.stroke.update(p),
+                    Some(p) => self.stroke.update(p, ps),
                     None => StrokeStep::Nothing,
                 };
                 match step {
                     StrokeStep::PumpingStarted => ev.pumping_started = true,
                     StrokeStep::EndOfPumping => {
                         ev.end_of_pumping = true;
-                        self.end_stroke(t, true, pp, &mut ev);
+                        self.end_stroke(t, true, pp, ps, &mut ev);
                     }
                     StrokeStep::StrokePeak => {
                         ev.stroke_peak = true;
-                        self.end_stroke(t, false, pp, &mut ev);
+                        self.end_stroke(t, false, pp, ps, &mut ev);
                     }
                     StrokeStep::Nothing => {
                         let t_spark = self.cycle.map_or(t, |c| c.t_spark_s);
                         if t - t_spark >= cfg.timeout_s - 0.5 * dt {
                             self.recover(Recovery::NoStrokeEndTimeout, &mut ev);
                             let pumped = self.stroke.pumping_seen();
-                            self.end_stroke(t, pumped, pp, &mut ev);
+                            self.end_stroke(t, pumped, pp, ps, &mut ev);
                         }
                     }
                 }
@@ -298,13 +268,13 @@ impl IterativeController {
 
         if self.mode == Mode::AwaitingSpark {
             if valley {
-                self.spark(t, pp, &mut ev);
+                self.spark(t, pp, ps, &mut ev);
             } else if at_rest {
                 ev.piston_at_rest = true;
-                self.spark(t, pp, &mut ev);
+                self.spark(t, pp, ps, &mut ev);
             } else if t - self.injection_end_s >= cfg.timeout_s - 0.5 * dt {
                 self.recover(Recovery::NoSparkConditionTimeout, &mut ev);
-                self.spark(t, pp, &mut ev);
+                self.spark(t, pp, ps, &mut ev);
             }
         }
 
@@ -326,7 +296,7 @@ impl IterativeController {
     }
 
     /// The end of the power stroke at `t`: the update (24)-(25), then injection and exhaust.
-    fn end_stroke(&mut self, t: f64, pumped: bool, pp: Option<f64>, ev: &mut Observed) {
+    fn end_stroke(&mut self, t: f64, pumped: bool, pp: Option<f64>, ps: f64, ev: &mut Observed) {
         let cfg = self.config;
         let dt = cfg.sample_period_s;
         let max_pp = self.stroke.max_pa();
@@ -338,7 +308,7 @@ impl IterativeController {
             td - cfg.small_gain_s_per_pa * (pe - cfg.atmosphere_pressure_pa)
         } else {
             match max_pp {
-                Some(m) => td - cfg.large_gain_s_per_pa * (m - cfg.supply_pressure_pa),
+                Some(m) => td - cfg.large_gain_s_per_pa * (m - ps),
                 None => td,
             }
         };
@@ -368,7 +338,7 @@ impl IterativeController {
     }
 
     /// The spark at `t`: the running cycle completes and a new one starts.
-    fn spark(&mut self, t: f64, pp: Option<f64>, ev: &mut Observed) {
+    fn spark(&mut self, t: f64, pp: Option<f64>, ps: f64, ev: &mut Observed) {
         if self.exhaust.open {
             // Never fire into an open exhaust: it shuts at the spark at the latest.
             self.exhaust.open = false;
@@ -401,7 +371,7 @@ impl IterativeController {
         if let Some(p) = pp {
             // The value at the spark: the reference of the no-pump arming. On this first sample
             // only pumping can be seen (the end-of-stroke rule cannot be armed yet).
-            if self.stroke.update(p) == StrokeStep::PumpingStarted {
+            if self.stroke.update(p, ps) == StrokeStep::PumpingStarted {
                 ev.pumping_started = true;
             }
         }

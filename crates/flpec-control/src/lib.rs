@@ -119,6 +119,15 @@
 //!   about 3 h.
 //! - Each event fires at most once per cycle: the mode leaves the state that can produce it.
 //!
+//! ## Where `P_s` comes from
+//! `P_s` in every rule above is [`Config::supply_pressure_pa`], the paper's infinite supply
+//! ([`SupplyPressureSource::Fixed`], the default). With a finite reservoir its pressure varies,
+//! and [`IterativeController::with_supply_pressure_source`]`(`[`SupplyPressureSource::Sensor`]`)`
+//! makes every rule use the sensed [`Sample::ps_pa`] of the current sample instead, averaged
+//! like `P_p` (so that `P_p - P_s` compares two signals with the same 0.35 ms delay), held
+//! through missing readings for up to `timeout_s`, and `supply_pressure_pa` before the first
+//! reading or after a longer gap.
+//!
 //! ## Layout
 //! - [`config`] holds [`Config`] (every field with unit, default, meaning and range) and
 //!   [`ConfigError`];
@@ -134,11 +143,13 @@ pub mod config;
 pub mod controller;
 pub mod detect;
 pub mod events;
+mod input;
 pub mod iterative;
 pub mod record;
 pub mod schedule;
+mod timer;
 
-pub use config::{Config, ConfigError, HYSTERESIS_PER_NOISE_STD};
+pub use config::{Config, ConfigError, SupplyPressureSource, HYSTERESIS_PER_NOISE_STD};
 pub use controller::{Controller, Sample, MAX_TIME_S, PRESSURE_LIMIT_PA};
 pub use events::{Commands, Event, Observed, Output, Recovery};
 pub use iterative::{IterativeController, Mode};
