@@ -7,14 +7,17 @@
 pub struct Commands {
     /// The air/fuel injector is open (`m_inj` flows).
     pub injector_open: bool,
-    /// The spark: `true` for exactly one sample period per cycle (a one-sample pulse).
+    /// The spark: `true` for exactly one sample period per spark (a one-sample pulse): once
+    /// per cycle, plus once per re-spark of a misfired charge
+    /// ([`PulsePauseController`](crate::PulsePauseController)).
     pub spark: bool,
     /// The exhaust solenoid is energised (exhaust valve pushed open).
     pub exhaust_open: bool,
 }
 
 /// Why the controller had to recover in a cycle: an expected event did not come within
-/// [`Config::timeout_s`](crate::Config::timeout_s).
+/// [`Config::timeout_s`](crate::Config::timeout_s), re-sparking a misfired charge failed, or a
+/// sensor the controller relies on stopped reading.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Recovery {
     /// No end of the power stroke (neither end of pumping nor a `P_p` peak) within
@@ -27,6 +30,17 @@ pub enum Recovery {
     /// of the end of the injection: the sensor is dead or `P_p` wanders without a clear
     /// minimum. The controller sparks anyway.
     NoSparkConditionTimeout,
+    /// ([`PulsePauseController`](crate::PulsePauseController)) The spark of the cycle and
+    /// each of its `max_resparks` re-sparks misfired ([`Event::Misfire`]): the ignition is
+    /// taken to be failing. Misfire checks stop for this cycle and the stroke runs on to its
+    /// timeout ([`Recovery::NoStrokeEndTimeout`], the paper's controller's recovery), with
+    /// `T_d` kept: the missed cycle is a fault of the ignition, not a lack of fuel.
+    ResparksExhausted,
+    /// ([`PulsePauseController`](crate::PulsePauseController)) No valid reservoir pressure
+    /// reading ([`Sample::ps_pa`](crate::Sample::ps_pa)) for `reservoir_sensor_hold_s`: the
+    /// controller cannot see its reservoir, so it pauses at the next end of stroke (or stays
+    /// paused) until the sensor reads again below the lower edge of the band.
+    ReservoirSensorLost,
 }
 
 impl Recovery {
@@ -35,6 +49,8 @@ impl Recovery {
         match self {
             Recovery::NoStrokeEndTimeout => "no_stroke_end_timeout",
             Recovery::NoSparkConditionTimeout => "no_spark_condition_timeout",
+            Recovery::ResparksExhausted => "resparks_exhausted",
+            Recovery::ReservoirSensorLost => "reservoir_sensor_lost",
         }
     }
 }
@@ -69,6 +85,21 @@ pub enum Event {
     CycleCompleted,
     /// The controller recovered from a timeout; the reason is in [`Observed::recovery`].
     Recovery,
+    /// ([`PulsePauseController`](crate::PulsePauseController)) The last spark did not ignite:
+    /// `P_c` did not rise `ignition_rise_pa` within `misfire_window_s` of it.
+    Misfire,
+    /// ([`PulsePauseController`](crate::PulsePauseController)) The charge already in the
+    /// chamber is sparked again (a new one-sample spark pulse, no new injection) after a
+    /// [`Event::Misfire`]; the cycle goes on.
+    Respark,
+    /// ([`PulsePauseController`](crate::PulsePauseController)) The reservoir is full (or its
+    /// sensor lost): at this end of stroke no injection follows; the exhaust vents the stroke,
+    /// then nothing fires until [`Event::Resume`]. The cycle completes here.
+    Pause,
+    /// ([`PulsePauseController`](crate::PulsePauseController)) The engine starts (at its first
+    /// sample, or after a pause): the reservoir is below the band's lower edge; the injection
+    /// for the next spark starts here.
+    Resume,
 }
 
 impl Event {
@@ -86,11 +117,16 @@ impl Event {
             Event::PistonAtRest => "piston_at_rest",
             Event::CycleCompleted => "cycle_completed",
             Event::Recovery => "recovery",
+            Event::Misfire => "misfire_detected",
+            Event::Respark => "respark",
+            Event::Pause => "pause",
+            Event::Resume => "resume",
         }
     }
 
     /// Every kind, in the order in which they happen within one sample.
-    pub const ALL: [Event; 11] = [
+    pub const ALL: [Event; 15] = [
+        Event::Misfire,
         Event::Recovery,
         Event::PumpingStarted,
         Event::EndOfPumping,
@@ -99,6 +135,9 @@ impl Event {
         Event::ExhaustClosed,
         Event::PistonAtRest,
         Event::CycleCompleted,
+        Event::Pause,
+        Event::Resume,
+        Event::Respark,
         Event::Spark,
         Event::InjectionStarted,
         Event::ExhaustOpened,
@@ -130,6 +169,14 @@ pub struct Observed {
     pub cycle_completed: bool,
     /// A timeout was handled at this sample, and why.
     pub recovery: Option<Recovery>,
+    /// See [`Event::Misfire`].
+    pub misfire: bool,
+    /// See [`Event::Respark`].
+    pub respark: bool,
+    /// See [`Event::Pause`].
+    pub pause: bool,
+    /// See [`Event::Resume`].
+    pub resume: bool,
 }
 
 impl Observed {
@@ -147,6 +194,10 @@ impl Observed {
             Event::PistonAtRest => self.piston_at_rest,
             Event::CycleCompleted => self.cycle_completed,
             Event::Recovery => self.recovery.is_some(),
+            Event::Misfire => self.misfire,
+            Event::Respark => self.respark,
+            Event::Pause => self.pause,
+            Event::Resume => self.resume,
         }
     }
 

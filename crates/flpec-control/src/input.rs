@@ -122,4 +122,9 @@ impl HeldLevel {
             _ => None,
         }
     }
+
+    /// The last filtered level \[Pa\], however old; `None` before any valid sample.
+    pub(crate) fn last(&self) -> Option<f64> {
+        self.last.map(|(level, _)| level)
+    }
 }

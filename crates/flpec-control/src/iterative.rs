@@ -366,6 +366,8 @@ impl IterativeController {
             period_s: None,
             recovery: None,
             invalid_samples: invalid,
+            resparks: 0,
+            pause_follows: false,
         });
         self.stroke = Self::new_stroke(&self.config);
         if let Some(p) = pp {

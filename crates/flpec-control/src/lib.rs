@@ -145,6 +145,7 @@ pub mod detect;
 pub mod events;
 mod input;
 pub mod iterative;
+pub mod pulse_pause;
 pub mod record;
 pub mod schedule;
 mod timer;
@@ -153,5 +154,6 @@ pub use config::{Config, ConfigError, SupplyPressureSource, HYSTERESIS_PER_NOISE
 pub use controller::{Controller, Sample, MAX_TIME_S, PRESSURE_LIMIT_PA};
 pub use events::{Commands, Event, Observed, Output, Recovery};
 pub use iterative::{IterativeController, Mode};
+pub use pulse_pause::{MarginLaw, PulsePauseConfig, PulsePauseController, PulsePauseMode};
 pub use record::CycleRecord;
 pub use schedule::{Schedule, ScheduleError};

@@ -38,6 +38,15 @@ pub struct CycleRecord {
     pub recovery: Option<Recovery>,
     /// How many samples of the cycle had a non-finite `t_s`, `P_e` or `P_p` (a non-finite
     /// pressure is treated as a missing sample; a bad time is replaced by the previous time
-    /// plus `sample_period_s`).
+    /// plus `sample_period_s`). Samples outside any cycle (before the first spark, or during a
+    /// pause of the [`PulsePauseController`](crate::PulsePauseController)) count in the next.
     pub invalid_samples: u32,
+    /// How many times the charge of this cycle was re-sparked after a misfire (always 0 for
+    /// the paper's controller). The injection is not repeated: `injection_duration_s` is the
+    /// one that fuelled the first spark, and the misfired spark costs no extra fuel.
+    pub resparks: u32,
+    /// ([`PulsePauseController`](crate::PulsePauseController)) A pause began at this cycle's
+    /// end of stroke: no injection followed, `t_injection_end_s` stays `None`, and the cycle
+    /// completed there, so `period_s` runs from its spark to the start of the pause.
+    pub pause_follows: bool,
 }

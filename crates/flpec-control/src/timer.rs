@@ -30,4 +30,13 @@ impl Timer {
     pub(crate) fn due(&self, t_s: f64, dt: f64) -> bool {
         self.open && t_s - self.start_s >= self.duration_s - 0.5 * dt
     }
+
+    /// Closes it if it is due at `t_s`; returns whether it closed here.
+    pub(crate) fn close_if_due(&mut self, t_s: f64, dt: f64) -> bool {
+        let due = self.due(t_s, dt);
+        if due {
+            self.open = false;
+        }
+        due
+    }
 }

@@ -194,13 +194,24 @@ fn crate_is_no_std_without_dependencies_or_alloc() {
     let dir = env!("CARGO_MANIFEST_DIR");
     let lib = std::fs::read_to_string(format!("{dir}/src/lib.rs")).unwrap();
     assert_eq!(lib.lines().next(), Some("#![no_std]"));
-    for entry in std::fs::read_dir(format!("{dir}/src")).unwrap() {
-        let path = entry.unwrap().path();
-        let text = std::fs::read_to_string(&path).unwrap();
-        for word in ["extern crate alloc", "alloc::", "extern crate std", "std::"] {
-            assert!(!text.contains(word), "{} names {word}", path.display());
+    // Every source file, module folders included.
+    let mut folders = vec![std::path::PathBuf::from(format!("{dir}/src"))];
+    let mut files = 0;
+    while let Some(folder) = folders.pop() {
+        for entry in std::fs::read_dir(folder).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                folders.push(path);
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).unwrap();
+            for word in ["extern crate alloc", "alloc::", "extern crate std", "std::"] {
+                assert!(!text.contains(word), "{} names {word}", path.display());
+            }
+            files += 1;
         }
     }
+    assert!(files > 10, "{files} source files");
     let manifest = std::fs::read_to_string(format!("{dir}/Cargo.toml")).unwrap();
     let deps = manifest
         .split("[dependencies]")
@@ -216,4 +227,6 @@ fn crate_is_no_std_without_dependencies_or_alloc() {
     );
     // The controller is a plain fixed-size value.
     assert!(std::mem::size_of::<IterativeController>() < 1024);
+    // Three 16-sample means (P_p, P_c, P_s) and two cycle records make most of it.
+    assert!(std::mem::size_of::<flpec_control::PulsePauseController>() < 1536);
 }

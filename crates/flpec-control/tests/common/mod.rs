@@ -2,6 +2,8 @@
 //! that start at each spark the controller fires, plus band-limited noise.
 #![allow(dead_code)]
 
+pub mod toy;
+
 use core::f64::consts::PI;
 use flpec_control::{Config, CycleRecord, IterativeController, Output, Sample};
 

@@ -1,0 +1,507 @@
+//! The pulse-pause controller (`[controller] type = "on-demand"`): fires cycles while the
+//! reservoir is below its band and pauses above it, injects per cycle what pumps with a set
+//! margin, and re-sparks a charge that misfired. The design is in the crate docs
+//! ([`crate`], "The pulse-pause controller").
+//!
+//! Layout, one concern a file: [`config`](PulsePauseConfig) (settings), `band` (when to run),
+//! [`margin`](MarginLaw) (how much to inject), `ignition` (the misfire check), and here the
+//! state machine that ties them to the detectors of [`crate::detect`].
+
+mod band;
+mod config;
+mod ignition;
+mod margin;
+
+pub use config::PulsePauseConfig;
+pub use margin::MarginLaw;
+
+use crate::config::ConfigError;
+use crate::controller::{Controller, Sample};
+use crate::detect::{
+    MovingAverage, RestDetector, StrokeDetector, StrokeStep, SwingTracker, DETECTION_WINDOW_S,
+    REST_BAND_PER_HYSTERESIS,
+};
+use crate::events::{Commands, Observed, Output, Recovery};
+use crate::input::{pressure, Clock, HeldLevel};
+use crate::record::CycleRecord;
+use crate::timer::Timer;
+use band::Band;
+use ignition::{IgnitionCheck, Verdict};
+
+/// The pulse-pause controller's mode (see the state diagram in the crate docs). The exhaust
+/// runs on its own timer and is not a mode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PulsePauseMode {
+    /// No cycle runs: no fuel, no spark; the exhaust shuts when the last stroke has been
+    /// vented. The state of a new controller, and of one whose reservoir is full. The bounce
+    /// of `P_p` is still tracked, so that a restart knows whether the piston is at rest.
+    Paused,
+    /// The injection for the next spark runs (started at an end of stroke, or at a resume).
+    Injecting,
+    /// The injection has ended: waiting for a minimum of `V_e` (of `P_p`) or a piston at rest.
+    AwaitingSpark,
+    /// From a spark (or re-spark) to the end of the power stroke; the ignition is checked in
+    /// the first `misfire_window_s`.
+    PowerStroke,
+}
+
+impl PulsePauseMode {
+    /// A stable snake_case name for logs.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            PulsePauseMode::Paused => "paused",
+            PulsePauseMode::Injecting => "injecting",
+            PulsePauseMode::AwaitingSpark => "awaiting_spark",
+            PulsePauseMode::PowerStroke => "power_stroke",
+        }
+    }
+}
+
+/// One sample as the controller reads it.
+#[derive(Clone, Copy, Debug)]
+struct Reading {
+    t_s: f64,
+    /// The 0.8 ms mean of `P_p`; `None` when this sample's is missing.
+    pp_pa: Option<f64>,
+    /// The 0.8 ms mean of `P_c`; `None` when this sample's is missing.
+    pc_pa: Option<f64>,
+    /// `P_s` for the detections: the filtered reservoir reading (the last one while the
+    /// sensor is silent), `set_point_pa` before the first.
+    ps_pa: f64,
+}
+
+/// The pulse-pause controller: pulse-pause modulation on the sensed reservoir pressure, the
+/// pumping-margin injection law, and misfire re-sparking (crate docs, "The pulse-pause
+/// controller").
+///
+/// Feed it every sample with [`PulsePauseController::on_sample`]; apply the commands it
+/// returns for the next sample period. It holds a fixed, small state and never allocates.
+///
+/// ```
+/// use flpec_control::{PulsePauseConfig, PulsePauseController, Sample};
+/// let mut c = PulsePauseController::new(PulsePauseConfig::default()).unwrap();
+/// let rest = 101_325.0;
+/// let low = Sample { t_s: 0.0, pc_pa: rest, pe_pa: rest, pp_pa: rest, ps_pa: 550e3 };
+/// let out = c.on_sample(&low); // the reservoir is below its band: start from rest
+/// assert!(out.events.resume && out.commands.injector_open);
+/// let mut full = PulsePauseController::new(PulsePauseConfig::default()).unwrap();
+/// let out = full.on_sample(&Sample { ps_pa: 630e3, ..low }); // above the set point: wait
+/// assert!(!out.commands.injector_open && !out.events.resume);
+/// ```
+#[derive(Clone, Debug)]
+pub struct PulsePauseController {
+    config: PulsePauseConfig,
+    law: MarginLaw,
+    mode: PulsePauseMode,
+    clock: Clock,
+    pp_mean: MovingAverage,
+    pc_mean: MovingAverage,
+    reservoir: HeldLevel,
+    band: Band,
+    injector: Timer,
+    exhaust: Timer,
+    injection_end_s: f64,
+    stroke: StrokeDetector,
+    /// Time of the spark or re-spark that started the power stroke.
+    stroke_start_s: f64,
+    ignition: IgnitionCheck,
+    /// The ignition of the latest spark was seen (`P_c` rose, or pumping began).
+    ignition_seen: bool,
+    /// The latest spark misfired and will not be re-sparked (the re-sparks are exhausted).
+    misfired: bool,
+    /// A misfire was found at the previous sample: re-spark at this one.
+    respark_due: bool,
+    swing: SwingTracker,
+    rest: RestDetector,
+    /// `T_d` \[s\] of the injection running or last delivered, or of the next one during a
+    /// pause: it fuels the next spark.
+    injection_s: f64,
+    last_pe_pa: f64,
+    cycle: Option<CycleRecord>,
+    completed: Option<CycleRecord>,
+    next_index: u32,
+    invalid_outside_cycles: u32,
+}
+
+impl PulsePauseController {
+    /// A controller at rest and paused, before its first sample. Fails if `config` does not
+    /// validate.
+    pub fn new(config: PulsePauseConfig) -> Result<PulsePauseController, ConfigError> {
+        config.validate()?;
+        let dt = config.sample_period_s;
+        let h = config.detection_hysteresis_pa;
+        Ok(PulsePauseController {
+            config,
+            law: MarginLaw {
+                target_pa: config.pumping_margin_pa,
+                gain_s_per_pa: config.margin_gain_s_per_pa,
+                step_max_s: config.injection_step_max_s,
+                min_s: config.injection_min_s,
+                max_s: config.injection_max_s,
+            },
+            mode: PulsePauseMode::Paused,
+            clock: Clock::new(),
+            pp_mean: MovingAverage::for_window(DETECTION_WINDOW_S, dt),
+            pc_mean: MovingAverage::for_window(DETECTION_WINDOW_S, dt),
+            reservoir: HeldLevel::new(dt, config.reservoir_sensor_hold_s),
+            band: Band::new(
+                config.lower_edge_pa(),
+                config.upper_edge_pa(),
+                config.set_point_pa,
+                config.reservoir_sensor_hold_s,
+            ),
+            injector: Timer::CLOSED,
+            exhaust: Timer::CLOSED,
+            injection_end_s: 0.0,
+            stroke: StrokeDetector::new(h, config.no_pump_arming_pa),
+            stroke_start_s: 0.0,
+            ignition: IgnitionCheck::new(config.ignition_rise_pa, config.misfire_window_s),
+            ignition_seen: false,
+            misfired: false,
+            respark_due: false,
+            swing: SwingTracker::new(h, config.atmosphere_pressure_pa),
+            rest: RestDetector::new(REST_BAND_PER_HYSTERESIS * h, config.rest_duration_s),
+            injection_s: config.initial_injection_s,
+            last_pe_pa: config.atmosphere_pressure_pa,
+            cycle: None,
+            completed: None,
+            next_index: 0,
+            invalid_outside_cycles: 0,
+        })
+    }
+
+    /// The settings this controller runs with.
+    pub fn config(&self) -> &PulsePauseConfig {
+        &self.config
+    }
+
+    /// The current mode.
+    pub fn mode(&self) -> PulsePauseMode {
+        self.mode
+    }
+
+    /// The injection law this controller applies at each end of stroke.
+    pub fn law(&self) -> &MarginLaw {
+        &self.law
+    }
+
+    /// `T_d` \[s\] of the injection running now or last delivered, or of the next one while
+    /// paused: `initial_injection_s` until the first end of stroke.
+    pub fn injection_duration_s(&self) -> f64 {
+        self.injection_s
+    }
+
+    /// The filtered reservoir pressure \[Pa\] the detections use now (the last reading while
+    /// the sensor is silent); `None` before the first valid reading.
+    pub fn reservoir_pressure_pa(&self) -> Option<f64> {
+        self.reservoir.last()
+    }
+
+    /// The record of the last completed cycle, once. A cycle completes at the next spark, or
+    /// at its own end of stroke when a pause follows it.
+    pub fn take_completed_cycle(&mut self) -> Option<CycleRecord> {
+        self.completed.take()
+    }
+
+    /// The cycle running now (since its spark), with the fields not yet known `None`; `None`
+    /// while paused and before the first spark.
+    pub fn current_cycle(&self) -> Option<CycleRecord> {
+        self.cycle
+    }
+
+    /// Steps the controller on the sample taken at `t_k` and returns the commands to hold on
+    /// `[t_k, t_k + dt)`, with the events detected at this sample.
+    pub fn on_sample(&mut self, sample: &Sample) -> Output {
+        let s = self.read(sample);
+        let mut ev = Observed::default();
+        if self.band.update(s.t_s, self.reservoir.fresh(s.t_s)) {
+            self.recover(Recovery::ReservoirSensorLost, &mut ev);
+        }
+        self.run_timers(s.t_s, &mut ev);
+        let (valley, at_rest) = match (self.mode, s.pp_pa) {
+            (PulsePauseMode::PowerStroke, _) | (_, None) => (false, false),
+            (_, Some(p)) => (
+                self.swing.update(p),
+                self.rest.update(s.t_s, p, self.config.sample_period_s),
+            ),
+        };
+        match self.mode {
+            PulsePauseMode::Paused => {
+                if self.band.run() {
+                    ev.resume = true;
+                    self.start_injection(s.t_s, &mut ev);
+                }
+            }
+            PulsePauseMode::Injecting => {
+                if !self.injector.open {
+                    self.mode = PulsePauseMode::AwaitingSpark;
+                }
+            }
+            PulsePauseMode::AwaitingSpark => {}
+            PulsePauseMode::PowerStroke => self.power_stroke(&s, &mut ev),
+        }
+        if self.mode == PulsePauseMode::AwaitingSpark {
+            self.await_spark(&s, valley, at_rest, &mut ev);
+        }
+        Output {
+            commands: Commands {
+                injector_open: self.injector.open,
+                spark: ev.spark || ev.respark,
+                exhaust_open: self.exhaust.open,
+            },
+            events: ev,
+        }
+    }
+
+    /// Reads the sample: the clock, the means of `P_p` and `P_c`, `P_e`, the reservoir.
+    fn read(&mut self, sample: &Sample) -> Reading {
+        let cfg = self.config;
+        let tick = self
+            .clock
+            .read(sample.t_s, cfg.sample_period_s, cfg.timeout_s);
+        let t = tick.t_s;
+        let pp = pressure(sample.pp_pa).map(|p| self.pp_mean.push(p));
+        let pc = pressure(sample.pc_pa).map(|p| self.pc_mean.push(p));
+        let pe = pressure(sample.pe_pa);
+        if let Some(p) = pe {
+            self.last_pe_pa = p;
+        }
+        self.reservoir.update(t, pressure(sample.ps_pa));
+        if tick.replaced || pp.is_none() || pe.is_none() {
+            match self.cycle.as_mut() {
+                Some(c) => c.invalid_samples = c.invalid_samples.saturating_add(1),
+                None => self.invalid_outside_cycles = self.invalid_outside_cycles.saturating_add(1),
+            }
+        }
+        let ps = self.reservoir.fresh(t).or(self.reservoir.last());
+        Reading {
+            t_s: t,
+            pp_pa: pp,
+            pc_pa: pc,
+            ps_pa: ps.unwrap_or(cfg.set_point_pa),
+        }
+    }
+
+    fn run_timers(&mut self, t: f64, ev: &mut Observed) {
+        let dt = self.config.sample_period_s;
+        if self.injector.close_if_due(t, dt) {
+            self.injection_end_s = t;
+            ev.injection_ended = true;
+            if self.mode == PulsePauseMode::Injecting {
+                if let Some(c) = self.cycle.as_mut() {
+                    c.t_injection_end_s = Some(t);
+                }
+            }
+        }
+        if self.exhaust.close_if_due(t, dt) {
+            ev.exhaust_closed = true;
+        }
+    }
+
+    fn recover(&mut self, why: Recovery, ev: &mut Observed) {
+        ev.recovery.get_or_insert(why);
+        if let Some(c) = self.cycle.as_mut() {
+            c.recovery.get_or_insert(why);
+        }
+    }
+
+    /// The injection for the next spark, `T_d` = [`Self::injection_duration_s`].
+    fn start_injection(&mut self, t: f64, ev: &mut Observed) {
+        ev.injection_started =
+            self.injector
+                .start(t, self.injection_s, self.config.sample_period_s);
+        self.mode = PulsePauseMode::Injecting;
+    }
+
+    /// The power stroke: a due re-spark, the ignition check, then the stroke's end.
+    fn power_stroke(&mut self, s: &Reading, ev: &mut Observed) {
+        let cfg = self.config;
+        let dt = cfg.sample_period_s;
+        if self.respark_due {
+            self.respark(s, ev);
+            return;
+        }
+        match self.ignition.update(s.t_s, s.pc_pa, dt) {
+            Verdict::Ignited => self.ignition_seen = true,
+            Verdict::Misfire => {
+                ev.misfire = true;
+                let resparks = self.cycle.map_or(0, |c| c.resparks);
+                if resparks < cfg.max_resparks {
+                    self.respark_due = true;
+                } else {
+                    self.misfired = true;
+                    self.recover(Recovery::ResparksExhausted, ev);
+                }
+            }
+            Verdict::Pending | Verdict::Unknown => {}
+        }
+        let step = match s.pp_pa {
+            Some(p) => self.stroke.update(p, s.ps_pa),
+            None => StrokeStep::Nothing,
+        };
+        match step {
+            StrokeStep::PumpingStarted => {
+                // The piston pumps: the charge burns, whatever P_c said.
+                ev.pumping_started = true;
+                self.ignition_seen = true;
+                self.misfired = false;
+                self.respark_due = false;
+                self.ignition.stop();
+            }
+            StrokeStep::EndOfPumping => {
+                ev.end_of_pumping = true;
+                self.end_stroke(s, true, !self.misfired, ev);
+            }
+            StrokeStep::StrokePeak => {
+                ev.stroke_peak = true;
+                self.end_stroke(s, false, !self.misfired, ev);
+            }
+            StrokeStep::Nothing => {
+                if s.t_s - self.stroke_start_s >= cfg.timeout_s - 0.5 * dt {
+                    self.recover(Recovery::NoStrokeEndTimeout, ev);
+                    let pumped = self.stroke.pumping_seen();
+                    self.end_stroke(s, pumped, self.ignition_seen, ev);
+                }
+            }
+        }
+    }
+
+    /// Sparks the charge already in the chamber again: a new power stroke in the same cycle.
+    fn respark(&mut self, s: &Reading, ev: &mut Observed) {
+        self.respark_due = false;
+        ev.respark = true;
+        if let Some(c) = self.cycle.as_mut() {
+            c.resparks = c.resparks.saturating_add(1);
+        }
+        self.begin_stroke(s, ev);
+    }
+
+    /// A new power stroke from a spark or re-spark at this sample.
+    fn begin_stroke(&mut self, s: &Reading, ev: &mut Observed) {
+        let cfg = self.config;
+        self.stroke = StrokeDetector::new(cfg.detection_hysteresis_pa, cfg.no_pump_arming_pa);
+        self.stroke_start_s = s.t_s;
+        self.ignition.start(s.t_s, s.pc_pa);
+        self.ignition_seen = false;
+        self.misfired = false;
+        if let Some(p) = s.pp_pa {
+            // The value at the spark: the reference of the no-pump arming.
+            if self.stroke.update(p, s.ps_pa) == StrokeStep::PumpingStarted {
+                ev.pumping_started = true;
+                self.ignition_seen = true;
+            }
+        }
+        self.mode = PulsePauseMode::PowerStroke;
+    }
+
+    /// The end of the power stroke: the margin law (when the stroke can teach it), the
+    /// exhaust, then the next injection or a pause.
+    fn end_stroke(&mut self, s: &Reading, pumped: bool, learn: bool, ev: &mut Observed) {
+        let cfg = self.config;
+        let dt = cfg.sample_period_s;
+        let t = s.t_s;
+        let max_pp = self.stroke.max_pa();
+        let margin = if learn {
+            self.stroke.max_excess_pa()
+        } else {
+            None
+        };
+        let next = self.law.next(self.injection_s, margin);
+        if let Some(c) = self.cycle.as_mut() {
+            c.max_pp_pa = max_pp;
+            c.pe_at_pump_end_pa = if pumped { Some(self.last_pe_pa) } else { None };
+            c.pumped = Some(pumped);
+            c.t_end_of_stroke_s = Some(t);
+            c.next_injection_s = Some(next);
+        }
+        self.injection_s = next;
+        self.ignition.stop();
+        self.respark_due = false;
+        ev.exhaust_opened = self
+            .exhaust
+            .start(t, cfg.exhaust_duration_s.unwrap_or(next), dt);
+        // P_p falls from the stroke's maximum now (an unknown one lets any minimum count).
+        self.swing.fall_from(max_pp.unwrap_or(f64::INFINITY));
+        self.rest.restart();
+        if let Some(p) = s.pp_pa {
+            self.swing.update(p);
+            self.rest.update(t, p, dt);
+        }
+        if self.band.run() {
+            self.start_injection(t, ev);
+        } else {
+            ev.pause = true;
+            self.complete_cycle(t, true, ev);
+            self.mode = PulsePauseMode::Paused;
+        }
+    }
+
+    /// Waiting for the spark: a minimum of `V_e`, a piston at rest, or the timeout.
+    fn await_spark(&mut self, s: &Reading, valley: bool, at_rest: bool, ev: &mut Observed) {
+        let cfg = self.config;
+        if valley {
+            self.spark(s, ev);
+        } else if at_rest {
+            ev.piston_at_rest = true;
+            self.spark(s, ev);
+        } else if s.t_s - self.injection_end_s >= cfg.timeout_s - 0.5 * cfg.sample_period_s {
+            self.recover(Recovery::NoSparkConditionTimeout, ev);
+            self.spark(s, ev);
+        }
+    }
+
+    /// The running cycle completes at `t`.
+    fn complete_cycle(&mut self, t: f64, pause_follows: bool, ev: &mut Observed) {
+        if let Some(mut done) = self.cycle.take() {
+            done.period_s = Some(t - done.t_spark_s);
+            done.pause_follows = pause_follows;
+            self.completed = Some(done);
+            ev.cycle_completed = true;
+        }
+    }
+
+    /// The spark of a new cycle at this sample.
+    fn spark(&mut self, s: &Reading, ev: &mut Observed) {
+        if self.exhaust.open {
+            // Never fire into an open exhaust.
+            self.exhaust.open = false;
+            ev.exhaust_closed = true;
+        }
+        self.complete_cycle(s.t_s, false, ev);
+        self.cycle = Some(CycleRecord {
+            index: self.next_index,
+            t_spark_s: s.t_s,
+            injection_duration_s: self.injection_s,
+            max_pp_pa: None,
+            pe_at_pump_end_pa: None,
+            pumped: None,
+            t_end_of_stroke_s: None,
+            next_injection_s: None,
+            t_injection_end_s: None,
+            period_s: None,
+            recovery: None,
+            invalid_samples: core::mem::take(&mut self.invalid_outside_cycles),
+            resparks: 0,
+            pause_follows: false,
+        });
+        self.next_index = self.next_index.wrapping_add(1);
+        ev.spark = true;
+        self.begin_stroke(s, ev);
+    }
+}
+
+impl Controller for PulsePauseController {
+    fn on_sample(&mut self, sample: &Sample) -> Output {
+        PulsePauseController::on_sample(self, sample)
+    }
+    fn take_completed_cycle(&mut self) -> Option<CycleRecord> {
+        PulsePauseController::take_completed_cycle(self)
+    }
+    fn current_cycle(&self) -> Option<CycleRecord> {
+        PulsePauseController::current_cycle(self)
+    }
+    /// `"on-demand"`, as the scenario's `[controller] type` names it.
+    fn name(&self) -> &'static str {
+        "on-demand"
+    }
+}
