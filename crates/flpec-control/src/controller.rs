@@ -1,7 +1,7 @@
 //! What every controller is: something that turns sensor samples into actuator commands.
 //!
 //! The run loop (or firmware, or a Python object behind a binding) owns the clock: at each
-//! sample instant `t_k` it hands the controller one [`Sample`] and holds the [`Commands`] it
+//! sample instant `t_k` it hands the controller one [`Sample`] and holds the [`Commands`](crate::Commands) it
 //! returns on `[t_k, t_k + dt)` (zero-order hold). A controller sees nothing else: no plant
 //! type can be named here, since this crate depends on no other crate of ours.
 
@@ -28,14 +28,17 @@ pub const MAX_TIME_S: f64 = 1e6;
 pub struct Sample {
     /// Sample time \[s\].
     pub t_s: f64,
-    /// `P_c`, combustion chamber pressure \[Pa\] (not used by the control law; kept for logs).
+    /// `P_c`, combustion chamber pressure \[Pa\]: the paper's law does not use it; the
+    /// [`PulsePauseController`](crate::PulsePauseController) checks the ignition on it.
     pub pc_pa: f64,
     /// `P_e`, expansion chamber pressure \[Pa\]: read at the end of pumping for (24).
     pub pe_pa: f64,
     /// `P_p`, pump chamber pressure \[Pa\]: every event is detected on it.
     pub pp_pa: f64,
     /// `P_s`, reservoir pressure \[Pa\], where a reservoir sensor is fitted; NaN where not
-    /// (an infinite supply at a known pressure). The paper's law ignores it.
+    /// (an infinite supply at a known pressure). The paper's law ignores it unless told
+    /// otherwise ([`SupplyPressureSource::Sensor`](crate::SupplyPressureSource::Sensor)); the
+    /// [`PulsePauseController`](crate::PulsePauseController) needs it.
     pub ps_pa: f64,
 }
 
@@ -80,6 +83,7 @@ pub trait Controller {
     fn current_cycle(&self) -> Option<CycleRecord> {
         None
     }
-    /// A stable snake_case name for logs and `summary.json` (`"iterative"`, `"schedule"`).
+    /// A stable lowercase name for logs and `summary.json`, as the scenario's
+    /// `[controller] type` spells it (`"iterative"`, `"schedule"`, `"on-demand"`).
     fn name(&self) -> &'static str;
 }

@@ -1,13 +1,17 @@
 #![no_std]
-//! # flpec-control: the pressure-based iterative controller of the FLPEC
+//! # flpec-control: the pressure-based controllers of the FLPEC
 //!
-//! The controller of the paper's section 4, as `MODEL.md` section 9 states it, written as the
-//! code that would run on the engine's microcontroller: `#![no_std]`, no allocation (the crate
-//! has no dependency at all, not even `alloc`: an [`IterativeController`] is a fixed-size value
-//! stepped in place), and no NaN ever leaves it (the configuration is validated, non-finite samples are
-//! treated as missing, every computed duration is bounded). It cannot name the plant: all it
-//! sees is a stream of [`Sample`]s (time, `P_c`, `P_e`, `P_p`) at a fixed rate and its own
-//! [`Config`].
+//! The controller of the paper's section 4, as `MODEL.md` section 9 states it, and the
+//! on-demand [`PulsePauseController`] that holds a finite reservoir (issue 9; its design is in
+//! [`pulse_pause`]), written as the code that would run on the engine's microcontroller:
+//! `#![no_std]`, no allocation (the crate has no dependency at all, not even `alloc`: a
+//! controller is a fixed-size value stepped in place), and no NaN ever leaves it (the
+//! configuration is validated, non-finite samples are treated as missing, every computed
+//! duration is bounded). It cannot name the plant: all it sees is a stream of [`Sample`]s
+//! (time, `P_c`, `P_e`, `P_p`, and the reservoir's `P_s` where a sensor is fitted) at a fixed
+//! rate and its own settings ([`Config`], [`PulsePauseConfig`]).
+//!
+//! The rest of this page is the paper's controller, [`IterativeController`].
 //!
 //! ```
 //! use flpec_control::{Config, IterativeController, Sample};
@@ -129,14 +133,18 @@
 //! reading or after a longer gap.
 //!
 //! ## Layout
-//! - [`config`] holds [`Config`] (every field with unit, default, meaning and range) and
-//!   [`ConfigError`];
-//! - [`detect`] holds the two detectors, pure and small;
+//! - [`config`] holds [`Config`] (every field with unit, default, meaning and range),
+//!   [`ConfigError`] and [`SupplyPressureSource`];
+//! - [`detect`] holds the detectors, pure and small, shared by both closed-loop controllers;
 //! - [`controller`] holds the [`Controller`] trait every controller implements, and [`Sample`];
 //! - [`iterative`] holds the paper's [`IterativeController`] and its [`Mode`];
+//! - [`pulse_pause`] holds the on-demand [`PulsePauseController`] (a folder: its settings, its
+//!   band, its injection law and its misfire check, one file each);
 //! - [`schedule`] holds the open-loop [`Schedule`] of the injection and open-combustion tests;
 //! - [`events`] holds [`Commands`], [`Observed`], [`Event`], [`Recovery`], [`Output`];
-//! - [`record`] holds [`CycleRecord`].
+//! - [`record`] holds [`CycleRecord`];
+//! - `input` (how a sample is read: the clock, missing pressures, a held level) and `timer`
+//!   (an on/off actuator counted in samples) are private, shared by the controllers.
 #![warn(missing_docs)]
 
 pub mod config;

@@ -92,7 +92,7 @@ fn sensed_supply_sets_the_pumping_thresholds() {
     let spark = first(&out, Event::Spark).unwrap();
     let start = first(&out, Event::PumpingStarted).expect("pumping into 500 kPa");
     let end = first(&out, Event::EndOfPumping).expect("its end");
-    assert!(first(&out, Event::StrokePeak).is_none_or(|n| n > end));
+    assert!(first(&out, Event::StrokePeak).map_or(true, |n| n > end));
     // Against 500 kPa +- h, on the 8-sample mean (3.5 samples late, give or take one).
     let rise_s = {
         // the half-cosine rise from P_atm to 560 kPa passes 500 kPa + h at

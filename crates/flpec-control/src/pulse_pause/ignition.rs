@@ -20,7 +20,7 @@ pub(crate) enum Verdict {
 /// A real ignition at these charges raises `P_c` by hundreds of kPa within a few ms of the
 /// spark (the charge burns in a closed chamber until the combustion valve lifts at about
 /// 1 MPa); a misfire leaves it flat. The verdict `Misfire` needs valid `P_c` readings on at
-/// least half the window's samples; with fewer the check says `Unknown` rather than guess,
+/// least half the window's samples (rounded down); with fewer the check says `Unknown` rather than guess,
 /// since a needless re-spark is not free (it may restart the heat release of a charge that
 /// burns slowly).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,7 +81,7 @@ impl IgnitionCheck {
         // Samples in the window, the spark's included: round(window / dt) + 1 (`as`
         // saturates; the window is validated to a few hundred samples).
         let samples = (self.window_s / dt + 0.5) as u32 + 1;
-        if 2 * u64::from(self.valid) >= u64::from(samples) {
+        if self.valid >= samples / 2 {
             Verdict::Misfire
         } else {
             Verdict::Unknown

@@ -1,11 +1,138 @@
-//! The pulse-pause controller (`[controller] type = "on-demand"`): fires cycles while the
-//! reservoir is below its band and pauses above it, injects per cycle what pumps with a set
-//! margin, and re-sparks a charge that misfired. The design is in the crate docs
-//! ([`crate`], "The pulse-pause controller").
+//! # The pulse-pause controller (`[controller] type = "on-demand"`)
 //!
-//! Layout, one concern a file: [`config`](PulsePauseConfig) (settings), `band` (when to run),
-//! [`margin`](MarginLaw) (how much to inject), `ignition` (the misfire check), and here the
-//! state machine that ties them to the detectors of [`crate::detect`].
+//! The paper's law (24)-(25) drives `P_e` at the end of pumping towards `P_atm`, which it
+//! reaches only where the stroke barely pumps: run honestly it settles at the edge of pumping,
+//! where a cycle burns a whole charge and delivers almost no air (issue 9). This controller
+//! does the user's job instead: hold a finite reservoir near a set point under a varying load,
+//! with little fuel per kg of air delivered. Per cycle it answers three questions, one file
+//! each:
+//! - **when to run** (`band.rs`): pulse-pause modulation on the sensed reservoir pressure, as
+//!   hydraulic free-piston engines regulate their flow. Whole cycles fire at the engine's own
+//!   rate while the reservoir is low, none while it is full: the output is set by the pauses,
+//!   never by weakening the cycles, so every cycle can run at its efficient point;
+//! - **how much to inject** ([`MarginLaw`], `margin.rs`): the injection that makes every
+//!   stroke pump with a set margin;
+//! - **did it fire** (`ignition.rs`): a spark that did not ignite is seen on `P_c` within a
+//!   few ms and the charge already in the chamber is sparked again.
+//!
+//! It sees only [`Sample`]s and its [`PulsePauseConfig`]: `P_p` (every stroke event, as the
+//! paper's), `P_e` (kept in the record at the end of pumping), `P_c` (the ignition) and `P_s`
+//! = [`Sample::ps_pa`] (the band, and every pumping threshold). Without `P_c` it works but
+//! cannot re-spark; without `P_s` it does not run (it must not pump into a reservoir it
+//! cannot see).
+//!
+//! ## Modes and transitions
+//! ```text
+//!  (new) PAUSED   no fuel, no spark; the exhaust shuts once the last stroke is vented;
+//!    |            the bounce of P_p is tracked (minima, rest)
+//!    | the band says run: P_s < lower edge (at the first reading: P_s < set point)
+//!    |   : resume; injector on for T_d (initial_injection_s the first time, then the learned)
+//!    v
+//!  INJECTING --injection ended--> AWAITING_SPARK
+//!    ^                              | a P_p minimum confirmed at or after the injection's end
+//!    |                              | P_p within 2 h for rest_duration_s : piston_at_rest
+//!    |                              |   (so a restart from rest sparks when the injection ends)
+//!    |                              | timeout_s after the injection : NoSparkConditionTimeout
+//!    |                              v
+//!    |                [spark: cycle k starts; exhaust shut] --> POWER_STROKE
+//!    |
+//!    |  POWER_STROKE  (since the spark or re-spark: max P_p, max (P_p - P_s), P_c at the spark)
+//!    |    | mean P_c >= P_c(spark) + ignition_rise_pa within misfire_window_s : ignited
+//!    |    | mean P_c flat for misfire_window_s : misfire_detected; respark at the next sample
+//!    |    |   (no fuel; the stroke restarts from it; at most max_resparks per cycle, then
+//!    |    |   ResparksExhausted: from then on only pumping or the timeout ends the stroke)
+//!    |    | P_p > P_s + h                          : pumping_started
+//!    |    | pumping seen and P_p < P_s - h         : end_of_pumping      --+
+//!    |    | no pumping, armed, P_p < min(max P_p, P_s) - h : stroke_peak --+
+//!    |    | timeout_s after the last spark or re-spark : NoStrokeEndTimeout +
+//!    |    v                                                                 |
+//!    |  end of stroke: T_d(k+1) by the margin law; exhaust on for T_ex,d <--+
+//!    +--- the band says run: injector on for T_d(k+1)
+//!         the band says pause (P_s >= upper edge, or the sensor lost): pause; cycle k
+//!         completes here --> PAUSED
+//! ```
+//! `P_p`, `P_c` and `P_s` in the diagram are 0.8 ms means of the sensed values
+//! ([`crate::detect::DETECTION_WINDOW_S`]; the same window for `P_p` and `P_s`, so that
+//! `P_p - P_s` compares two signals with the same delay); `h` is
+//! [`PulsePauseConfig::detection_hysteresis_pa`]. The stroke and spark rules are the paper's
+//! controller's (crate docs), with `P_s` the sensed reservoir pressure of the current sample
+//! instead of a constant. A cycle runs from its spark to the next spark, or to its end of
+//! stroke when a pause follows ([`CycleRecord::pause_follows`]); a re-spark stays in its cycle
+//! ([`CycleRecord::resparks`]).
+//!
+//! ## When to run: the band
+//! With `P_set` = [`PulsePauseConfig::set_point_pa`] and `B` =
+//! [`PulsePauseConfig::band_pa`], cycles fire while `P_s < P_set + B/2` and resume once
+//! `P_s < P_set - B/2`. The decision is acted on only at an end of stroke (inject again, or
+//! pause) and while paused (resume): a charge once injected is always fired, so `P_s`
+//! overshoots the upper edge by at most one stroke's delivery, and undershoots the lower edge
+//! by what the load draws during the restart (an injection and a stroke, about 70 ms). A pause
+//! vents the last stroke through the exhaust and then shuts everything, so the piston settles
+//! at rest; the restart is the paper's start-up: an injection, then the spark as soon as the
+//! injection has ended if the piston is at rest (else at the next minimum of `V_e`). The
+//! injection of a restart is the learned `T_d`.
+//!
+//! A missing `P_s` reading is bridged by the last mean for
+//! [`PulsePauseConfig::reservoir_sensor_hold_s`]; beyond that the controller reports
+//! [`Recovery::ReservoirSensorLost`] and pauses at the next end of stroke, and resumes only on
+//! a fresh reading below the lower edge. The pumping thresholds keep the last mean (before any
+//! reading: `P_set`).
+//!
+//! ## How much to inject: the pumping margin
+//! ```text
+//!  M(k)     = max over the power stroke of (P_p - P_s)            (sample by sample)
+//!  T_d(k+1) = clamp( T_d(k) + clamp( L (M* - M(k)), -dT_max, dT_max ), T_d,min, T_d,max )
+//! ```
+//! `M*` = [`PulsePauseConfig::pumping_margin_pa`], `L` =
+//! [`PulsePauseConfig::margin_gain_s_per_pa`], `dT_max` =
+//! [`PulsePauseConfig::injection_step_max_s`]. Why this measure: while the outlet check valve
+//! delivers, `P_p` sits above `P_s` by the valve's pressure drop, which grows with the
+//! delivery rate; so `M` is 0 at the edge of pumping and grows with the air each stroke
+//! delivers, monotonically and steeply (it is also the one stroke feature that does not need
+//! `P_e`). On the default plant (infinite supply at 653 kPa, fixed injections, measured with
+//! this build):
+//! ```text
+//!  T_d [ms]              25     30     35     40     45     50     60
+//!  M [kPa]              -70     14     46     71     87     92     86
+//!  pumped / charge [-]    0   0.61   1.31   1.68   1.82   1.83   1.74
+//! ```
+//! Delivered air per kg of charge rises from 0 at the edge to a flat top where the chamber is
+//! full (the injector cannot add more above about 50 ms), while the cycle lengthens. The
+//! default `M* = 60 kPa` sits at about 38 ms, 85 % of the best air per charge, 30 kPa below the
+//! top of `M`: a target above what the plant can reach would only drive `T_d` to its upper
+//! bound. The law is the discrete integrator of the error, so it has no steady error; its loop
+//! gain is `L dM/dT_d`, 0.3-0.6 on the default plant (3-6 kPa/ms), so the error shrinks by half
+//! or more per cycle without overshoot, and it stays stable up to a slope of 20 kPa/ms (the
+//! steepest, below the edge of pumping). `dT_max` bounds the step after a stroke that did not
+//! pump at all (its `M` is hundreds of kPa short: the law then lengthens by `dT_max`, as the
+//! large gain of (25) does) and after an absurd reading. A stroke that cannot teach keeps
+//! `T_d`: one with no valid `P_p`, one ended by its timeout without a seen ignition (a misfire:
+//! it must not cost fuel), and one after the re-sparks were exhausted.
+//!
+//! ## Did it fire: the misfire check
+//! From each spark (or re-spark), the 0.8 ms mean of `P_c` must rise
+//! [`PulsePauseConfig::ignition_rise_pa`] (10 kPa) above its value at the spark within
+//! [`PulsePauseConfig::misfire_window_s`] (5 ms); pumping also counts as an ignition. A
+//! misfire leaves the charge in a closed chamber and `P_c` flat; a real ignition raises `P_c`
+//! by hundreds of kPa before the combustion valve lifts near 1 MPa. Measured on the default
+//! plant: +10 kPa within 0.7 ms of the spark in running cycles (the chamber is hot), within
+//! 1.5-3.5 ms after a 20-40 ms injection into a cold chamber (the first start); only small
+//! charges into a cold chamber are slower (10 ms: +14 kPa after 5 ms). 10 kPa is more than
+//! 10 standard deviations of the default noise after the mean. At the end of the window with
+//! no rise the verdict is [`Event::Misfire`](crate::Event::Misfire), and on the next sample the charge is sparked
+//! again ([`Event::Respark`](crate::Event::Respark); the injector stays shut): 5.1 ms after the missed spark by
+//! default. The verdict needs valid `P_c` on at least half of the window's samples; with fewer
+//! the check cannot tell and does nothing (a needless re-spark is not free: it may restart the
+//! heat release of a charge that burns slowly). After
+//! [`PulsePauseConfig::max_resparks`] failed re-sparks the ignition is taken to be failing
+//! ([`Recovery::ResparksExhausted`]): the stroke runs on to its timeout, which is the paper's
+//! controller's recovery ([`Recovery::NoStrokeEndTimeout`]: injection and exhaust, then a new
+//! spark), with `T_d` kept; the bounce of the piston meanwhile is not taken for a stroke.
+//!
+//! ## Layout
+//! [`PulsePauseConfig`] (`config.rs`), the band (`band.rs`), [`MarginLaw`] (`margin.rs`), the
+//! misfire check (`ignition.rs`), and here the state machine that ties them to the detectors
+//! of [`crate::detect`].
 
 mod band;
 mod config;
@@ -273,12 +400,11 @@ impl PulsePauseController {
                 None => self.invalid_outside_cycles = self.invalid_outside_cycles.saturating_add(1),
             }
         }
-        let ps = self.reservoir.fresh(t).or(self.reservoir.last());
         Reading {
             t_s: t,
             pp_pa: pp,
             pc_pa: pc,
-            ps_pa: ps.unwrap_or(cfg.set_point_pa),
+            ps_pa: self.reservoir.last().unwrap_or(cfg.set_point_pa),
         }
     }
 
@@ -298,8 +424,11 @@ impl PulsePauseController {
         }
     }
 
+    /// Reports a recovery. [`Observed`] holds one per sample: a stroke or spark timeout at the
+    /// sample where the reservoir sensor is found lost replaces that report (the record keeps
+    /// the cycle's first).
     fn recover(&mut self, why: Recovery, ev: &mut Observed) {
-        ev.recovery.get_or_insert(why);
+        ev.recovery = Some(why);
         if let Some(c) = self.cycle.as_mut() {
             c.recovery.get_or_insert(why);
         }
@@ -350,13 +479,16 @@ impl PulsePauseController {
             }
             StrokeStep::EndOfPumping => {
                 ev.end_of_pumping = true;
-                self.end_stroke(s, true, !self.misfired, ev);
+                self.end_stroke(s, true, true, ev);
             }
-            StrokeStep::StrokePeak => {
+            // After the re-sparks are exhausted nothing burnt: a P_p peak now is the piston
+            // bouncing on, not a power stroke; only pumping (a late ignition) or the timeout
+            // ends the stroke.
+            StrokeStep::StrokePeak if !self.misfired => {
                 ev.stroke_peak = true;
-                self.end_stroke(s, false, !self.misfired, ev);
+                self.end_stroke(s, false, true, ev);
             }
-            StrokeStep::Nothing => {
+            StrokeStep::StrokePeak | StrokeStep::Nothing => {
                 if s.t_s - self.stroke_start_s >= cfg.timeout_s - 0.5 * dt {
                     self.recover(Recovery::NoStrokeEndTimeout, ev);
                     let pumped = self.stroke.pumping_seen();
