@@ -13,6 +13,7 @@
 //! | [`mechanics`] | combustion valve, exhaust valve, liquid piston, end stops | (19)-(23) |
 //! | [`engine`] | assembly, state layout, modes, inputs, sensors, balances | figure 2 |
 //! | [`params`] | every parameter, defaults, validation | MODEL.md 10 |
+//! | [`scalar`] | the number type the laws are written over; dual numbers for derivatives | - |
 //!
 //! The model knows nothing of the controller, and nothing of the integrator beyond its trait.
 #![warn(missing_docs)]
@@ -24,6 +25,7 @@ pub mod gas;
 pub mod mechanics;
 pub mod params;
 pub mod plant;
+pub mod scalar;
 #[cfg(test)]
 mod test_support;
 

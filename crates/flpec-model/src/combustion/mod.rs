@@ -7,6 +7,8 @@
 //! chamber is `Qdot_c = q' min(1, m_c / m_c(t_s))` \[W\]: charge that left the chamber unburned
 //! releases nothing.
 
+use crate::scalar::Scalar;
+
 /// The heat-release law and its parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HeatRelease {
@@ -27,33 +29,33 @@ impl HeatRelease {
     }
 
     /// (18): the rate `w_c = K exp(-A / T_c)` \[1/s\] at chamber temperature `t_c_k` \[K\].
-    pub fn rate_per_s(&self, t_c_k: f64) -> f64 {
-        self.k_per_s * (-self.a_k / t_c_k).exp()
+    pub fn rate_per_s<S: Scalar>(&self, t_c_k: S) -> S {
+        (S::constant(-self.a_k) / t_c_k).exp() * self.k_per_s
     }
 
     /// (17): `q''` \[J/s^2\] given `q` \[J\], `q'` \[W\], the charge energy `E_c` \[J\] and `T_c` \[K\].
-    pub fn heat_acceleration(
+    pub fn heat_acceleration<S: Scalar>(
         &self,
-        q_j: f64,
-        q_dot_w: f64,
+        q_j: S,
+        q_dot_w: S,
         charge_energy_j: f64,
-        t_c_k: f64,
-    ) -> f64 {
+        t_c_k: S,
+    ) -> S {
         let w = self.rate_per_s(t_c_k);
-        w * w * (charge_energy_j - q_j) - 2.0 * self.damping_ratio * w * q_dot_w
+        w * w * (S::constant(charge_energy_j) - q_j) - w * (2.0 * self.damping_ratio) * q_dot_w
     }
 
     /// The heat released into the chamber `Qdot_c = q' min(1, m_c / m_c(t_s))` \[W\] (MODEL.md 3).
     /// Before the first spark (`chamber_mass_at_spark_kg <= 0`) nothing is released.
-    pub fn released_heat_rate_w(
-        q_dot_w: f64,
-        chamber_mass_kg: f64,
+    pub fn released_heat_rate_w<S: Scalar>(
+        q_dot_w: S,
+        chamber_mass_kg: S,
         chamber_mass_at_spark_kg: f64,
-    ) -> f64 {
+    ) -> S {
         if chamber_mass_at_spark_kg <= 0.0 {
-            return 0.0;
+            return S::constant(0.0);
         }
-        q_dot_w * (chamber_mass_kg / chamber_mass_at_spark_kg).min(1.0)
+        q_dot_w * (chamber_mass_kg / chamber_mass_at_spark_kg).min(S::constant(1.0))
     }
 }
 

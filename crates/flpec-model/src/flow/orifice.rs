@@ -1,4 +1,5 @@
 use crate::gas::Gas;
+use crate::scalar::Scalar;
 
 /// The orifice law (7)-(10) for one upstream gas, with its constants precomputed.
 ///
@@ -57,8 +58,8 @@ impl FlowLaw {
     }
 
     /// (7) subsonic branch, unregularised.
-    fn subsonic(&self, r: f64) -> f64 {
-        self.c2 * r.powf(self.inv_gamma) * (1.0 - r.powf(self.k)).sqrt()
+    fn subsonic<S: Scalar>(&self, r: S) -> S {
+        r.powf(self.inv_gamma) * self.c2 * (S::constant(1.0) - r.powf(self.k)).sqrt()
     }
 
     /// `d/dr` of the subsonic branch.
@@ -70,15 +71,16 @@ impl FlowLaw {
     }
 
     /// The flux function `phi(r)` \[sqrt(kg K / J)\]: `0` for `r >= 1`, as described above.
-    pub fn flux(&self, ratio: f64) -> f64 {
-        if ratio >= 1.0 {
-            return 0.0;
+    /// The branch is chosen on the value of `ratio`.
+    pub fn flux<S: Scalar>(&self, ratio: S) -> S {
+        if ratio.value() >= 1.0 {
+            return S::constant(0.0);
         }
-        let x = 1.0 - ratio;
-        if x < self.band {
-            self.quad_a * x + self.quad_b * x * x
-        } else if ratio <= self.critical_ratio {
-            self.c1
+        let x = S::constant(1.0) - ratio;
+        if x.value() < self.band {
+            x * self.quad_a + x * self.quad_b * x
+        } else if ratio.value() <= self.critical_ratio {
+            S::constant(self.c1)
         } else {
             self.subsonic(ratio)
         }
@@ -98,15 +100,15 @@ impl FlowLaw {
     /// One-way mass flow \[kg/s\] `>= 0` through effective area `cd_area_m2` \[m^2\] from an
     /// upstream gas at `p_up_pa` \[Pa\], `t_up_k` \[K\] to a downstream pressure `p_down_pa` \[Pa\];
     /// zero when `p_down_pa >= p_up_pa`.
-    pub fn mass_flow_kg_per_s(
+    pub fn mass_flow_kg_per_s<S: Scalar>(
         &self,
-        cd_area_m2: f64,
-        p_up_pa: f64,
-        t_up_k: f64,
-        p_down_pa: f64,
-    ) -> f64 {
-        if p_up_pa <= p_down_pa || cd_area_m2 <= 0.0 {
-            return 0.0;
+        cd_area_m2: S,
+        p_up_pa: S,
+        t_up_k: S,
+        p_down_pa: S,
+    ) -> S {
+        if p_up_pa.value() <= p_down_pa.value() || cd_area_m2.value() <= 0.0 {
+            return S::constant(0.0);
         }
         cd_area_m2 * p_up_pa / t_up_k.sqrt() * self.flux(p_down_pa / p_up_pa)
     }
@@ -156,14 +158,14 @@ impl FlowLaw {
 
     /// Two-way mass flow \[kg/s\], positive from port a to port b. Each direction uses its own
     /// upstream gas law: `self` when a is upstream, `law_b` when b is.
-    pub fn two_way_kg_per_s(
+    pub fn two_way_kg_per_s<S: Scalar>(
         &self,
         law_b: &FlowLaw,
-        cd_area_m2: f64,
-        (p_a_pa, t_a_k): (f64, f64),
-        (p_b_pa, t_b_k): (f64, f64),
-    ) -> f64 {
-        if p_a_pa >= p_b_pa {
+        cd_area_m2: S,
+        (p_a_pa, t_a_k): (S, S),
+        (p_b_pa, t_b_k): (S, S),
+    ) -> S {
+        if p_a_pa.value() >= p_b_pa.value() {
             self.mass_flow_kg_per_s(cd_area_m2, p_a_pa, t_a_k, p_b_pa)
         } else {
             -law_b.mass_flow_kg_per_s(cd_area_m2, p_b_pa, t_b_k, p_a_pa)
@@ -183,15 +185,15 @@ pub struct CheckValve {
 
 impl CheckValve {
     /// Mass flow \[kg/s\] `>= 0` from upstream to downstream.
-    pub fn mass_flow_kg_per_s(
+    pub fn mass_flow_kg_per_s<S: Scalar>(
         &self,
         law: &FlowLaw,
-        p_up_pa: f64,
-        t_up_k: f64,
-        p_down_pa: f64,
-    ) -> f64 {
+        p_up_pa: S,
+        t_up_k: S,
+        p_down_pa: S,
+    ) -> S {
         law.mass_flow_kg_per_s(
-            self.cd_area_m2,
+            S::constant(self.cd_area_m2),
             p_up_pa,
             t_up_k,
             p_down_pa + self.cracking_pa,
@@ -276,15 +278,22 @@ mod tests {
     }
 
     #[test]
-    fn mass_flow_derivative_matches_central_differences_on_every_branch() {
+    fn dual_numbers_differentiate_the_law_on_every_branch() {
+        use crate::scalar::Dual;
         let l = law();
         let (a, t) = (2e-6, 450.0);
         let p_u = 6e5;
         // Choked, subsonic, in the band; away from the switches.
         for r in [0.2, 0.7, 0.9, 0.998] {
             let p_d = r * p_u;
-            let d = l.mass_flow_derivative(a, p_u, t, p_d);
             let args = [a, p_u, t, p_d];
+            let x: [Dual<4>; 4] = std::array::from_fn(|k| Dual::variable(args[k], k));
+            let d = l.mass_flow_kg_per_s(x[0], x[1], x[2], x[3]);
+            assert_eq!(
+                d.value,
+                l.mass_flow_kg_per_s(a, p_u, t, p_d),
+                "the f64 law's bits"
+            );
             for k in 0..4 {
                 let h = 1e-6 * args[k];
                 let at = |s: f64| {
@@ -293,17 +302,24 @@ mod tests {
                     l.mass_flow_kg_per_s(x[0], x[1], x[2], x[3])
                 };
                 let fd = (at(1.0) - at(-1.0)) / (2.0 * h);
-                let scale = l.mass_flow_kg_per_s(a, p_u, t, p_d) / args[k];
+                let scale = d.value / args[k];
                 assert!(
-                    (d[k] - fd).abs() <= 1e-6 * scale,
+                    (d.gradient[k] - fd).abs() <= 1e-6 * scale,
                     "r {r}, argument {k}: {} vs {fd}",
-                    d[k]
+                    d.gradient[k]
                 );
             }
         }
-        assert_eq!(l.mass_flow_derivative(a, p_u, t, p_u), [0.0; 4]);
-        assert_eq!(l.mass_flow_derivative(0.0, p_u, t, 0.5 * p_u), [0.0; 4]);
-        assert_eq!(l.flux_derivative(0.3), 0.0, "choked");
+        // Zero flow (no pressure difference, or no area): zero derivatives.
+        let zero = |pd: f64, area: f64| {
+            let x = [area, p_u, t, pd];
+            let x: [Dual<4>; 4] = std::array::from_fn(|k| Dual::variable(x[k], k));
+            l.mass_flow_kg_per_s(x[0], x[1], x[2], x[3]).gradient
+        };
+        assert_eq!(zero(p_u, a), [0.0; 4]);
+        assert_eq!(zero(0.5 * p_u, 0.0), [0.0; 4]);
+        // Choked: independent of the downstream pressure.
+        assert_eq!(l.flux(Dual::<1>::variable(0.3, 0)).gradient, [0.0]);
     }
 
     #[test]

@@ -5,6 +5,9 @@
 //! `cp T`. The assembled engine integrates the equivalent conserved pair (mass `m` \[kg\],
 //! internal energy `U = m cv T` \[J\]) so that mass is conserved to round-off by any
 //! Runge-Kutta or Rosenbrock method (a linear invariant); [`ControlVolume`] converts both ways.
+//! The conversions the engine differentiates are generic over [`Scalar`].
+
+use crate::scalar::Scalar;
 
 /// Constant properties of one ideal gas.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,13 +63,13 @@ impl ControlVolume {
     }
 
     /// Temperature `T = U / (m cv)` \[K\] from the conserved pair.
-    pub fn temperature_k(&self, mass_kg: f64, internal_energy_j: f64) -> f64 {
+    pub fn temperature_k<S: Scalar>(&self, mass_kg: S, internal_energy_j: S) -> S {
         internal_energy_j / (mass_kg * self.gas.cv_j_per_kg_k())
     }
 
     /// Pressure `P = (gamma - 1) U / V` \[Pa\] from the internal energy and volume.
-    pub fn pressure_pa(&self, internal_energy_j: f64, volume_m3: f64) -> f64 {
-        (self.gas.gamma - 1.0) * internal_energy_j / volume_m3
+    pub fn pressure_pa<S: Scalar>(&self, internal_energy_j: S, volume_m3: S) -> S {
+        internal_energy_j * (self.gas.gamma - 1.0) / volume_m3
     }
 
     /// (5): `dP/dt` \[Pa/s\] given the net enthalpy inflow `sum mdot_i cp_up,i T_up,i` \[W\]

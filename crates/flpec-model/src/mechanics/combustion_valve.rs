@@ -1,6 +1,6 @@
-use super::Travel;
+use super::{Poppet, Travel};
 use crate::params::CombustionValveParams;
-use std::f64::consts::PI;
+use crate::scalar::Scalar;
 
 /// The magnetically latched combustion valve between chambers c and e, (19)-(20).
 ///
@@ -15,9 +15,17 @@ pub struct CombustionValve {
 }
 
 impl CombustionValve {
+    /// Its disc and stem.
+    pub fn poppet(&self) -> Poppet {
+        Poppet {
+            head_radius_m: self.params.head_radius_m,
+            stem_radius_m: self.params.stem_radius_m,
+        }
+    }
+
     /// `A_cv = pi r_v^2` \[m^2\], the head area the pressures act on.
     pub fn head_area_m2(&self) -> f64 {
-        PI * self.params.head_radius_m.powi(2)
+        self.poppet().head_area_m2()
     }
 
     /// The travel `[0, x_v,max]` \[m\].
@@ -29,9 +37,9 @@ impl CombustionValve {
     }
 
     /// Latch force `F_M(x)` \[N\], closing, falling with the gap.
-    pub fn latch_force_n(&self, lift_m: f64) -> f64 {
+    pub fn latch_force_n<S: Scalar>(&self, lift_m: S) -> S {
         let p = &self.params;
-        p.latch_force_n / (1.0 + lift_m / p.latch_decay_m).powi(2)
+        S::constant(p.latch_force_n) / (lift_m / p.latch_decay_m + 1.0).powi(2)
     }
 
     /// Potential energy \[J\] of the latch, `int_0^x F_M = F_M0 delta_M (1 - 1/(1 + x/delta_M))`.
@@ -41,27 +49,25 @@ impl CombustionValve {
     }
 
     /// Net opening force \[N\], (19): `(P_c - P_e) A_cv - F_M(x) - F_EM`.
-    pub fn net_force_n(&self, lift_m: f64, pc_pa: f64, pe_pa: f64) -> f64 {
+    pub fn net_force_n<S: Scalar>(&self, lift_m: S, pc_pa: S, pe_pa: S) -> S {
         (pc_pa - pe_pa) * self.head_area_m2() - self.latch_force_n(lift_m) - self.params.em_force_n
     }
 
     /// Force of the gas pressures alone \[N\], `(P_c - P_e) A_cv` (its work is booked in the
     /// energy balance: the model neglects the valve's swept volume).
-    pub fn pressure_force_n(&self, pc_pa: f64, pe_pa: f64) -> f64 {
+    pub fn pressure_force_n<S: Scalar>(&self, pc_pa: S, pe_pa: S) -> S {
         (pc_pa - pe_pa) * self.head_area_m2()
     }
 
-    /// Geometric flow area (20) \[m^2\]: `min(2 pi r_v x_v, pi (r_v^2 - r_stem^2))`.
-    pub fn flow_area_m2(&self, lift_m: f64) -> f64 {
-        let p = &self.params;
-        (2.0 * PI * p.head_radius_m * lift_m.max(0.0))
-            .min(PI * (p.head_radius_m.powi(2) - p.stem_radius_m.powi(2)))
+    /// Geometric flow area (20) \[m^2\]: `min(2 pi r_v x_v, pi (r_v^2 - r_stem^2))`
+    /// ([`Poppet::flow_area_m2`]).
+    pub fn flow_area_m2<S: Scalar>(&self, lift_m: S) -> S {
+        self.poppet().flow_area_m2(lift_m)
     }
 
     /// The lift above which the area saturates, `(r_v^2 - r_stem^2) / (2 r_v)` \[m\].
     pub fn saturation_lift_m(&self) -> f64 {
-        let p = &self.params;
-        (p.head_radius_m.powi(2) - p.stem_radius_m.powi(2)) / (2.0 * p.head_radius_m)
+        self.poppet().saturation_lift_m()
     }
 }
 
@@ -69,6 +75,7 @@ impl CombustionValve {
 mod tests {
     use super::*;
     use crate::mechanics::{Contact, Crossed};
+    use std::f64::consts::PI;
 
     #[test]
     fn lifts_off_exactly_at_latch_plus_em_force() {

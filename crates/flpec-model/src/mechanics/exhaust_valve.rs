@@ -1,6 +1,6 @@
-use super::Travel;
+use super::{Poppet, Travel};
 use crate::params::ExhaustValveParams;
-use std::f64::consts::PI;
+use crate::scalar::Scalar;
 
 /// The solenoid exhaust valve between chamber e and the atmosphere, (21)-(22) as corrected
 /// in MODEL.md 5.
@@ -15,9 +15,17 @@ pub struct ExhaustValve {
 }
 
 impl ExhaustValve {
+    /// Its disc and stem.
+    pub fn poppet(&self) -> Poppet {
+        Poppet {
+            head_radius_m: self.params.head_radius_m,
+            stem_radius_m: self.params.stem_radius_m,
+        }
+    }
+
     /// `A_ev = pi r_ex^2` \[m^2\].
     pub fn head_area_m2(&self) -> f64 {
-        PI * self.params.head_radius_m.powi(2)
+        self.poppet().head_area_m2()
     }
 
     /// The travel `[0, x_ev,max]` \[m\].
@@ -38,23 +46,23 @@ impl ExhaustValve {
     }
 
     /// Pressure force \[N\], `(P_atm - P_e) A_ev`, opening when positive.
-    pub fn pressure_force_n(&self, pe_pa: f64, patm_pa: f64) -> f64 {
-        (patm_pa - pe_pa) * self.head_area_m2()
+    pub fn pressure_force_n<S: Scalar>(&self, pe_pa: S, patm_pa: f64) -> S {
+        (S::constant(patm_pa) - pe_pa) * self.head_area_m2()
     }
 
     /// Net opening force (21) \[N\] at lift `x` \[m\], velocity `v` \[m/s\].
-    pub fn net_force_n(
+    pub fn net_force_n<S: Scalar>(
         &self,
-        lift_m: f64,
-        velocity_m_per_s: f64,
-        pe_pa: f64,
+        lift_m: S,
+        velocity_m_per_s: S,
+        pe_pa: S,
         patm_pa: f64,
         solenoid_on: bool,
-    ) -> f64 {
+    ) -> S {
         let p = &self.params;
         self.pressure_force_n(pe_pa, patm_pa)
-            - p.spring_n_per_m * (lift_m + p.preload_m)
-            - p.damping_n_s_per_m * velocity_m_per_s
+            - (lift_m + p.preload_m) * p.spring_n_per_m
+            - velocity_m_per_s * p.damping_n_s_per_m
             + self.solenoid_force_n(solenoid_on)
     }
 
@@ -64,15 +72,14 @@ impl ExhaustValve {
     }
 
     /// Power dissipated by viscous friction \[W\], `b_ev x'^2`.
-    pub fn damping_power_w(&self, velocity_m_per_s: f64) -> f64 {
-        self.params.damping_n_s_per_m * velocity_m_per_s * velocity_m_per_s
+    pub fn damping_power_w<S: Scalar>(&self, velocity_m_per_s: S) -> S {
+        velocity_m_per_s * self.params.damping_n_s_per_m * velocity_m_per_s
     }
 
-    /// Geometric flow area (22) \[m^2\]: `min(2 pi r_ex x_ev, pi (r_ex^2 - r_ex,stem^2))`.
-    pub fn flow_area_m2(&self, lift_m: f64) -> f64 {
-        let p = &self.params;
-        (2.0 * PI * p.head_radius_m * lift_m.max(0.0))
-            .min(PI * (p.head_radius_m.powi(2) - p.stem_radius_m.powi(2)))
+    /// Geometric flow area (22) \[m^2\]: `min(2 pi r_ex x_ev, pi (r_ex^2 - r_ex,stem^2))`
+    /// ([`Poppet::flow_area_m2`]).
+    pub fn flow_area_m2<S: Scalar>(&self, lift_m: S) -> S {
+        self.poppet().flow_area_m2(lift_m)
     }
 }
 

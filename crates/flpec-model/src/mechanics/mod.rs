@@ -1,5 +1,5 @@
 //! The moving parts: the combustion valve (19)-(20), the exhaust valve (21)-(22), the liquid
-//! piston (23), and the end stops they share.
+//! piston (23), the end stops they share, and the valves' common geometry ([`Poppet`]).
 //!
 //! Each moving part is one degree of freedom between two stops. Seats and stops are **modes**
 //! ([`Contact`]), not penalty springs: at a stop the position and velocity are frozen until the
@@ -10,10 +10,12 @@
 mod combustion_valve;
 mod exhaust_valve;
 mod piston;
+mod poppet;
 
 pub use combustion_valve::CombustionValve;
 pub use exhaust_valve::ExhaustValve;
 pub use piston::LiquidPiston;
+pub use poppet::Poppet;
 
 /// Where a part with two end stops is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

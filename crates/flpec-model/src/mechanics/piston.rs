@@ -1,5 +1,6 @@
 use super::Travel;
 use crate::params::PistonParams;
+use crate::scalar::Scalar;
 
 /// The liquid piston, (23), written in the expansion volume `V_e` \[m^3\]:
 /// `M V_e'' = (P_e - P_p) A^2 - k (V_e - V_e,rlx) - b V_e'`, `V_e` in `[V_e,min, V_e,max]`
@@ -30,21 +31,21 @@ impl LiquidPiston {
     }
 
     /// Right-hand side of (23) \[N m^2\].
-    pub fn net_force(&self, ve_m3: f64, ve_rate_m3_per_s: f64, pe_pa: f64, pp_pa: f64) -> f64 {
+    pub fn net_force<S: Scalar>(&self, ve_m3: S, ve_rate_m3_per_s: S, pe_pa: S, pp_pa: S) -> S {
         let p = &self.params;
         (pe_pa - pp_pa) * p.area_m2 * p.area_m2
-            - p.stiffness_n_per_m * (ve_m3 - p.relaxed_volume_m3)
-            - self.damping_n_s_per_m() * ve_rate_m3_per_s
+            - (ve_m3 - p.relaxed_volume_m3) * p.stiffness_n_per_m
+            - ve_rate_m3_per_s * self.damping_n_s_per_m()
     }
 
     /// `V_e''` \[m^3/s^2\].
-    pub fn volume_acceleration(
+    pub fn volume_acceleration<S: Scalar>(
         &self,
-        ve_m3: f64,
-        ve_rate_m3_per_s: f64,
-        pe_pa: f64,
-        pp_pa: f64,
-    ) -> f64 {
+        ve_m3: S,
+        ve_rate_m3_per_s: S,
+        pe_pa: S,
+        pp_pa: S,
+    ) -> S {
         self.net_force(ve_m3, ve_rate_m3_per_s, pe_pa, pp_pa) / self.params.mass_kg
     }
 
@@ -60,8 +61,8 @@ impl LiquidPiston {
     }
 
     /// Power dissipated by damping \[W\].
-    pub fn damping_power_w(&self, ve_rate_m3_per_s: f64) -> f64 {
-        self.damping_n_s_per_m() * ve_rate_m3_per_s.powi(2) / self.params.area_m2.powi(2)
+    pub fn damping_power_w<S: Scalar>(&self, ve_rate_m3_per_s: S) -> S {
+        ve_rate_m3_per_s.powi(2) * self.damping_n_s_per_m() / self.params.area_m2.powi(2)
     }
 
     /// Undamped natural frequency `sqrt(k/M)` \[rad/s\].
