@@ -1,4 +1,5 @@
-//! Mass and first-law balances of the whole device over a run.
+//! Mass and first-law balances of the whole device over a run, and the stored and booked
+//! quantities they are made of.
 
 use serde::Serialize;
 
@@ -126,5 +127,47 @@ impl Engine {
             relative: relative(residual_j, &[e0, e1, hs, ha, hr, q, dp, dv, loss, wv, wa]),
         };
         Balance { mass, energy }
+    }
+}
+
+impl Engine {
+    /// Mass delivered to the reservoir so far \[kg\].
+    pub fn reservoir_mass_out_kg(&self, y: &[f64]) -> f64 {
+        y[self.layout.accumulators + acc::RESERVOIR_MASS]
+    }
+
+    /// Heat released so far \[J\].
+    pub fn heat_released_j(&self, y: &[f64]) -> f64 {
+        y[self.layout.accumulators + acc::HEAT_RELEASED]
+    }
+
+    /// Kinetic energy lost in inelastic impacts up to state `y` \[J\].
+    pub fn impact_losses_j(&self, y: &[f64]) -> f64 {
+        y[self.layout.accumulators + acc::IMPACT_LOSSES]
+    }
+
+    /// Mass held in the gas volumes \[kg\].
+    pub fn mass_held_kg(&self, y: &[f64]) -> f64 {
+        let l = &self.layout;
+        y[l.c] + l.e.map_or(0.0, |i| y[i]) + l.p.map_or(0.0, |i| y[i])
+    }
+
+    /// Energy stored \[J\]: internal energy of the gases, kinetic and spring energy of the
+    /// piston, kinetic and potential (latch, spring) energy of the valves.
+    pub fn stored_energy_j(&self, y: &[f64]) -> f64 {
+        let l = &self.layout;
+        let mut e = y[l.c + 1] + l.e.map_or(0.0, |i| y[i + 1]) + l.p.map_or(0.0, |i| y[i + 1]);
+        if let Some(i) = l.piston {
+            e += self.piston.kinetic_energy_j(y[i + 1]) + self.piston.spring_energy_j(y[i]);
+        }
+        if let Some(i) = l.combustion_valve {
+            e += 0.5 * self.params.combustion_valve.mass_kg * y[i + 1].powi(2)
+                + self.combustion_valve.latch_energy_j(y[i]);
+        }
+        if let Some(i) = l.exhaust_valve {
+            e += 0.5 * self.params.exhaust_valve.mass_kg * y[i + 1].powi(2)
+                + self.exhaust_valve.spring_energy_j(y[i]);
+        }
+        e
     }
 }

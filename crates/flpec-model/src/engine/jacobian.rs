@@ -15,7 +15,7 @@ use flpec_ode::NonPhysical;
 use std::f64::consts::PI;
 
 use super::layout::acc;
-use super::Engine;
+use super::{Engine, Part};
 use crate::gas::ControlVolume;
 use crate::mechanics::Contact;
 
@@ -148,7 +148,7 @@ impl Engine {
                 v: ev.ve_m3,
                 g: G::unit(i, 1.0),
             };
-            ve_rate = if free(self.piston_contact) {
+            ve_rate = if free(self.parts.contact(Part::Piston)) {
                 V {
                     v: ev.ve_rate_m3_per_s,
                     g: G::unit(i + 1, 1.0),
@@ -198,7 +198,7 @@ impl Engine {
         );
         if let Some(i) = l.combustion_valve {
             let p = &prm.combustion_valve;
-            xv_rate = if free(self.combustion_valve_contact) {
+            xv_rate = if free(self.parts.contact(Part::CombustionValve)) {
                 V {
                     v: ev.xv_rate_m_per_s,
                     g: G::unit(i + 1, 1.0),
@@ -249,7 +249,7 @@ impl Engine {
         );
         if let Some(i) = l.exhaust_valve {
             let p = &prm.exhaust_valve;
-            xev_rate = if free(self.exhaust_valve_contact) {
+            xev_rate = if free(self.parts.contact(Part::ExhaustValve)) {
                 V {
                     v: ev.xev_rate_m_per_s,
                     g: G::unit(i + 1, 1.0),
@@ -381,7 +381,7 @@ impl Engine {
         let mut pressure_work = G::ZERO;
         let mut actuator_work = G::ZERO;
         if let Some(i) = l.combustion_valve {
-            if free(self.combustion_valve_contact) {
+            if free(self.parts.contact(Part::CombustionValve)) {
                 put(i, &G::unit(i + 1, 1.0));
                 put(i + 1, &f_cv.g.scaled(1.0 / prm.combustion_valve.mass_kg));
             }
@@ -421,11 +421,11 @@ impl Engine {
                     (pp.v, &ve_rate.g),
                 ]),
             );
-            if free(self.piston_contact) {
+            if free(self.parts.contact(Part::Piston)) {
                 put(pi, &G::unit(pi + 1, 1.0));
                 put(pi + 1, &f_p.g.scaled(1.0 / prm.piston.mass_kg));
             }
-            if free(self.exhaust_valve_contact) {
+            if free(self.parts.contact(Part::ExhaustValve)) {
                 put(x, &G::unit(x + 1, 1.0));
                 put(x + 1, &f_ev.g.scaled(1.0 / prm.exhaust_valve.mass_kg));
             }
