@@ -20,7 +20,7 @@
 //! # Files
 //! `types.rs` (what is assembled, inputs, parts, transitions), `parts.rs` (the table of moving
 //! parts), `evaluate.rs` ([`Evaluation`]) and `rates.rs` (the right-hand side), both generic
-//! over [`crate::scalar::Scalar`], `jacobian.rs` (the analytic Jacobian), `reset.rs`
+//! over [`crate::scalar::Scalar`], `jacobian.rs` (the same code on dual numbers), `reset.rs`
 //! (spark and settle), `outputs.rs` ([`OutputId`]), `system.rs` (the integrator's trait),
 //! `layout.rs` ([`Layout`]), `balance.rs` ([`Balance`]).
 //!

@@ -62,7 +62,8 @@ impl FlowLaw {
         r.powf(self.inv_gamma) * self.c2 * (S::constant(1.0) - r.powf(self.k)).sqrt()
     }
 
-    /// `d/dr` of the subsonic branch.
+    /// `d/dr` of the subsonic branch, for the band's coefficients in [`FlowLaw::new`] (the
+    /// engine's derivatives come from [`Scalar`], not from here).
     fn subsonic_slope(&self, r: f64) -> f64 {
         let s = (1.0 - r.powf(self.k)).sqrt();
         self.c2
@@ -111,49 +112,6 @@ impl FlowLaw {
             return S::constant(0.0);
         }
         cd_area_m2 * p_up_pa / t_up_k.sqrt() * self.flux(p_down_pa / p_up_pa)
-    }
-
-    /// `d phi / d r` at `ratio`, of the branch [`FlowLaw::flux`] takes there (one-sided at
-    /// the switches: the branch chosen by the same tests, in the same order): `0` for
-    /// `r >= 1` and while choked, `-(a + 2 b x)` in the band, the subsonic slope otherwise.
-    pub fn flux_derivative(&self, ratio: f64) -> f64 {
-        if ratio >= 1.0 {
-            return 0.0;
-        }
-        let x = 1.0 - ratio;
-        if x < self.band {
-            -(self.quad_a + 2.0 * self.quad_b * x)
-        } else if ratio <= self.critical_ratio {
-            0.0
-        } else {
-            self.subsonic_slope(ratio)
-        }
-    }
-
-    /// The partial derivatives of [`FlowLaw::mass_flow_kg_per_s`] with respect to its
-    /// arguments, `[d/d cd_area_m2, d/d p_up_pa, d/d t_up_k, d/d p_down_pa]` (units: kg/s per
-    /// argument unit), of the branch taken at these arguments (all zero where the flow is zero
-    /// by `p_up_pa <= p_down_pa` or `cd_area_m2 <= 0`).
-    pub fn mass_flow_derivative(
-        &self,
-        cd_area_m2: f64,
-        p_up_pa: f64,
-        t_up_k: f64,
-        p_down_pa: f64,
-    ) -> [f64; 4] {
-        if p_up_pa <= p_down_pa || cd_area_m2 <= 0.0 {
-            return [0.0; 4];
-        }
-        let r = p_down_pa / p_up_pa;
-        let s = 1.0 / t_up_k.sqrt();
-        let phi = self.flux(r);
-        let dphi = self.flux_derivative(r);
-        [
-            p_up_pa * s * phi,
-            cd_area_m2 * s * (phi - r * dphi),
-            -0.5 * cd_area_m2 * p_up_pa * s * phi / t_up_k,
-            cd_area_m2 * s * dphi,
-        ]
     }
 
     /// Two-way mass flow \[kg/s\], positive from port a to port b. Each direction uses its own
