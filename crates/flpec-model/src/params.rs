@@ -403,6 +403,18 @@ impl PlantParams {
     /// the allowed range.
     pub fn validate(&self) -> Result<(), ModelError> {
         let mut c = Check::new();
+        self.check_boundaries_and_gases(&mut c);
+        self.check_combustion(&mut c);
+        self.check_valves(&mut c);
+        self.check_piston_and_pump(&mut c);
+        match c.first {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// `ambient`, `supply`, `gas`, `combustion_chamber`, `injector`, `breathe_in`.
+    fn check_boundaries_and_gases(&self, c: &mut Check) {
         c.positive("ambient.pressure_pa", self.ambient.pressure_pa);
         c.positive("ambient.temperature_k", self.ambient.temperature_k);
         c.positive("supply.pressure_pa", self.supply.pressure_pa);
@@ -420,6 +432,10 @@ impl PlantParams {
         );
         c.non_negative("injector.cd_area_m2", self.injector.cd_area_m2);
         c.non_negative("breathe_in.cd_area_m2", self.breathe_in.cd_area_m2);
+    }
+
+    /// `combustion`.
+    fn check_combustion(&self, c: &mut Check) {
         let b = &self.combustion;
         c.non_negative(
             "combustion.heating_value_j_per_kg",
@@ -434,6 +450,10 @@ impl PlantParams {
                 ">= 1 (the reaction is irreversible, paper after (17))".into(),
             );
         }
+    }
+
+    /// `combustion_valve`, `exhaust_valve`.
+    fn check_valves(&self, c: &mut Check) {
         let v = &self.combustion_valve;
         c.positive("combustion_valve.head_radius_m", v.head_radius_m);
         c.positive("combustion_valve.stem_radius_m", v.stem_radius_m);
@@ -465,6 +485,10 @@ impl PlantParams {
         c.non_negative("exhaust_valve.damping_n_s_per_m", e.damping_n_s_per_m);
         c.non_negative("exhaust_valve.solenoid_force_n", e.solenoid_force_n);
         c.within("exhaust_valve.cd", e.cd, 0.0, false, 1.0, true);
+    }
+
+    /// `piston`, `pump`, `flow`.
+    fn check_piston_and_pump(&self, c: &mut Check) {
         let p = &self.piston;
         c.positive("piston.area_m2", p.area_m2);
         c.positive("piston.mass_kg", p.mass_kg);
@@ -511,10 +535,6 @@ impl PlantParams {
             0.1,
             true,
         );
-        match c.first {
-            Some(e) => Err(e),
-            None => Ok(()),
-        }
     }
 }
 
