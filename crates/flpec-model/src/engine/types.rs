@@ -63,17 +63,29 @@ impl Part {
 pub enum TransitionKind {
     /// Left the lower stop (a valve lifts off its seat; the piston leaves `V_e,min`).
     LiftOff,
-    /// Left the upper stop.
+    /// Left the upper stop (a valve leaves full lift; the piston leaves `V_e,max`).
     LeaveStop,
-    /// Came to rest on the lower stop.
+    /// Came to rest on the lower stop (a valve seats; the piston at `V_e,min`).
     Seat,
-    /// Came to rest on the upper stop.
+    /// Came to rest on the upper stop (a valve at full lift; the piston at `V_e,max`).
     Stop,
-    /// Hit a stop inelastically and stays free (the net force already pulls it away).
+    /// Hit a stop inelastically and stays free (the net force already pulls it away): an
+    /// impact velocity zeroed without a mode change.
     Impact,
 }
 
 impl TransitionKind {
+    /// The kind of a change from mode `from` to mode `to`.
+    pub fn of(from: Contact, to: Contact) -> TransitionKind {
+        match (from, to) {
+            (Contact::Lower, Contact::Free) => TransitionKind::LiftOff,
+            (Contact::Upper, Contact::Free) => TransitionKind::LeaveStop,
+            (_, Contact::Lower) => TransitionKind::Seat,
+            (_, Contact::Upper) => TransitionKind::Stop,
+            (Contact::Free, Contact::Free) => TransitionKind::Impact,
+        }
+    }
+
     /// The label in event logs: `lift_off`, `leave_stop`, `seat`, `stop`, `impact`.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -104,13 +116,7 @@ pub struct Transition {
 impl Transition {
     /// What kind of change this is.
     pub fn kind(&self) -> TransitionKind {
-        match (self.from, self.to) {
-            (Contact::Lower, Contact::Free) => TransitionKind::LiftOff,
-            (Contact::Upper, Contact::Free) => TransitionKind::LeaveStop,
-            (_, Contact::Lower) => TransitionKind::Seat,
-            (_, Contact::Upper) => TransitionKind::Stop,
-            (Contact::Free, Contact::Free) => TransitionKind::Impact,
-        }
+        TransitionKind::of(self.from, self.to)
     }
 
     /// A short label for event logs: [`TransitionKind::as_str`] of [`Transition::kind`].
