@@ -1,46 +1,8 @@
 //! What the plant reports while it advances: typed, each with its located time.
 
+pub use crate::engine::TransitionKind;
 use crate::engine::{Evaluation, Part, Spark, Transition};
 use crate::mechanics::Contact;
-
-/// A discrete change of a moving part's mode.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum TransitionKind {
-    /// Left the lower stop (a valve lifts off its seat; the piston leaves `V_e,min`).
-    LiftOff,
-    /// Left the upper stop (a valve leaves full lift; the piston leaves `V_e,max`).
-    LeaveStop,
-    /// Came to rest on the lower stop (a valve seats).
-    Seat,
-    /// Came to rest on the upper stop (full lift; the piston at `V_e,max`).
-    Stop,
-    /// Hit a stop and stayed free (an impact velocity zeroed without a mode change).
-    Impact,
-}
-
-impl TransitionKind {
-    /// The kind of a change from mode `from` to mode `to`.
-    pub fn of(from: Contact, to: Contact) -> TransitionKind {
-        match (from, to) {
-            (Contact::Lower, Contact::Free) => TransitionKind::LiftOff,
-            (Contact::Upper, Contact::Free) => TransitionKind::LeaveStop,
-            (_, Contact::Lower) => TransitionKind::Seat,
-            (_, Contact::Upper) => TransitionKind::Stop,
-            _ => TransitionKind::Impact,
-        }
-    }
-
-    /// A stable snake_case name for logs: `lift_off`, `leave_stop`, `seat`, `stop`, `impact`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            TransitionKind::LiftOff => "lift_off",
-            TransitionKind::LeaveStop => "leave_stop",
-            TransitionKind::Seat => "seat",
-            TransitionKind::Stop => "stop",
-            TransitionKind::Impact => "impact",
-        }
-    }
-}
 
 /// The device's three check valves, each a one-way orifice (MODEL.md 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -150,7 +112,7 @@ impl PlantEvent {
             part: tr.part,
             from: tr.from,
             to: tr.to,
-            kind: TransitionKind::of(tr.from, tr.to),
+            kind: tr.kind(),
             impact_velocity: tr.impact_velocity,
             impact_loss_j: tr.impact_loss_j,
         }
