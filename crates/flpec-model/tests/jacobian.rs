@@ -22,7 +22,8 @@ use flpec_model::flow::FlowLaw;
 use flpec_model::gas::Gas;
 use flpec_model::mechanics::Contact;
 use flpec_model::params::PlantParams;
-use flpec_ode::{Method, Options, Solver, StepOutcome, System};
+use flpec_model::plant::{Actuators, Ignition, Plant};
+use flpec_ode::{Method, Options, System};
 
 /// Entry-wise relative tolerance.
 const TOLERANCE: f64 = 1e-5;
@@ -318,9 +319,7 @@ fn check(
 // ---------------------------------------------------------------------------------------------
 
 struct Run {
-    engine: Engine,
-    solver: Solver,
-    y: Vec<f64>,
+    plant: Plant,
     laws: Laws,
     m_spark: Option<f64>,
     cov: Coverage,
@@ -329,38 +328,34 @@ struct Run {
 impl Run {
     fn start(params: PlantParams, configuration: Configuration, inputs: Inputs) -> Run {
         let laws = laws(&params);
-        let mut engine = Engine::new(params, configuration).unwrap();
-        let mut y = engine.initial_state();
-        engine.set_inputs(inputs);
-        engine.settle(&mut y).unwrap();
         let options = Options {
             method: Method::Rodas4,
             rtol: 1e-8,
             atol: 1e-11,
             ..Options::default()
         };
-        let solver = Solver::new(&engine, options, 0.0, &y).unwrap();
+        let mut plant = Plant::new(params, configuration, options).unwrap();
+        plant.set_land_on_targets(true);
         let mut run = Run {
-            engine,
-            solver,
-            y,
+            plant,
             laws,
             m_spark: None,
             cov: Coverage::default(),
         };
         run.check_here("start");
+        run.apply(inputs, false);
         run
     }
 
     fn check_here(&mut self, what: &str) {
-        let y = self.solver.y().to_vec();
+        let y = self.plant.state().to_vec();
         let tag = format!(
             "{:?} t = {:.6} s ({what})",
-            self.engine.configuration(),
-            self.solver.t()
+            self.plant.engine().configuration(),
+            self.plant.t_s()
         );
         check(
-            &self.engine,
+            self.plant.engine(),
             &self.laws,
             self.m_spark,
             &y,
@@ -369,46 +364,28 @@ impl Run {
         );
     }
 
+    /// Integrate to `t_stop`, checking at every step's end (after the reset map at an event).
     fn run_to(&mut self, t_stop: f64) {
-        self.solver.set_stop_time(t_stop).unwrap();
-        loop {
-            let outcome = self
-                .solver
-                .step(&self.engine)
+        while self.plant.t_s() < t_stop {
+            self.plant
+                .advance_one_step(t_stop)
                 .unwrap_or_else(|e| panic!("{e}"));
             self.check_here("step");
-            match outcome {
-                StepOutcome::Event => {
-                    let t = self.solver.t();
-                    self.y.copy_from_slice(self.solver.y());
-                    let fired: Vec<usize> = self
-                        .solver
-                        .located_events()
-                        .iter()
-                        .map(|e| e.index)
-                        .collect();
-                    self.engine
-                        .settle_after_events(&mut self.y, &fired)
-                        .unwrap();
-                    self.solver.reset(&self.engine, t, &self.y).unwrap();
-                    self.check_here("settled");
-                }
-                StepOutcome::StopTime => break,
-                StepOutcome::Stepped => {}
-            }
         }
-        self.y.copy_from_slice(self.solver.y());
     }
 
     fn apply(&mut self, inputs: Inputs, spark: bool) {
-        let t = self.solver.t();
-        self.y.copy_from_slice(self.solver.y());
-        self.engine.set_inputs(inputs);
-        if spark {
-            self.m_spark = Some(self.engine.spark(t, &mut self.y).chamber_mass_kg);
+        let applied = self
+            .plant
+            .apply(Actuators {
+                injector_open: inputs.injector_open,
+                exhaust_solenoid_on: inputs.exhaust_solenoid_on,
+                spark,
+            })
+            .unwrap();
+        if let Some(Ignition::Fired(s)) = applied.ignition {
+            self.m_spark = Some(s.chamber_mass_kg);
         }
-        self.engine.settle(&mut self.y).unwrap();
-        self.solver.reset(&self.engine, t, &self.y).unwrap();
         self.check_here("applied");
     }
 
@@ -476,7 +453,10 @@ fn open_chamber_before_and_after_lift_off() {
     );
     run.run_to(0.040);
     let before = run.cov.states;
-    assert_eq!(run.engine.contact(Part::CombustionValve), Contact::Lower);
+    assert_eq!(
+        run.plant.engine().contact(Part::CombustionValve),
+        Contact::Lower
+    );
     assert_eq!(run.cov.moving, 0, "latched through the injection");
     run.apply(Inputs::default(), true);
     run.run_to(0.070);
@@ -531,7 +511,7 @@ fn the_comparison_catches_a_wrong_entry() {
     run.run_to(0.040);
     run.apply(Inputs::default(), true);
     run.run_to(0.047);
-    let (engine, y, m_spark) = (&run.engine, run.solver.y().to_vec(), run.m_spark);
+    let (engine, y, m_spark) = (run.plant.engine(), run.plant.state().to_vec(), run.m_spark);
     let n = y.len();
     let (pi, e, acc0) = (
         engine.layout().piston.unwrap(),
