@@ -44,6 +44,7 @@ pub use balance::{Balance, EnergyBalance, MassBalance};
 pub use evaluate::Evaluation;
 pub use layout::Layout;
 pub use outputs::OutputId;
+pub use reset::Overshoot;
 pub use types::{Configuration, Inputs, Part, Spark, Transition, TransitionKind};
 
 use crate::combustion::HeatRelease;

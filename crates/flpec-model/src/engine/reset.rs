@@ -89,3 +89,61 @@ impl Engine {
         Ok(out)
     }
 }
+
+/// A free part found beyond one of its stops at the end of a step: the crossing of its
+/// event function was missed (a part released at a stop with zero velocity starts on the
+/// function's zero, where the sign that follows can be lost to round-off).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Overshoot {
+    /// The event function of the stop passed (its index in [`flpec_ode::System::events`]).
+    pub event: usize,
+    /// The part's position state index.
+    pub state: usize,
+    /// The stop's position (m, or m^3 for the piston).
+    pub stop: f64,
+    /// Whether it is the upper stop.
+    pub upper: bool,
+}
+
+impl Engine {
+    /// The first free part beyond a stop at state `y` (by more than 1e-9 of its travel), if
+    /// any. The plant then locates where it reached the stop, rolls back there and settles.
+    pub fn stop_overshoot(&self, y: &[f64]) -> Option<Overshoot> {
+        for (k, p) in self.parts.iter().enumerate() {
+            if p.contact != crate::mechanics::Contact::Free {
+                continue;
+            }
+            let (lo, hi) = (p.travel.lower, p.travel.upper);
+            let slack = 1e-9 * (hi - lo);
+            let x = y[p.state];
+            if x > hi + slack {
+                return Some(Overshoot {
+                    event: 2 * k + 1,
+                    state: p.state,
+                    stop: hi,
+                    upper: true,
+                });
+            }
+            if x < lo - slack {
+                return Some(Overshoot {
+                    event: 2 * k,
+                    state: p.state,
+                    stop: lo,
+                    upper: false,
+                });
+            }
+        }
+        None
+    }
+
+    /// Whether a free part at state `y` is within `fraction` of its travel from a stop (where
+    /// a step may carry it past the stop and back, unseen at the step's ends).
+    pub fn near_a_stop(&self, y: &[f64], fraction: f64) -> bool {
+        self.parts.iter().any(|p| {
+            let (lo, hi) = (p.travel.lower, p.travel.upper);
+            let band = fraction * (hi - lo);
+            p.contact == crate::mechanics::Contact::Free
+                && (y[p.state] > hi - band || y[p.state] < lo + band)
+        })
+    }
+}

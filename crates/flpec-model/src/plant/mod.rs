@@ -84,6 +84,9 @@ pub struct PlantStats {
     pub solver: Stats,
     /// Restarts at command changes ([`Plant::apply`] with new commands).
     pub command_restarts: u64,
+    /// Steps that ended with a free part beyond a stop (a crossing the event location
+    /// missed), rolled back to the stop and settled there.
+    pub missed_stops_caught: u64,
 }
 
 /// Limits that stop a plant that would otherwise run for ever (a stiff design taking tiny
@@ -133,6 +136,8 @@ pub struct Plant {
     command_restarts: u64,
     budget: Budget,
     started: std::time::Instant,
+    /// Stops caught after a missed crossing ([`PlantStats::missed_stops_caught`]).
+    stop_catches: u64,
     events: Vec<PlantEvent>,
     fired: Vec<usize>,
     scratch: Vec<f64>,
@@ -192,6 +197,7 @@ impl Plant {
             fuel_energy_j: 0.0,
             command_restarts: 0,
             budget: Budget::default(),
+            stop_catches: 0,
             started: std::time::Instant::now(),
             events: Vec::with_capacity(64),
             fired: Vec::new(),
@@ -232,6 +238,7 @@ impl Plant {
         let outcome = self.solver.step(&self.engine).map_err(PlantError::Solver)?;
         self.step_reported = false;
         self.event_pending = outcome == StepOutcome::Event;
+        self.check_stops()?;
         let steps = self.solver.stats().steps;
         if steps > self.budget.max_steps {
             return Err(PlantError::Budget {
@@ -254,6 +261,99 @@ impl Plant {
                 });
             }
         }
+        Ok(())
+    }
+
+    /// Points inside a step where a free part near a stop is looked at (besides the end).
+    const STOP_PROBES: u32 = 8;
+
+    /// After a step: a free part beyond a stop at the step's end, or (when a free part is
+    /// near a stop, where the step may carry it past and back) at one of
+    /// [`Self::STOP_PROBES`] points inside the step, is caught there.
+    fn check_stops(&mut self) -> Result<(), PlantError> {
+        let (t0, t1) = (self.solver.last_step_start(), self.solver.t());
+        let mut near = self.engine.near_a_stop(self.solver.y(), 0.05);
+        if !near {
+            self.solver
+                .interpolate(t0, &mut self.scratch)
+                .map_err(PlantError::Solver)?;
+            near = self.engine.near_a_stop(&self.scratch, 0.05);
+        }
+        if near {
+            let mut a = t0;
+            for k in 1..Self::STOP_PROBES {
+                let t = t0 + (t1 - t0) * f64::from(k) / f64::from(Self::STOP_PROBES);
+                self.solver
+                    .interpolate(t, &mut self.scratch)
+                    .map_err(PlantError::Solver)?;
+                if let Some(over) = self.engine.stop_overshoot(&self.scratch) {
+                    return self.catch_missed_stop(over, (a, t));
+                }
+                a = t;
+            }
+        }
+        if let Some(over) = self.engine.stop_overshoot(self.solver.y()) {
+            self.catch_missed_stop(over, (t0, t1))?;
+        }
+        Ok(())
+    }
+
+    /// A free part ended the step beyond a stop (its crossing was missed, see
+    /// [`crate::engine::Overshoot`]): locate where it reached the stop by bisection on the
+    /// dense output, roll the integrator back there, report the step end there and settle
+    /// with that stop's crossing, so that a stop holds in every mode.
+    fn catch_missed_stop(
+        &mut self,
+        over: crate::engine::Overshoot,
+        (mut a, mut b): (f64, f64),
+    ) -> Result<(), PlantError> {
+        let past = |x: f64| {
+            if over.upper {
+                x > over.stop
+            } else {
+                x < over.stop
+            }
+        };
+
+        self.solver
+            .interpolate(a, &mut self.scratch)
+            .map_err(PlantError::Solver)?;
+        if past(self.scratch[over.state]) {
+            b = a;
+        }
+        while b - a > 1e-15 * b.abs().max(1e-3) {
+            let mid = 0.5 * (a + b);
+            if mid <= a || mid >= b {
+                break;
+            }
+            self.solver
+                .interpolate(mid, &mut self.scratch)
+                .map_err(PlantError::Solver)?;
+            if past(self.scratch[over.state]) {
+                b = mid;
+            } else {
+                a = mid;
+            }
+        }
+        self.scan_check_valves(b)?;
+        self.solver
+            .interpolate(b, &mut self.y)
+            .map_err(PlantError::Solver)?;
+        let evaluation = self
+            .engine
+            .evaluate(&self.y)
+            .map_err(|e| PlantError::non_physical(b, e))?;
+        self.events.push(PlantEvent::StepEnd { t_s: b, evaluation });
+        self.solver
+            .reset(&self.engine, b, &self.y)
+            .map_err(PlantError::Solver)?;
+        self.settle(b, &[over.event])?;
+        self.solver
+            .reset(&self.engine, b, &self.y)
+            .map_err(PlantError::Solver)?;
+        self.step_reported = true;
+        self.event_pending = false;
+        self.stop_catches += 1;
         Ok(())
     }
 
@@ -514,6 +614,7 @@ impl Plant {
         PlantStats {
             solver: self.solver.stats(),
             command_restarts: self.command_restarts,
+            missed_stops_caught: self.stop_catches,
         }
     }
     /// The integration method.

@@ -258,6 +258,7 @@ impl SummaryBuilder {
                 lu_factorisations: st.lu_factorisations,
                 events: st.events,
                 command_restarts: end.stats.command_restarts,
+                missed_stops_caught: end.stats.missed_stops_caught,
             },
             wall_time_s: end.wall_time_s,
             mass_balance: balance.mass,

@@ -27,6 +27,10 @@ pub struct SolverSummary {
     pub events: u64,
     /// Restarts at sample instants where a command changed.
     pub command_restarts: u64,
+    /// Steps that carried a free part past a stop unseen by the event location (two
+    /// crossings in one step, or a release on the stop itself); each was rolled back to the
+    /// stop and settled there, so the stop held.
+    pub missed_stops_caught: u64,
 }
 
 /// One combustion, from its spark to the next spark or the end of the run.

@@ -1,0 +1,176 @@
+//! The random-design property test (issue 11): 150 designs with 21 keys each log-uniform in
+//! 0.3-3x of the defaults (fixed seed). Wherever a design runs, no part passes its stops (in
+//! any mode), the time reached never passes the end, and a run that says it is complete has
+//! closed its first-law balance (or says it has not, as a warning).
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use flpec_model::engine::Evaluation;
+use flpec_model::PlantEvent;
+use flpec_sim::{run, Observer, RunEvent, Scenario};
+
+const KEYS: [&str; 21] = [
+    "supply.pressure_pa",
+    "combustion_chamber.volume_m3",
+    "injector.cd_area_m2",
+    "breathe_in.cd_area_m2",
+    "combustion.k_per_s",
+    "combustion.a_k",
+    "combustion_valve.mass_kg",
+    "combustion_valve.latch_force_n",
+    "combustion_valve.latch_decay_m",
+    "combustion_valve.head_radius_m",
+    "exhaust_valve.mass_kg",
+    "exhaust_valve.spring_n_per_m",
+    "exhaust_valve.damping_n_s_per_m",
+    "exhaust_valve.solenoid_force_n",
+    "exhaust_valve.head_radius_m",
+    "piston.mass_kg",
+    "piston.stiffness_n_per_m",
+    "piston.damping_ratio",
+    "pump.dead_volume_m3",
+    "pump.inlet_cd_area_m2",
+    "pump.outlet_cd_area_m2",
+];
+
+/// The largest excursions of every moving part, over samples and step ends.
+#[derive(Default)]
+struct Extremes {
+    xv_max: f64,
+    xev_max: f64,
+    xev_min: f64,
+    ve_min: f64,
+    ve_max: f64,
+}
+
+impl Extremes {
+    fn see(&mut self, ev: &Evaluation) {
+        self.xv_max = self.xv_max.max(ev.xv_m);
+        self.xev_max = self.xev_max.max(ev.xev_m);
+        self.xev_min = self.xev_min.min(ev.xev_m);
+        self.ve_min = self.ve_min.min(ev.ve_m3);
+        self.ve_max = self.ve_max.max(ev.ve_m3);
+    }
+}
+
+impl Observer for Extremes {
+    fn on_event(&mut self, event: &RunEvent<'_>) -> std::io::Result<()> {
+        match event {
+            RunEvent::Sample { truth, .. } => self.see(truth),
+            RunEvent::Plant(PlantEvent::StepEnd { evaluation, .. }) => self.see(evaluation),
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+fn default_of(base: &toml::Value, key: &str) -> f64 {
+    let (sec, k) = key.split_once('.').unwrap();
+    base[sec][k].as_float().unwrap()
+}
+
+#[test]
+fn random_designs_hold_their_stops_end_in_time_and_close_their_balances() {
+    let base: toml::Value =
+        toml::from_str(&Scenario::load("closed-loop", &[]).unwrap().to_toml()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(150);
+    let (mut ran, mut refused, mut complete, mut warned) = (0, 0, 0, 0);
+    while ran < 150 {
+        let mut sets: Vec<String> = KEYS
+            .iter()
+            .map(|k| {
+                let f: f64 = 10f64.powf(rng.random_range(0.3f64.log10()..3f64.log10()));
+                format!("{k}={:e}", default_of(&base, k) * f)
+            })
+            .collect();
+        sets.push("simulation.t_end_s=0.4".into());
+        sets.push("simulation.max_wall_s=20".into());
+        let Ok(s) = Scenario::load("closed-loop", &sets) else {
+            refused += 1; // a design the validation refuses (inconsistent geometry)
+            continue;
+        };
+        ran += 1;
+        let mut x = Extremes {
+            ve_min: f64::INFINITY,
+            xev_min: f64::INFINITY,
+            ..Extremes::default()
+        };
+        let summary = run(&s, &mut [&mut x]).expect("a validated design starts");
+        let tag = format!("design {ran}: {}", sets.join(" "));
+        assert!(
+            summary.t_reached_s <= summary.t_end_s,
+            "{tag}: t_reached {}",
+            summary.t_reached_s
+        );
+        // The event location's own tolerance: a stop is found within a few nanoseconds, where
+        // a valve at 1 m/s is a few nm past it (the findings were 67 % to 235 % past).
+        let round_off = 1e-6;
+        let cv = s.combustion_valve.max_lift_m;
+        let ev = s.exhaust_valve.max_lift_m;
+        assert!(
+            x.xv_max <= cv * (1.0 + round_off),
+            "{tag}: combustion valve {} > {cv}",
+            x.xv_max
+        );
+        assert!(
+            x.xev_max <= ev * (1.0 + round_off),
+            "{tag}: exhaust valve {} > {ev}",
+            x.xev_max
+        );
+        assert!(
+            x.xev_min >= -ev * round_off,
+            "{tag}: exhaust valve below its seat {}",
+            x.xev_min
+        );
+        let (lo, hi) = (s.piston.min_volume_m3, s.piston.max_volume_m3);
+        assert!(
+            x.ve_min >= lo - (hi - lo) * round_off,
+            "{tag}: V_e {} < {lo}",
+            x.ve_min
+        );
+        assert!(
+            x.ve_max <= hi + (hi - lo) * round_off,
+            "{tag}: V_e {} > {hi}",
+            x.ve_max
+        );
+        if summary.complete {
+            complete += 1;
+            let e = summary.energy_balance.relative;
+            let says = summary.warnings.iter().any(|w| w.contains("first-law"));
+            assert!(
+                e < 1e-5 || says,
+                "{tag}: first-law residual {e:e} without a warning"
+            );
+            assert!(e < 1e-5, "{tag}: first-law residual {e:e}");
+            assert!(summary.mass_balance.relative < 1e-9, "{tag}");
+        }
+        if !summary.warnings.is_empty() {
+            warned += 1;
+        }
+    }
+    println!("{ran} designs run ({refused} refused at validation): {complete} complete, {warned} with warnings");
+    assert!(complete >= 140, "{complete} of {ran} complete");
+}
+
+#[test]
+fn the_exhaust_valve_findings_hold_their_stop_and_close_the_balance() {
+    for sets in [
+        &["exhaust_valve.solenoid_force_n=22"][..],
+        &["combustion.a_k=706", "exhaust_valve.solenoid_force_n=18.92"],
+    ] {
+        let mut sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        sets.push("simulation.t_end_s=0.5".into());
+        let s = Scenario::load("closed-loop", &sets).unwrap();
+        let mut x = Extremes::default();
+        let summary = run(&s, &mut [&mut x]).unwrap();
+        assert!(summary.complete);
+        // Today's build: 7.46 mm and 5.17 mm past a 3 mm stop, first law 1000x worse.
+        assert!(x.xev_max <= 3e-3 * (1.0 + 1e-6), "{sets:?}: {}", x.xev_max);
+        assert!(summary.energy_balance.relative < 1e-5, "{sets:?}");
+        assert!(
+            summary.solver.missed_stops_caught > 0,
+            "{sets:?}: the catch is what holds it"
+        );
+    }
+}
