@@ -9,6 +9,8 @@
 // Doc comments here are clap's help text, written for a terminal, not for rustdoc.
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
+mod fit;
+
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -69,6 +71,8 @@ enum Command {
     },
     /// List the built-in scenarios.
     List,
+    /// Fit scenario parameters to measured traces; write fitted.toml, fit.json and plots/.
+    Fit(Box<fit::FitArgs>),
 }
 
 /// Set by SIGINT: the run stops at the next sample, its outputs marked incomplete.
@@ -170,6 +174,7 @@ fn finish(exit: Exit) -> ExitCode {
 
 fn command(command: Command) -> Result<Exit, Exit> {
     match command {
+        Command::Fit(args) => fit::run(*args),
         Command::List => {
             let mut text = String::new();
             for (name, source) in BUILT_IN {

@@ -33,12 +33,14 @@ use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
 pub use decimate::min_max_decimate;
+pub use figure::{Figure, Line, Markers, Panel, Reference, Shape};
 
 /// The embedded font (DejaVu Sans Book; licence in `assets/fonts/LICENSE-DejaVu.txt`).
 static FONT_REGULAR: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
-/// The font family name every figure asks for; registered once with the embedded face.
-pub(crate) const FONT_FAMILY: &str = "sans-serif";
+/// The font family name every figure asks for; registered once with the embedded face
+/// ([`font_registered`]).
+pub const FONT_FAMILY: &str = "sans-serif";
 
 /// A finished run's recorded columns.
 ///
@@ -148,24 +150,38 @@ pub fn write_plots(input: &PlotInput, dir: &Path) -> Result<Vec<PathBuf>, PlotEr
     let figures = paper::figures_for(input);
     let mut written = Vec::with_capacity(2 * figures.len());
     for fig in &figures {
-        let png = dir.join(format!("{}.png", fig.file_stem));
-        draw(
-            &png,
-            BitMapBackend::new(&png, fig.size).into_drawing_area(),
-            fig,
-            figure::Strokes::Segments,
-        )?;
-        written.push(png);
-        let svg = dir.join(format!("{}.svg", fig.file_stem));
-        draw(
-            &svg,
-            SVGBackend::new(&svg, fig.size).into_drawing_area(),
-            fig,
-            figure::Strokes::Polyline,
-        )?;
-        written.push(svg);
+        written.extend(write_figure(fig, dir)?);
     }
     Ok(written)
+}
+
+/// Writes one [`Figure`] (built by any caller: a fit's, a study's) as `<file_stem>.png` and
+/// `.svg` into `dir` (created if missing); returns the paths, PNG first.
+pub fn write_figure(fig: &Figure, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    if !font_registered() {
+        return Err(PlotError::Font {
+            path: dir.to_path_buf(),
+        });
+    }
+    let png = dir.join(format!("{}.png", fig.file_stem));
+    draw(
+        &png,
+        BitMapBackend::new(&png, fig.size).into_drawing_area(),
+        fig,
+        figure::Strokes::Segments,
+    )?;
+    let svg = dir.join(format!("{}.svg", fig.file_stem));
+    draw(
+        &svg,
+        SVGBackend::new(&svg, fig.size).into_drawing_area(),
+        fig,
+        figure::Strokes::Polyline,
+    )?;
+    Ok(vec![png, svg])
 }
 
 /// Renders `fig` on `root` and writes it out, naming `path` in the error.
@@ -186,9 +202,9 @@ where
         })
 }
 
-/// Registers the embedded face under [`FONT_FAMILY`] once per process; `false` if it would not
-/// parse.
-fn font_registered() -> bool {
+/// Registers the embedded face under [`FONT_FAMILY`] once per process (for figures drawn with
+/// plotters directly, too); `false` if it would not parse.
+pub fn font_registered() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     *REGISTERED.get_or_init(|| register_font(FONT_FAMILY, FontStyle::Normal, FONT_REGULAR).is_ok())
 }
