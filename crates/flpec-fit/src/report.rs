@@ -14,6 +14,10 @@ use crate::FitError;
 /// parameters rather than each.
 pub const CORRELATION_WARNING: f64 = 0.95;
 
+/// A fitted residual RMS above this multiple of the data's own noise level is reported: the
+/// fit leaves more than noise.
+pub const MISFIT_RATIO: f64 = 1.5;
+
 /// One fitted parameter in `fit.json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ParameterReport {
@@ -208,7 +212,7 @@ pub fn report(problem: &Problem, fitted: &Fitted) -> Result<FitReport, FitError>
         .collect();
     let start_sim = problem.simulate(&problem.start())?;
     let fitted_sim = problem.simulate(&fitted.value)?;
-    let signals = problem
+    let signals: Vec<SignalReport> = problem
         .data
         .names
         .iter()
@@ -226,7 +230,18 @@ pub fn report(problem: &Problem, fitted: &Fitted) -> Result<FitReport, FitError>
     let n = parameters.len();
     let best = &fitted.starts[fitted.best];
     let t = &problem.data.t_s;
-    let warnings = warnings(fitted, &parameters);
+    let mut warnings = warnings(fitted, &parameters);
+    for s in &signals {
+        if s.rms_fitted > MISFIT_RATIO * s.noise_std_estimate {
+            warnings.push(format!(
+                "{}: the fitted residual RMS {} is {:.1} times the noise estimated from the data ({}): the model does not follow the data (a local minimum, a wrong model, or parameters missing from the fit)",
+                s.signal,
+                g(s.rms_fitted),
+                s.rms_fitted / s.noise_std_estimate,
+                g(s.noise_std_estimate)
+            ));
+        }
+    }
     Ok(FitReport {
         scenario: problem.scenario.name.clone(),
         kind: problem.scenario.kind.as_str().into(),

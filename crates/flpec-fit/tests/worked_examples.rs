@@ -84,6 +84,19 @@ fn open_combustion_recovers_k_a_and_latch_force_within_3_percent() {
     );
 }
 
+/// Beyond the paper: the piston's stiffness and damping from the pump pressure of the closed
+/// loop, the controller in the loop, over the first 90 ms (before the second spark, so every
+/// command but the first end-of-stroke detection is the same for nearby parameters and the
+/// cost is smooth).
+#[test]
+fn closed_loop_recovers_piston_stiffness_and_damping() {
+    let (_, r) = fit_file("closed-loop.fit.toml");
+    assert!(r.stopping.converged, "{:?}", r.stopping);
+    check(&r, "piston.stiffness_n_per_m", 6400.0, 0.03);
+    check(&r, "piston.damping_ratio", 0.27, 0.03);
+    assert!(r.signals[0].rms_fitted < 2200.0, "{:?}", r.signals);
+}
+
 #[test]
 fn outputs_are_written_and_fitted_toml_runs() {
     let (problem, _) = fit_file("injection.fit.toml");
