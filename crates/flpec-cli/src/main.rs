@@ -9,6 +9,8 @@
 // Doc comments here are clap's help text, written for a terminal, not for rustdoc.
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
+mod study;
+
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -69,6 +71,10 @@ enum Command {
     },
     /// List the built-in scenarios.
     List,
+    /// Run a design study: vary keys over a design, in parallel; results.csv, study.json, plots/.
+    Sweep(study::SweepArgs),
+    /// Maximise or minimise a metric over keys within bounds, subject to constraints.
+    Optimize(study::OptimizeArgs),
 }
 
 /// Set by SIGINT: the run stops at the next sample, its outputs marked incomplete.
@@ -170,6 +176,8 @@ fn finish(exit: Exit) -> ExitCode {
 
 fn command(command: Command) -> Result<Exit, Exit> {
     match command {
+        Command::Sweep(args) => study::sweep_command(args),
+        Command::Optimize(args) => study::optimize_command(args),
         Command::List => {
             let mut text = String::new();
             for (name, source) in BUILT_IN {

@@ -33,12 +33,13 @@ use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
 pub use decimate::min_max_decimate;
+pub use figure::{Figure, Line, Markers, Panel, Reference, Shape};
 
 /// The embedded font (DejaVu Sans Book; licence in `assets/fonts/LICENSE-DejaVu.txt`).
 static FONT_REGULAR: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// The font family name every figure asks for; registered once with the embedded face.
-pub(crate) const FONT_FAMILY: &str = "sans-serif";
+pub const FONT_FAMILY: &str = "sans-serif";
 
 /// A finished run's recorded columns.
 ///
@@ -166,6 +167,44 @@ pub fn write_plots(input: &PlotInput, dir: &Path) -> Result<Vec<PathBuf>, PlotEr
         written.push(svg);
     }
     Ok(written)
+}
+
+/// Writes one [`Figure`] as `<file_stem>.png` and `<file_stem>.svg` into `dir` (created if
+/// missing) and returns the two paths, PNG first. Other crates (design studies) describe
+/// their own figures with the same panels, lines and markers as the paper's.
+pub fn write_figure(fig: &Figure, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    ensure_font(dir)?;
+    let png = dir.join(format!("{}.png", fig.file_stem));
+    draw(
+        &png,
+        BitMapBackend::new(&png, fig.size).into_drawing_area(),
+        fig,
+        figure::Strokes::Segments,
+    )?;
+    let svg = dir.join(format!("{}.svg", fig.file_stem));
+    draw(
+        &svg,
+        SVGBackend::new(&svg, fig.size).into_drawing_area(),
+        fig,
+        figure::Strokes::Polyline,
+    )?;
+    Ok(vec![png, svg])
+}
+
+/// Registers the embedded font under [`FONT_FAMILY`] (once per process), for code that draws
+/// on a plotters backend itself; the error names `path`, the figure that needed it.
+pub fn ensure_font(path: &Path) -> Result<(), PlotError> {
+    if font_registered() {
+        Ok(())
+    } else {
+        Err(PlotError::Font {
+            path: path.to_path_buf(),
+        })
+    }
 }
 
 /// Renders `fig` on `root` and writes it out, naming `path` in the error.

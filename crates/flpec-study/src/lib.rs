@@ -1,0 +1,93 @@
+//! flpec-study: design studies over scenarios.
+//!
+//! A study varies scenario keys (`piston.mass_kg`, `supply.pressure_pa`, ...) over ranges or
+//! distributions, runs one simulation per design point in parallel, and tabulates the metrics
+//! of each run's [`flpec_sim::Summary`]:
+//!
+//! - [`sweep`]: a design (full grid, Latin hypercube, scrambled Sobol with the Saltelli scheme
+//!   when sensitivity indices are asked for, Monte Carlo over normal, uniform and log-normal
+//!   distributions) run in parallel with per-run seeds, so the results do not depend on the
+//!   number of threads. Writes `results.csv`, `study.json` and `plots/`.
+//! - [`optimize()`]: maximise or minimise one metric within bounds, subject to constraints on
+//!   others, with argmin's Nelder-Mead from several starts run in parallel.
+//!
+//! Both are generic over a [`Model`]: the engine ([`EngineModel`], one scenario run per point)
+//! or any function of the varied values (the tests use Ishigami and Rosenbrock).
+//!
+//! ```
+//! use flpec_study::{Model, Point, Evaluation, Study, sweep, RunOptions};
+//! // A linear model y = 2 a + b, swept on a 3 x 3 grid without files.
+//! struct Linear(Vec<String>);
+//! impl Model for Linear {
+//!     fn metrics(&self) -> &[String] { &self.0 }
+//!     fn evaluate(&self, p: &Point) -> Evaluation {
+//!         Evaluation::ok(vec![Some(2.0 * p.values[0] + p.values[1])])
+//!     }
+//! }
+//! let study = Study::from_flags("none", &[], &["a=0:1".into(), "b=0:1".into()], "grid:3", 1)
+//!     .unwrap();
+//! let model = Linear(vec!["y".into()]);
+//! let result = sweep(&study, &model, &RunOptions::default()).unwrap();
+//! assert_eq!(result.rows.len(), 9);
+//! assert_eq!(result.rows[8].metrics[0], Some(3.0));
+//! ```
+#![warn(missing_docs)]
+
+pub mod constraint;
+pub mod design;
+pub mod engine;
+pub mod metrics;
+pub mod model;
+pub mod optimize;
+pub mod output;
+pub mod plots;
+pub mod run;
+pub mod sensitivity;
+pub mod spec;
+pub mod stats;
+
+pub use constraint::Constraint;
+pub use design::Design;
+pub use engine::{run_scenario, EngineModel};
+pub use model::{Evaluation, Model, Point, Status};
+pub use optimize::{optimize, OptimizeResult, OptimizeSpec, Sense};
+pub use run::{sweep, Progress, Row, RunOptions, SweepResult};
+pub use spec::{Distribution, Overrides, Study, Variable};
+
+/// Why a study could not be set up or written. A failed *run* is not an error: it is a row
+/// with its status and message.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// The study (file or flags) is wrong: the message names the key, flag or value.
+    #[error("{0}")]
+    Bad(String),
+    /// The base scenario, or a varied key in it, is wrong.
+    #[error(transparent)]
+    Scenario(#[from] flpec_sim::ScenarioError),
+    /// Reading or writing the study folder failed.
+    #[error("{path}: {reason}")]
+    Io {
+        /// The file or folder.
+        path: String,
+        /// The OS's reason.
+        reason: String,
+    },
+}
+
+impl StudyError {
+    /// A bad-study error with this message.
+    pub fn bad(message: impl Into<String>) -> Self {
+        StudyError::Bad(message.into())
+    }
+    /// An I/O error naming `path`.
+    pub fn io(path: &std::path::Path, e: impl std::fmt::Display) -> Self {
+        StudyError::Io {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        }
+    }
+    /// Whether the user's input is at fault (exit status 2), not the machine.
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, StudyError::Io { .. })
+    }
+}
