@@ -14,7 +14,12 @@ use crate::StudyError;
 /// recorded.
 pub fn run_scenario(base: &BaseScenario, sets: &[String]) -> Result<Summary, SimError> {
     let scenario = Scenario::from_toml(&base.origin, &base.text, sets)?;
-    flpec_sim::run(&scenario, &mut [])
+    let controller = flpec_sim::run::controller_for(&scenario)?;
+    let options = flpec_sim::RunOptions {
+        trace: false,
+        ..flpec_sim::RunOptions::default()
+    };
+    flpec_sim::run_with_options(&scenario, controller, &options, &mut [])
 }
 
 /// A base scenario as text (built-in or read once from its file), with its origin for
