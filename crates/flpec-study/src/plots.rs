@@ -699,7 +699,12 @@ pub fn write_sweep_plots(result: &SweepResult, dir: &Path) -> Result<Vec<PathBuf
             }));
         }
     }
-    for s in &result.sensitivity {
+    let plotted = study.plotted_metrics(&result.metric_names);
+    for s in result
+        .sensitivity
+        .iter()
+        .filter(|s| plotted.contains(&s.metric.as_str()))
+    {
         let (name, _) = label(&s.metric);
         let title = format!("Sobol indices of {name} ({} base points)", s.base_points);
         jobs.push(Box::new(move || {

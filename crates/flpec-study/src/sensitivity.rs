@@ -4,7 +4,8 @@
 //! from `B`, over `N` base points and `V` the variance of all `f_A` and `f_B`:
 //!
 //! - first order (Saltelli et al. 2010, eq. (b) of table 2):
-//!   `S_i = (1/N) sum f_B (f_ABi - f_A) / V`, the share of the variance explained by key `i`
+//!   `S_i = (1/N) sum (f_B - mean) (f_ABi - f_A) / V` (f_B centred, which leaves the
+//!   expectation unchanged and cuts the estimator's variance), the share of the variance explained by key `i`
 //!   alone;
 //! - total order (Jansen 1999): `ST_i = (1/2N) sum (f_A - f_ABi)^2 / V`, the share in which
 //!   key `i` takes part, its interactions included.
@@ -64,9 +65,17 @@ fn estimate(
     if var.is_nan() || var <= 0.0 {
         return None;
     }
+    // f_B centred on the mean: the same expectation, a much smaller estimator variance when
+    // the output's mean is large against its spread.
     let first = fab
         .iter()
-        .map(|f| sel.iter().map(|&j| fb[j] * (f[j] - fa[j])).sum::<f64>() / n / var)
+        .map(|f| {
+            sel.iter()
+                .map(|&j| (fb[j] - mean) * (f[j] - fa[j]))
+                .sum::<f64>()
+                / n
+                / var
+        })
         .collect();
     let total = fab
         .iter()
