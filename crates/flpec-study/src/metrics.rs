@@ -21,9 +21,9 @@
 //! | `energy_balance_relative` | - | `energy_balance.relative` |
 //! | `solver_steps` | - | `solver.steps` |
 //!
-//! The run's duration is `t_end_s` for a complete run and `t_reached_s` otherwise: on some
-//! extreme designs (piston 0.1 kg at 2 MPa supply) the summary reports a complete run with a
-//! `t_reached_s` far beyond `t_end_s`, which would divide the rates by the wrong time.
+//! The run's duration is `t_end_s` for a complete run and `t_reached_s` otherwise (an earlier
+//! run loop reported a `t_reached_s` far beyond `t_end_s` on extreme designs, piston 0.1 kg at
+//! 2 MPa supply; the rates no longer depend on it).
 //!
 //! Not in the summary, so left out: the plant's own peak `P_p` (only the sensed one is kept
 //! per cycle), the piston's stroke and the exhaust valve's lift.
