@@ -10,6 +10,7 @@
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
 mod fit;
+mod study;
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -73,6 +74,10 @@ enum Command {
     List,
     /// Fit scenario parameters to measured traces; write fitted.toml, fit.json and plots/.
     Fit(Box<fit::FitArgs>),
+    /// Run a design study: vary keys over a design, in parallel; results.csv, study.json, plots/.
+    Sweep(study::SweepArgs),
+    /// Maximise or minimise a metric over keys within bounds, subject to constraints.
+    Optimize(study::OptimizeArgs),
 }
 
 /// Set by SIGINT: the run stops at the next sample, its outputs marked incomplete.
@@ -175,6 +180,8 @@ fn finish(exit: Exit) -> ExitCode {
 fn command(command: Command) -> Result<Exit, Exit> {
     match command {
         Command::Fit(args) => fit::run(*args),
+        Command::Sweep(args) => study::sweep_command(args),
+        Command::Optimize(args) => study::optimize_command(args),
         Command::List => {
             let mut text = String::new();
             for (name, source) in BUILT_IN {

@@ -38,8 +38,7 @@ pub use figure::{Figure, Line, Markers, Panel, Reference, Shape};
 /// The embedded font (DejaVu Sans Book; licence in `assets/fonts/LICENSE-DejaVu.txt`).
 static FONT_REGULAR: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
-/// The font family name every figure asks for; registered once with the embedded face
-/// ([`font_registered`]).
+/// The font family name every figure asks for; registered once with the embedded face.
 pub const FONT_FAMILY: &str = "sans-serif";
 
 /// A finished run's recorded columns.
@@ -155,18 +154,15 @@ pub fn write_plots(input: &PlotInput, dir: &Path) -> Result<Vec<PathBuf>, PlotEr
     Ok(written)
 }
 
-/// Writes one [`Figure`] (built by any caller: a fit's, a study's) as `<file_stem>.png` and
-/// `.svg` into `dir` (created if missing); returns the paths, PNG first.
+/// Writes one [`Figure`] as `<file_stem>.png` and `<file_stem>.svg` into `dir` (created if
+/// missing) and returns the two paths, PNG first. Other crates (design studies) describe
+/// their own figures with the same panels, lines and markers as the paper's.
 pub fn write_figure(fig: &Figure, dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {
         path: dir.to_path_buf(),
         source,
     })?;
-    if !font_registered() {
-        return Err(PlotError::Font {
-            path: dir.to_path_buf(),
-        });
-    }
+    ensure_font(dir)?;
     let png = dir.join(format!("{}.png", fig.file_stem));
     draw(
         &png,
@@ -182,6 +178,18 @@ pub fn write_figure(fig: &Figure, dir: &Path) -> Result<Vec<PathBuf>, PlotError>
         figure::Strokes::Polyline,
     )?;
     Ok(vec![png, svg])
+}
+
+/// Registers the embedded font under [`FONT_FAMILY`] (once per process), for code that draws
+/// on a plotters backend itself; the error names `path`, the figure that needed it.
+pub fn ensure_font(path: &Path) -> Result<(), PlotError> {
+    if font_registered() {
+        Ok(())
+    } else {
+        Err(PlotError::Font {
+            path: path.to_path_buf(),
+        })
+    }
 }
 
 /// Renders `fig` on `root` and writes it out, naming `path` in the error.
