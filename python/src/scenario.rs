@@ -1,0 +1,266 @@
+//! `flpec.Scenario`: a validated scenario, with the text and the overrides it was resolved from.
+//!
+//! Keeping the base text and the `KEY=VALUE` overrides (not only the resolved values) means an
+//! override is applied exactly as the CLI's `--set` is, on the base file, and a scenario pickles
+//! as three strings, so it can be sent to a Dask worker that has no access to the file.
+
+use std::path::Path;
+
+use flpec_sim::scenario::BUILT_IN;
+use flpec_sim::{Scenario, ScenarioError};
+use pyo3::exceptions::PyKeyError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+use crate::errors::scenario_error;
+use crate::values;
+
+/// A validated scenario (see the module docs).
+#[pyclass(name = "Scenario", module = "flpec", frozen, eq, skip_from_py_object)]
+#[derive(Clone, Debug)]
+pub struct PyScenario {
+    origin: String,
+    text: String,
+    sets: Vec<String>,
+    inner: Scenario,
+}
+
+impl PartialEq for PyScenario {
+    /// Equal when they resolve to the same values (whatever text and overrides got there).
+    fn eq(&self, other: &Self) -> bool {
+        self.inner == other.inner
+    }
+}
+
+/// The built-in text, or the file's, with its origin for messages (as `Scenario::load`).
+fn read_source(source: &str) -> Result<(String, String), ScenarioError> {
+    match BUILT_IN.iter().find(|(n, _)| *n == source) {
+        Some((name, text)) if !Path::new(source).exists() => {
+            Ok((format!("built-in scenario {name}"), text.to_string()))
+        }
+        _ => std::fs::read_to_string(source)
+            .map(|text| (source.to_string(), text))
+            .map_err(|e| ScenarioError::Read {
+                path: source.to_string(),
+                reason: e.to_string(),
+            }),
+    }
+}
+
+impl PyScenario {
+    fn build(
+        py: Python<'_>,
+        origin: String,
+        text: String,
+        sets: Vec<String>,
+    ) -> PyResult<PyScenario> {
+        let inner =
+            Scenario::from_toml(&origin, &text, &sets).map_err(|e| scenario_error(py, &e))?;
+        Ok(PyScenario {
+            origin,
+            text,
+            sets,
+            inner,
+        })
+    }
+
+    /// The resolved scenario.
+    pub fn scenario(&self) -> &Scenario {
+        &self.inner
+    }
+
+    /// The same base with `more` overrides after this one's.
+    pub fn with_flags(&self, py: Python<'_>, more: Vec<String>) -> PyResult<PyScenario> {
+        if more.is_empty() {
+            return Ok(self.clone());
+        }
+        let mut sets = self.sets.clone();
+        sets.extend(more);
+        PyScenario::build(py, self.origin.clone(), self.text.clone(), sets)
+    }
+
+    /// A scenario from what Python passed: a `Scenario`, a built-in name or a path (`str` or
+    /// `os.PathLike`), with `overrides` applied.
+    pub fn resolve(
+        py: Python<'_>,
+        source: &Bound<'_, PyAny>,
+        overrides: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<PyScenario> {
+        let flags = values::override_flags(overrides)?;
+        if let Ok(s) = source.extract::<PyRef<'_, PyScenario>>() {
+            return s.with_flags(py, flags);
+        }
+        let path: String = match source.extract::<String>() {
+            Ok(s) => s,
+            Err(_) => py
+                .import("os")?
+                .call_method1("fspath", (source,))?
+                .extract()?,
+        };
+        let (origin, text) = read_source(&path).map_err(|e| scenario_error(py, &e))?;
+        PyScenario::build(py, origin, text, flags)
+    }
+
+    fn table(&self) -> toml::Table {
+        // Serialising plain settings structs to a TOML table cannot fail (no maps with
+        // non-string keys, no values TOML lacks); an empty table would only hide keys.
+        toml::Table::try_from(&self.inner).unwrap_or_default()
+    }
+}
+
+#[pymethods]
+impl PyScenario {
+    /// Load a built-in scenario by name, or a scenario file, and apply `overrides`.
+    #[staticmethod]
+    #[pyo3(signature = (source, /, **overrides))]
+    fn load(
+        py: Python<'_>,
+        source: &Bound<'_, PyAny>,
+        overrides: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<PyScenario> {
+        PyScenario::resolve(py, source, overrides)
+    }
+
+    /// Parse scenario text (`origin` names it in error messages) and apply `overrides`.
+    #[staticmethod]
+    #[pyo3(signature = (text, /, origin = "<string>", **overrides))]
+    fn from_toml(
+        py: Python<'_>,
+        text: &str,
+        origin: &str,
+        overrides: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<PyScenario> {
+        let flags = values::override_flags(overrides)?;
+        PyScenario::build(py, origin.to_string(), text.to_string(), flags)
+    }
+
+    /// Rebuild from `(origin, text, overrides)` (what pickling stores).
+    #[staticmethod]
+    fn _from_parts(
+        py: Python<'_>,
+        origin: String,
+        text: String,
+        sets: Vec<String>,
+    ) -> PyResult<PyScenario> {
+        PyScenario::build(py, origin, text, sets)
+    }
+
+    /// A new scenario: this one with more overrides (dotted keys; `__` stands for `.`).
+    #[pyo3(signature = (overrides = None, /, **kwargs))]
+    fn with_(
+        &self,
+        py: Python<'_>,
+        overrides: Option<&Bound<'_, PyDict>>,
+        kwargs: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<PyScenario> {
+        let mut flags = values::override_flags(overrides)?;
+        flags.extend(values::override_flags(kwargs)?);
+        self.with_flags(py, flags)
+    }
+
+    /// The value at dotted `key` (`"piston.mass_kg"`), or `default`; without a default a
+    /// missing key raises `KeyError`. Optional settings that are unset are missing.
+    #[pyo3(signature = (key, default = None))]
+    fn get<'py>(
+        &self,
+        py: Python<'py>,
+        key: &str,
+        default: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let table = self.table();
+        let mut value: Option<&toml::Value> = None;
+        let mut level = Some(&table);
+        for part in key.split('.') {
+            value = level.and_then(|t| t.get(part));
+            level = value.and_then(toml::Value::as_table);
+        }
+        match (value, default) {
+            (Some(v), _) => values::to_python(py, v),
+            (None, Some(d)) => Ok(d),
+            (None, None) => Err(PyKeyError::new_err(key.to_string())),
+        }
+    }
+
+    /// Every value, as nested dicts (sections as dicts).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        values::to_python(py, &toml::Value::Table(self.table()))
+    }
+
+    /// The fully resolved scenario as TOML (a valid scenario file: `flpec run FILE`).
+    fn to_toml(&self) -> String {
+        self.inner.to_toml()
+    }
+
+    /// Write [`to_toml`](Self::to_toml) to `path`.
+    fn save(&self, py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<()> {
+        let path: String = py
+            .import("os")?
+            .call_method1("fspath", (path,))?
+            .extract()?;
+        std::fs::write(&path, self.inner.to_toml())
+            .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{path}: {e}")))
+    }
+
+    /// Scenario name.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    /// What it simulates: `"injection"`, `"open-combustion"` or `"closed-loop"`.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.inner.kind.as_str()
+    }
+
+    /// One line on what it shows.
+    #[getter]
+    fn description(&self) -> String {
+        self.inner.description.clone()
+    }
+
+    /// Where the base text came from (`built-in scenario NAME`, a path, or `<string>`).
+    #[getter]
+    fn origin(&self) -> String {
+        self.origin.clone()
+    }
+
+    /// The overrides applied to the base, in order, as `KEY=VALUE` (the CLI's `--set`).
+    #[getter]
+    fn overrides<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, &self.sets)
+    }
+
+    /// End time \[s\].
+    #[getter]
+    fn t_end_s(&self) -> f64 {
+        self.inner.simulation.t_end_s
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let s = slf.get();
+        let restore = py.get_type::<PyScenario>().getattr("_from_parts")?;
+        let args = (s.origin.clone(), s.text.clone(), s.sets.clone());
+        PyTuple::new(py, [restore, args.into_pyobject(py)?.into_any()])
+    }
+
+    fn __repr__(&self) -> String {
+        let mut r = format!(
+            "<flpec.Scenario {:?} ({})",
+            self.inner.name,
+            self.inner.kind.as_str()
+        );
+        if !self.sets.is_empty() {
+            r.push_str(&format!(" with {}", self.sets.join(", ")));
+        }
+        r.push('>');
+        r
+    }
+}
+
+/// The built-in scenarios' names.
+#[pyfunction]
+pub fn built_in_scenarios() -> Vec<&'static str> {
+    BUILT_IN.iter().map(|(n, _)| *n).collect()
+}

@@ -1,0 +1,89 @@
+//! Python values as TOML values (for overrides) and TOML values as Python values (for
+//! `Scenario.get` and `Scenario.to_dict`).
+
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use pyo3::IntoPyObjectExt;
+
+/// A Python override value as TOML: `bool`, `int`, `float`, `str`, and lists or tuples of them;
+/// numpy scalars work through `__index__` and `__float__`.
+pub fn to_toml(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let items = obj
+            .try_iter()?
+            .map(|item| to_toml(key, &item?))
+            .collect::<PyResult<Vec<_>>>()?;
+        return Ok(toml::Value::Array(items));
+    }
+    if obj.is_instance_of::<PyInt>()
+        || (!obj.is_instance_of::<PyFloat>() && obj.hasattr("__index__")?)
+    {
+        return match obj.extract::<i64>() {
+            Ok(v) => Ok(toml::Value::Integer(v)),
+            Err(_) => Err(PyTypeError::new_err(format!(
+                "override {key}: {obj} does not fit a 64-bit integer"
+            ))),
+        };
+    }
+    if let Ok(v) = obj.extract::<f64>() {
+        return Ok(toml::Value::Float(v));
+    }
+    Err(PyTypeError::new_err(format!(
+        "override {key}: cannot use a {} as a scenario value (bool, int, float, str or a list of them)",
+        obj.get_type().name()?
+    )))
+}
+
+/// The `KEY=VALUE` override (the CLI's `--set`) for a Python keyword argument. `__` in the key
+/// stands for `.`, so `piston__mass_kg=0.6` is `piston.mass_kg=0.6`.
+pub fn override_flag(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    let key = key.replace("__", ".");
+    let value = to_toml(&key, obj)?;
+    Ok(format!("{key}={value}"))
+}
+
+/// The overrides of a dict, in its order.
+pub fn override_flags(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
+    let mut flags = Vec::new();
+    if let Some(d) = overrides {
+        for (k, v) in d.iter() {
+            let key: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("override keys are strings, not {k}")))?;
+            flags.push(override_flag(&key, &v)?);
+        }
+    }
+    Ok(flags)
+}
+
+/// A TOML value as a Python object (tables as dicts).
+pub fn to_python<'py>(py: Python<'py>, value: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    match value {
+        toml::Value::String(s) => s.into_bound_py_any(py),
+        toml::Value::Integer(i) => i.into_bound_py_any(py),
+        toml::Value::Float(f) => f.into_bound_py_any(py),
+        toml::Value::Boolean(b) => b.into_bound_py_any(py),
+        toml::Value::Datetime(d) => d.to_string().into_bound_py_any(py),
+        toml::Value::Array(items) => {
+            let list = PyList::empty(py);
+            for item in items {
+                list.append(to_python(py, item)?)?;
+            }
+            Ok(list.into_any())
+        }
+        toml::Value::Table(table) => {
+            let dict = PyDict::new(py);
+            for (k, v) in table {
+                dict.set_item(k, to_python(py, v)?)?;
+            }
+            Ok(dict.into_any())
+        }
+    }
+}
