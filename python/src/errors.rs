@@ -23,12 +23,19 @@ fn python_origin(origin: &str) -> String {
     }
 }
 
-/// A value as Python receives it: a number where the text is one, else the text.
+/// A value as Python receives it: a float where the text is a number, else the TOML value it
+/// spells (a quoted string, a list), else the text.
 fn value_object(py: Python<'_>, text: &str) -> PyResult<Py<PyAny>> {
-    match text.trim().parse::<f64>() {
-        Ok(v) => Ok(v.into_pyobject(py)?.into_any().unbind()),
-        Err(_) => Ok(text.into_pyobject(py)?.into_any().unbind()),
+    let text = text.trim();
+    if let Ok(v) = text.parse::<f64>() {
+        return Ok(v.into_pyobject(py)?.into_any().unbind());
     }
+    if let Ok(mut t) = format!("v = {text}").parse::<toml::Table>() {
+        if let Some(v) = t.remove("v") {
+            return Ok(crate::values::to_python(py, &v)?.unbind());
+        }
+    }
+    Ok(text.into_pyobject(py)?.into_any().unbind())
 }
 
 fn instance(
@@ -75,12 +82,23 @@ pub fn scenario_error(py: Python<'_>, e: &ScenarioError) -> PyErr {
                 key,
                 message,
             } => {
+                // The value, where an override gave it.
+                if let Some((k, v)) = origin
+                    .strip_prefix("--set ")
+                    .and_then(|f| f.split_once('='))
+                {
+                    if k.trim() == key {
+                        kw.set_item("value", value_object(py, v)?)?;
+                    }
+                }
                 let origin = python_origin(origin);
                 kw.set_item("key", key)?;
-                // serde says "unknown field `x`, expected one of `a`, `b`": keep what is allowed.
+                // serde says "unknown field `x`, expected one of `a`, `b` in `section`" or
+                // "invalid type: string "x", expected f64 in `key`": keep what is expected.
                 let allowed = message
-                    .split_once(", expected ")
+                    .split_once("expected ")
                     .map_or(message.as_str(), |(_, a)| a);
+                let allowed = allowed.rsplit_once(" in `").map_or(allowed, |(a, _)| a);
                 kw.set_item("allowed", allowed)?;
                 kw.set_item("origin", &origin)?;
                 format!("{origin}: {key}: {message}")

@@ -14,7 +14,8 @@ use std::sync::{Arc, Mutex};
 
 use flpec_control::{Commands, Controller, Output, Sample};
 use flpec_sim::record::event_line;
-use flpec_sim::{Observer, RunEvent, Scenario};
+use flpec_sim::run::controller_for;
+use flpec_sim::{Observer, RunEvent, RunOptions, Scenario, SimError, Summary};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
@@ -266,12 +267,17 @@ pub fn run(
         interrupt: None,
     };
     let outcome = py.detach(|| {
-        catch_panic(|| {
+        catch_panic(|| -> Result<Summary, SimError> {
             let mut observers: [&mut dyn Observer; 2] = [&mut recorder, &mut watch];
-            match controller {
-                Some(c) => flpec_sim::run_with(&scenario, Box::new(c), &mut observers),
-                None => flpec_sim::run(&scenario, &mut observers),
-            }
+            let controller: Box<dyn Controller> = match controller {
+                Some(c) => Box::new(c),
+                None => controller_for(&scenario)?,
+            };
+            let options = RunOptions {
+                trace,
+                ..RunOptions::default()
+            };
+            flpec_sim::run_with_options(&scenario, controller, &options, &mut observers)
         })
     });
     if let Some(e) = error.and_then(|e| e.lock().unwrap_or_else(|p| p.into_inner()).take()) {

@@ -101,6 +101,15 @@ impl PyScenario {
         PyScenario::build(py, origin, text, flags)
     }
 
+    /// The value at dotted `key`, if the scenario has it.
+    fn lookup(&self, key: &str) -> Option<toml::Value> {
+        let mut value = toml::Value::Table(self.table());
+        for part in key.split('.') {
+            value = value.as_table_mut()?.remove(part)?;
+        }
+        Some(value)
+    }
+
     fn table(&self) -> toml::Table {
         // Serialising plain settings structs to a TOML table cannot fail (no maps with
         // non-string keys, no values TOML lacks); an empty table would only hide keys.
@@ -158,8 +167,8 @@ impl PyScenario {
         self.with_flags(py, flags)
     }
 
-    /// The value at dotted `key` (`"piston.mass_kg"`), or `default`; without a default a
-    /// missing key raises `KeyError`. Optional settings that are unset are missing.
+    /// The value at dotted `key` (`"piston.mass_kg"`; a section gives a dict), or `default`
+    /// where the scenario has no such key (optional settings that are unset are absent).
     #[pyo3(signature = (key, default = None))]
     fn get<'py>(
         &self,
@@ -167,18 +176,24 @@ impl PyScenario {
         key: &str,
         default: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let table = self.table();
-        let mut value: Option<&toml::Value> = None;
-        let mut level = Some(&table);
-        for part in key.split('.') {
-            value = level.and_then(|t| t.get(part));
-            level = value.and_then(toml::Value::as_table);
+        match self.lookup(key) {
+            Some(v) => values::to_python(py, &v),
+            None => Ok(default.unwrap_or_else(|| py.None().into_bound(py))),
         }
-        match (value, default) {
-            (Some(v), _) => values::to_python(py, v),
-            (None, Some(d)) => Ok(d),
-            (None, None) => Err(PyKeyError::new_err(key.to_string())),
+    }
+
+    /// `scenario["piston.mass_kg"]`: as [`get`](Self::get), but a missing key raises
+    /// `KeyError`.
+    fn __getitem__<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        match self.lookup(key) {
+            Some(v) => values::to_python(py, &v),
+            None => Err(PyKeyError::new_err(key.to_string())),
         }
+    }
+
+    /// `"piston.mass_kg" in scenario`.
+    fn __contains__(&self, key: &str) -> bool {
+        self.lookup(key).is_some()
     }
 
     /// Every value, as nested dicts (sections as dicts).
