@@ -4,6 +4,28 @@
 //! less than one right-hand-side evaluation; a sparse or BLAS-backed crate would buy nothing and
 //! add a dependency.
 
+/// Evaluate `$body` with `$n` bound to a compile-time constant when it is one of the small
+/// sizes listed (each arm is a copy of the `#[inline(always)]` kernel with the loop bounds
+/// known, so the compiler unrolls and vectorises it as it would a fixed-size matrix type),
+/// else with the run-time value. The arithmetic, and so the result, is the same in every arm:
+/// only the loop bounds become constants. (A fixed-size LU measured -12 % instructions on the
+/// closed loop; this gets it without a type per size.)
+macro_rules! specialise {
+    ($n:ident => $body:expr) => {
+        specialise!(@arms $n => $body; 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+    };
+    (@arms $n:ident => $body:expr; $($k:literal)*) => {
+        match $n {
+            $($k => {
+                let $n: usize = $k;
+                $body
+            })*
+            _ => $body,
+        }
+    };
+}
+pub(crate) use specialise;
+
 /// An `n x n` matrix stored column-major (`a[j * n + i]` is row `i`, column `j`), factorised
 /// in place as `P A = L U` by right-looking Gaussian elimination with partial pivoting (Golub &
 /// Van Loan, Alg. 3.4.1). Column-major storage makes the pivot search, the elimination and both
@@ -69,77 +91,125 @@ impl Lu {
         }
     }
 
+    /// Set `self.a` to `c I - J[..n, ..n]`, the leading `n x n` block (`n = self.n`) of a
+    /// column-major `n_full x n_full` matrix `J`: [`Lu::set_shifted_negative_gathered`] with
+    /// `idx = 0..n`, as contiguous copies.
+    pub(crate) fn set_shifted_negative_leading(
+        &mut self,
+        c: f64,
+        jac_col_major: &[f64],
+        n_full: usize,
+    ) {
+        let n = self.n;
+        if n == 0 {
+            return;
+        }
+        let a = &mut self.a[..];
+        specialise!(n => {
+            for (j, (col, a_col)) in jac_col_major
+                .chunks_exact(n_full)
+                .zip(a.chunks_exact_mut(n))
+                .enumerate()
+            {
+                for (x, &v) in a_col.iter_mut().zip(&col[..n]) {
+                    *x = -v;
+                }
+                a_col[j] += c;
+            }
+        })
+    }
+
     /// Factorise the matrix held in `self.a` in place.
     pub(crate) fn factor(&mut self) -> Result<(), Singular> {
         let n = self.n;
-        let a = &mut self.a;
-        for k in 0..n {
-            // Pivot: the largest |a[i][k]| for i >= k.
-            let col = &a[k * n..(k + 1) * n];
-            let mut p = k;
-            let mut max = col[k].abs();
-            for (i, v) in col.iter().enumerate().skip(k + 1) {
-                if v.abs() > max {
-                    max = v.abs();
-                    p = i;
-                }
-            }
-            if !(max > 0.0 && max.is_finite()) {
-                return Err(Singular);
-            }
-            self.piv[k] = p;
-            if p != k {
-                for j in 0..n {
-                    a.swap(j * n + k, j * n + p);
-                }
-            }
-            // Multipliers below the pivot.
-            let inv = 1.0 / a[k * n + k];
-            self.inv_diag[k] = inv;
-            for v in &mut a[k * n + k + 1..(k + 1) * n] {
-                *v *= inv;
-            }
-            // Update the trailing columns: a[k+1.., j] -= a[k, j] * l[k+1..].
-            let (left, right) = a.split_at_mut((k + 1) * n);
-            let l = &left[k * n + k + 1..(k + 1) * n];
-            for colj in right.chunks_exact_mut(n) {
-                let u = colj[k];
-                if u != 0.0 {
-                    for (x, &m) in colj[k + 1..].iter_mut().zip(l) {
-                        *x -= u * m;
-                    }
-                }
-            }
-        }
-        Ok(())
+        let (a, piv, inv_diag) = (&mut self.a[..], &mut self.piv[..], &mut self.inv_diag[..]);
+        specialise!(n => factor_in(n, a, piv, inv_diag))
     }
 
     /// Solve `A x = b` in place (`b` becomes `x`).
     pub(crate) fn solve(&self, b: &mut [f64]) {
         let n = self.n;
-        let a = &self.a;
-        for k in 0..n {
-            b.swap(k, self.piv[k]);
+        specialise!(n => solve_in(n, &self.a, &self.piv, &self.inv_diag, b))
+    }
+}
+
+/// Right-looking elimination with partial pivoting of the column-major `n x n` matrix `a`.
+#[inline(always)]
+fn factor_in(
+    n: usize,
+    a: &mut [f64],
+    piv: &mut [usize],
+    inv_diag: &mut [f64],
+) -> Result<(), Singular> {
+    let a = &mut a[..n * n];
+    let (piv, inv_diag) = (&mut piv[..n], &mut inv_diag[..n]);
+    for k in 0..n {
+        // Pivot: the largest |a[i][k]| for i >= k.
+        let col = &a[k * n..(k + 1) * n];
+        let mut p = k;
+        let mut max = col[k].abs();
+        for (i, v) in col.iter().enumerate().skip(k + 1) {
+            if v.abs() > max {
+                max = v.abs();
+                p = i;
+            }
         }
-        // Forward substitution with the unit lower triangle, column by column.
-        for k in 0..n {
-            let x = b[k];
-            if x != 0.0 {
-                let col = &a[k * n + k + 1..(k + 1) * n];
-                for (bi, &l) in b[k + 1..].iter_mut().zip(col) {
-                    *bi -= x * l;
+        if !(max > 0.0 && max.is_finite()) {
+            return Err(Singular);
+        }
+        piv[k] = p;
+        if p != k {
+            for j in 0..n {
+                a.swap(j * n + k, j * n + p);
+            }
+        }
+        // Multipliers below the pivot.
+        let inv = 1.0 / a[k * n + k];
+        inv_diag[k] = inv;
+        for v in &mut a[k * n + k + 1..(k + 1) * n] {
+            *v *= inv;
+        }
+        // Update the trailing columns: a[k+1.., j] -= a[k, j] * l[k+1..].
+        let (left, right) = a.split_at_mut((k + 1) * n);
+        let l = &left[k * n + k + 1..(k + 1) * n];
+        for colj in right.chunks_exact_mut(n) {
+            let u = colj[k];
+            if u != 0.0 {
+                for (x, &m) in colj[k + 1..].iter_mut().zip(l) {
+                    *x -= u * m;
                 }
             }
         }
-        // Back substitution with the upper triangle, column by column.
-        for k in (0..n).rev() {
-            let x = b[k] * self.inv_diag[k];
-            b[k] = x;
-            if x != 0.0 {
-                let col = &a[k * n..k * n + k];
-                for (bi, &u) in b[..k].iter_mut().zip(col) {
-                    *bi -= x * u;
-                }
+    }
+    Ok(())
+}
+
+/// Forward and back substitution with the factors of [`factor_in`]; `b` becomes `x`.
+#[inline(always)]
+fn solve_in(n: usize, a: &[f64], piv: &[usize], inv_diag: &[f64], b: &mut [f64]) {
+    let a = &a[..n * n];
+    let (piv, inv_diag, b) = (&piv[..n], &inv_diag[..n], &mut b[..n]);
+    for (k, &p) in piv.iter().enumerate() {
+        b.swap(k, p);
+    }
+    // Forward substitution with the unit lower triangle, column by column.
+    for k in 0..n {
+        let x = b[k];
+        if x != 0.0 {
+            let col = &a[k * n + k + 1..(k + 1) * n];
+            for (bi, &l) in b[k + 1..].iter_mut().zip(col) {
+                *bi -= x * l;
+            }
+        }
+    }
+    // Back substitution with the upper triangle, column by column.
+    for k in (0..n).rev() {
+        let x = b[k] * inv_diag[k];
+        b[k] = x;
+        if x != 0.0 {
+            let col = &a[k * n..k * n + k];
+            for (bi, &u) in b[..k].iter_mut().zip(col) {
+                *bi -= x * u;
             }
         }
     }

@@ -1,6 +1,6 @@
 //! The block-triangular Rosenbrock linear algebra of systems with quadrature states.
 
-use crate::linalg::Lu;
+use crate::linalg::{specialise, Lu};
 use crate::System;
 
 /// The split of the states into dynamic ones `D` and quadratures `Q`
@@ -14,7 +14,7 @@ pub(super) struct Blocks {
     /// Indices of the quadrature states, ascending.
     quadrature: Vec<usize>,
     /// `dynamic == 0..dynamic.len()`: `x_D` is solved in place, without gather and scatter.
-    contiguous: bool,
+    pub(super) contiguous: bool,
     /// `J_QD`, column-major (`quadrature.len()` rows, `dynamic.len()` columns), gathered after
     /// each Jacobian.
     jac_qd: Vec<f64>,
@@ -86,15 +86,23 @@ impl Blocks {
     }
 }
 
-/// `b_q <- h gamma (b_q + J_QD x_d)`, `J_QD` column-major (column by column: axpy form).
+/// `b_q <- h gamma (b_q + J_QD x_d)`, `J_QD` column-major (column by column: axpy form),
+/// with the number of quadratures a compile-time constant for the small counts (each column
+/// update is then one unrolled vector operation; same arithmetic in every arm).
 #[inline]
 fn quadrature_update(jac_qd: &[f64], hg: f64, x_d: &[f64], b_q: &mut [f64]) {
     let nq = b_q.len();
     if nq == 0 {
         return;
     }
+    specialise!(nq => quadrature_update_in(nq, jac_qd, hg, x_d, b_q))
+}
+
+#[inline(always)]
+fn quadrature_update_in(nq: usize, jac_qd: &[f64], hg: f64, x_d: &[f64], b_q: &mut [f64]) {
+    let b_q = &mut b_q[..nq];
     for (col, &x) in jac_qd.chunks_exact(nq).zip(x_d) {
-        for (b, &a) in b_q.iter_mut().zip(col) {
+        for (b, &a) in b_q.iter_mut().zip(&col[..nq]) {
             *b += a * x;
         }
     }

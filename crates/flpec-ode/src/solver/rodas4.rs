@@ -25,8 +25,12 @@ impl Solver {
             self.jac_current = true;
         }
         let hg = h * GAMMA;
-        self.lu
-            .set_shifted_negative_gathered(1.0 / hg, &self.jac, n, &self.blocks.dynamic);
+        if self.blocks.contiguous {
+            self.lu.set_shifted_negative_leading(1.0 / hg, &self.jac, n);
+        } else {
+            self.lu
+                .set_shifted_negative_gathered(1.0 / hg, &self.jac, n, &self.blocks.dynamic);
+        }
         self.stats.lu_factorisations += 1;
         if self.lu.factor().is_err() {
             return Ok(Err(Rejection::Singular));
