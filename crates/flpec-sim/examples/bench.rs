@@ -1,6 +1,9 @@
-//! Speed of the three scenarios: wall time per simulated second, steps, right-hand-side
-//! evaluations and events, for each method, with outputs on (trace.csv, events.csv,
-//! summary.json written to a temporary folder) and off (no recorder at all).
+//! Speed of the three scenarios: first the closed loop's headline figures (the whole process
+//! `flpec run closed-loop --no-plots`, median of 15 with its output folder reused as a user
+//! would; one closed-loop second in process with and without trace; batch throughput on 1 and
+//! 2 threads; the solver's work counters), then wall time per simulated second, steps,
+//! right-hand-side evaluations and events, for each method, with outputs on (trace.csv,
+//! events.csv, summary.json written to a temporary folder) and off (no recorder at all).
 //!
 //! ```sh
 //! cargo run --release -p flpec-sim --example bench            # the table
@@ -12,7 +15,7 @@ use std::time::Instant;
 
 use flpec_model::PlantEvent;
 use flpec_sim::output::run_to_dir;
-use flpec_sim::{run, Observer, RunEvent, Scenario};
+use flpec_sim::{batch, run, run_with_options, Observer, RunEvent, RunOptions, Scenario};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
@@ -70,6 +73,7 @@ fn main() {
         }
         return;
     }
+    headline();
     let runs = 7;
     println!(
         "{:<16} {:<7} {:<8} {:>10} {:>12} {:>8} {:>9} {:>7} {:>12}",
@@ -144,4 +148,83 @@ fn main() {
     }
     println!("* steps landed on every 0.1 ms sample instant instead of reading samples from the dense output");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The closed loop's headline figures (the README's speed table).
+fn headline() {
+    let s = Scenario::load("closed-loop", &[]).unwrap();
+    let sim_s = s.simulation.t_end_s;
+    // The whole process, if the CLI is built beside this example (target/<profile>/flpec).
+    let cli = std::env::current_exe()
+        .ok()
+        .and_then(|e| Some(e.parent()?.parent()?.join("flpec")))
+        .filter(|p| p.exists());
+    let dir = std::env::temp_dir().join(format!("flpec-bench-cli-{}", std::process::id()));
+    match cli {
+        Some(cli) => {
+            let mut times = Vec::new();
+            for i in 0..16 {
+                let t0 = Instant::now();
+                let status = std::process::Command::new(&cli)
+                    .args(["run", "closed-loop", "--no-plots", "--quiet", "--out"])
+                    .arg(&dir)
+                    .status()
+                    .unwrap();
+                assert!(status.success());
+                if i > 0 {
+                    times.push(t0.elapsed().as_secs_f64()); // the first warms the caches
+                }
+            }
+            println!(
+                "whole process `flpec run closed-loop --no-plots` (median of 15, folder reused): {:.1} ms",
+                median(times) * 1e3
+            );
+        }
+        None => println!("whole process: build the CLI first (cargo build --release)"),
+    }
+    let runs = 9;
+    let mut with_trace = Vec::new();
+    let mut without = Vec::new();
+    let mut last = None;
+    for _ in 0..runs {
+        let t0 = Instant::now();
+        run_to_dir(&s, &dir, false, &mut []).unwrap();
+        with_trace.push(t0.elapsed().as_secs_f64());
+        let t0 = Instant::now();
+        let controller = flpec_sim::run::controller_for(&s).unwrap();
+        let options = RunOptions {
+            trace: false,
+            probes_s: &[],
+        };
+        last = Some(run_with_options(&s, controller, &options, &mut []).unwrap());
+        without.push(t0.elapsed().as_secs_f64());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    println!(
+        "in process, one closed-loop second: {:.1} ms with trace (files written), {:.1} ms without",
+        median(with_trace) * 1e3 / sim_s,
+        median(without) * 1e3 / sim_s
+    );
+    let batch_of: Vec<Scenario> = (0..8).map(|_| s.clone()).collect();
+    for threads in [1, 2] {
+        let mut rates = Vec::new();
+        for _ in 0..3 {
+            let t0 = Instant::now();
+            let results = batch::run_all(&batch_of, Some(threads));
+            rates.push(batch::throughput(&results, t0.elapsed().as_secs_f64()));
+        }
+        println!(
+            "batch of 8 closed loops, no trace, {threads} thread(s): {:.0} simulated s per wall s",
+            median(rates)
+        );
+    }
+    let st = last.unwrap().solver;
+    println!(
+        "solver, closed loop: {} steps, {} rejected, {} RHS, {} Jacobians, {} LU factorisations\n",
+        st.steps,
+        st.rejected_steps,
+        st.rhs_evaluations,
+        st.jacobian_evaluations,
+        st.lu_factorisations
+    );
 }

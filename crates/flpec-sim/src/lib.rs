@@ -7,6 +7,7 @@
 //! (`flpec-control`), which cannot name each other.
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod output;
 pub mod plots;
 pub mod record;

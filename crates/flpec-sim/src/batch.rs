@@ -1,0 +1,88 @@
+//! Many runs in one process, without traces: the library call under sweeps, fits and Monte
+//! Carlo studies.
+//!
+//! Each run is [`crate::run_with_options`] with [`RunOptions::trace`] off and no observer, so
+//! a run costs its integration and its summary only (no rows assembled, no file). Runs are
+//! independent and are spread over a [rayon] thread pool; the results come back in the order
+//! of the input, whatever the number of threads, and each run's result is the same as a
+//! sequential run's (a run shares nothing with another).
+//!
+//! What is reused: the thread pool, and on each thread the allocator's free lists (the run
+//! loop sizes its solver and plant once per run, about 40 small vectors, so a run allocates
+//! a few kilobytes; the per-step work allocates nothing). A run loop that kept its buffers
+//! between runs would save those few allocations too, but it would have to live in
+//! [`crate::run`].
+//!
+//! ```no_run
+//! use flpec_sim::{batch, Scenario};
+//!
+//! let scenarios: Vec<Scenario> = [0.5, 1.0]
+//!     .iter()
+//!     .map(|d| Scenario::load("closed-loop", &[format!("simulation.t_end_s={d}")]).unwrap())
+//!     .collect();
+//! let summaries = batch::run_all(&scenarios, None);
+//! assert_eq!(summaries.len(), 2);
+//! ```
+
+use rayon::prelude::*;
+
+use crate::run::{controller_for, run_with_options, RunOptions, SimError};
+use crate::scenario::Scenario;
+use crate::summary::Summary;
+
+/// Run every scenario with the controller it chooses, without traces, on `threads` threads
+/// (`None`: rayon's global pool, one thread per core; `Some(1)`: sequentially on the calling
+/// thread). The results are in the order of `scenarios`; a failure to start one run is that
+/// run's `Err` and does not stop the others.
+pub fn run_all(scenarios: &[Scenario], threads: Option<usize>) -> Vec<Result<Summary, SimError>> {
+    let one = |s: &Scenario| -> Result<Summary, SimError> {
+        let controller = controller_for(s)?;
+        let options = RunOptions {
+            trace: false,
+            probes_s: &[],
+        };
+        run_with_options(s, controller, &options, &mut [])
+    };
+    match threads {
+        Some(1) => scenarios.iter().map(one).collect(),
+        Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
+            Ok(pool) => pool.install(|| scenarios.par_iter().map(one).collect()),
+            // A pool that cannot be built (no threads to spawn): sequentially.
+            Err(_) => scenarios.iter().map(one).collect(),
+        },
+        None => scenarios.par_iter().map(one).collect(),
+    }
+}
+
+/// Simulated seconds per wall second of a batch: the sum of the runs' `t_reached_s` over
+/// `wall_s`.
+pub fn throughput(summaries: &[Result<Summary, SimError>], wall_s: f64) -> f64 {
+    let simulated: f64 = summaries
+        .iter()
+        .filter_map(|r| r.as_ref().ok())
+        .map(|s| s.t_reached_s)
+        .sum();
+    simulated / wall_s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn results_come_back_in_input_order_and_equal_sequential_runs() {
+        let scenarios: Vec<Scenario> = ["0.02", "0.01", "0.03"]
+            .iter()
+            .map(|t| Scenario::load("closed-loop", &[format!("simulation.t_end_s={t}")]).unwrap())
+            .collect();
+        let sequential = run_all(&scenarios, Some(1));
+        let parallel = run_all(&scenarios, Some(2));
+        for ((s, p), sc) in sequential.iter().zip(&parallel).zip(&scenarios) {
+            let (s, p) = (s.as_ref().unwrap(), p.as_ref().unwrap());
+            assert_eq!(s.t_reached_s, sc.simulation.t_end_s);
+            assert_eq!(p.t_reached_s, sc.simulation.t_end_s);
+            assert_eq!(s.solver.steps, p.solver.steps);
+            assert_eq!(s.pumped_mass_kg.to_bits(), p.pumped_mass_kg.to_bits());
+        }
+    }
+}
