@@ -54,8 +54,13 @@ impl Blocks {
         }
         for (&j, out) in self.dynamic.iter().zip(self.jac_qd.chunks_exact_mut(nq)) {
             let col = &jac[j * n..(j + 1) * n];
-            for (x, &q) in out.iter_mut().zip(&self.quadrature) {
-                *x = col[q];
+            if self.contiguous {
+                // `Q = nd..n`: the rows are contiguous.
+                out.copy_from_slice(&col[n - nq..]);
+            } else {
+                for (x, &q) in out.iter_mut().zip(&self.quadrature) {
+                    *x = col[q];
+                }
             }
         }
     }

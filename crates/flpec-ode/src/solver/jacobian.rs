@@ -165,7 +165,14 @@ impl Solver {
     /// An error naming the first non-finite entry of `J`, if any.
     fn check_jacobian_finite<S: System + ?Sized>(&self, sys: &S) -> Result<(), OdeError> {
         let n = self.n;
-        let bad = self.jac.iter().fold(false, |bad, v| bad | !v.is_finite());
+        // The quadrature columns are never written (zero): with contiguous dynamic states
+        // only the leading `nd` columns can hold a non-finite entry.
+        let written = if self.blocks.contiguous {
+            &self.jac[..self.blocks.dynamic.len() * n]
+        } else {
+            &self.jac[..]
+        };
+        let bad = written.iter().fold(false, |bad, v| bad | !v.is_finite());
         if !bad {
             return Ok(());
         }

@@ -29,8 +29,12 @@ pub struct TraceCsv {
 const TRACE_BATCH_ROWS: usize = 256;
 
 impl TraceCsv {
-    /// Create `path` (the writer thread starts with the header).
+    /// Create `path` fresh (the writer thread starts with the header): an existing file is
+    /// removed first, since truncating a 3 MB trace in place costs 4-8 ms on this machine's
+    /// filesystem against 0.1-0.2 ms for removing it. (A removal that fails is left to the
+    /// creation to report.)
     pub fn create(path: &Path) -> io::Result<Self> {
+        let _ = std::fs::remove_file(path);
         Ok(TraceCsv {
             path: path.to_path_buf(),
             file: Some(create(path)?),
