@@ -16,6 +16,7 @@ this package binds it:
 """
 
 from ._core import Plant, Scenario, __version__
+from ._main_module import forget_pseudo_file as _forget_pseudo_file
 from ._errors import FlpecError, ScenarioError, SimulationError
 from ._run import (
     Commands,
@@ -48,3 +49,5 @@ __all__ = [
     "scenarios",
     "sweep",
 ]
+
+_forget_pseudo_file()  # so that Dask worker processes start from `python - <<EOF` too

@@ -19,6 +19,8 @@ use crate::values;
 #[pyclass(name = "Scenario", module = "flpec", frozen, eq, skip_from_py_object)]
 #[derive(Clone, Debug)]
 pub struct PyScenario {
+    /// The name or path it was loaded from (`None` for text).
+    source: Option<String>,
     origin: String,
     text: String,
     sets: Vec<String>,
@@ -50,6 +52,7 @@ fn read_source(source: &str) -> Result<(String, String), ScenarioError> {
 impl PyScenario {
     fn build(
         py: Python<'_>,
+        source: Option<String>,
         origin: String,
         text: String,
         sets: Vec<String>,
@@ -57,6 +60,7 @@ impl PyScenario {
         let inner =
             Scenario::from_toml(&origin, &text, &sets).map_err(|e| scenario_error(py, &e))?;
         Ok(PyScenario {
+            source,
             origin,
             text,
             sets,
@@ -69,6 +73,60 @@ impl PyScenario {
         &self.inner
     }
 
+    /// The overrides applied to the base text, in order (`KEY=VALUE`).
+    pub fn sets(&self) -> &[String] {
+        &self.sets
+    }
+
+    /// The base as a source the library can load by itself (a built-in name or a path):
+    /// the name or path it came from while that still gives the same text; otherwise (text, or
+    /// a file absent or changed on this machine, as on a Dask worker) a file holding the text,
+    /// in the temporary folder, named by a hash of the text.
+    pub fn loadable_source(&self) -> std::io::Result<String> {
+        if let Some(source) = &self.source {
+            if let Ok((_, text)) = read_source(source) {
+                if text == self.text {
+                    return Ok(source.clone());
+                }
+            }
+        }
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        self.text.hash(&mut h);
+        let dir = std::env::temp_dir().join("flpec-py-scenarios");
+        std::fs::create_dir_all(&dir)?;
+        let stem: String = self
+            .inner
+            .name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let path = dir.join(format!("{stem}-{:016x}.toml", h.finish()));
+        if std::fs::read_to_string(&path).ok().as_deref() != Some(self.text.as_str()) {
+            // Written aside and renamed, so that a process reading it never sees half of it.
+            let partial = path.with_extension(format!("{}.partial", std::process::id()));
+            std::fs::write(&partial, &self.text)?;
+            std::fs::rename(&partial, &path)?;
+        }
+        Ok(path.to_string_lossy().into_owned())
+    }
+
+    /// The pickled form: `(origin, text, overrides, source)`.
+    pub fn parts(&self) -> (String, String, Vec<String>, Option<String>) {
+        (
+            self.origin.clone(),
+            self.text.clone(),
+            self.sets.clone(),
+            self.source.clone(),
+        )
+    }
+
     /// The same base with `more` overrides after this one's.
     pub fn with_flags(&self, py: Python<'_>, more: Vec<String>) -> PyResult<PyScenario> {
         if more.is_empty() {
@@ -76,7 +134,13 @@ impl PyScenario {
         }
         let mut sets = self.sets.clone();
         sets.extend(more);
-        PyScenario::build(py, self.origin.clone(), self.text.clone(), sets)
+        PyScenario::build(
+            py,
+            self.source.clone(),
+            self.origin.clone(),
+            self.text.clone(),
+            sets,
+        )
     }
 
     /// A scenario from what Python passed: a `Scenario`, a built-in name or a path (`str` or
@@ -98,7 +162,7 @@ impl PyScenario {
                 .extract()?,
         };
         let (origin, text) = read_source(&path).map_err(|e| scenario_error(py, &e))?;
-        PyScenario::build(py, origin, text, flags)
+        PyScenario::build(py, Some(path), origin, text, flags)
     }
 
     /// The value at dotted `key`, if the scenario has it.
@@ -140,18 +204,20 @@ impl PyScenario {
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyScenario> {
         let flags = values::override_flags(overrides)?;
-        PyScenario::build(py, origin.to_string(), text.to_string(), flags)
+        PyScenario::build(py, None, origin.to_string(), text.to_string(), flags)
     }
 
     /// Rebuild from `(origin, text, overrides)` (what pickling stores).
     #[staticmethod]
+    #[pyo3(signature = (origin, text, sets, source = None))]
     fn _from_parts(
         py: Python<'_>,
         origin: String,
         text: String,
         sets: Vec<String>,
+        source: Option<String>,
     ) -> PyResult<PyScenario> {
-        PyScenario::build(py, origin, text, sets)
+        PyScenario::build(py, source, origin, text, sets)
     }
 
     /// A new scenario: this one with more overrides (dotted keys; `__` stands for `.`).
@@ -256,7 +322,12 @@ impl PyScenario {
         let py = slf.py();
         let s = slf.get();
         let restore = py.get_type::<PyScenario>().getattr("_from_parts")?;
-        let args = (s.origin.clone(), s.text.clone(), s.sets.clone());
+        let args = (
+            s.origin.clone(),
+            s.text.clone(),
+            s.sets.clone(),
+            s.source.clone(),
+        );
         PyTuple::new(py, [restore, args.into_pyobject(py)?.into_any()])
     }
 
