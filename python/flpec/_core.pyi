@@ -19,7 +19,9 @@ class Scenario:
     def from_toml(text: str, /, origin: str = "<string>", **overrides: Any) -> Scenario:
         """Scenario TOML text (``origin`` names it in errors), with ``overrides`` applied."""
     @staticmethod
-    def _from_parts(origin: str, text: str, sets: List[str]) -> Scenario: ...
+    def _from_parts(
+        origin: str, text: str, sets: List[str], source: Optional[str] = None
+    ) -> Scenario: ...
     def with_(self, overrides: Optional[Dict[str, Any]] = None, /, **kwargs: Any) -> Scenario:
         """This scenario with more overrides (a dict of dotted keys, or keywords with ``__``
         for ``.``)."""
@@ -99,6 +101,31 @@ class Plant:
     def actuators(self) -> Dict[str, bool]: ...
     @property
     def scenario(self) -> Scenario: ...
+
+class Study:
+    """A design study of flpec-study over a base scenario, with its plan; pickles (to Dask
+    workers) as its arguments."""
+
+    def __init__(
+        self,
+        base: Scenario,
+        varies: List[str],
+        design: str,
+        seed: int = 0,
+        sensor_seed: Optional[str] = None,
+    ) -> None: ...
+    @property
+    def columns(self) -> List[str]: ...
+    @property
+    def n_runs(self) -> int: ...
+    def describe(self) -> str:
+        """The resolved study as JSON."""
+    def run(self, threads: int = 0) -> List[Tuple[Any, ...]]:
+        """Every run on local threads (GIL released), rows in run order."""
+    def run_indices(self, indices: List[int]) -> List[Tuple[Any, ...]]:
+        """The runs ``indices`` in this thread (a Dask task's batch)."""
+    def failed_rows(self, indices: List[int], message: str) -> List[Tuple[Any, ...]]:
+        """``failed`` rows for runs that could not run at all."""
 
 def built_in_scenarios() -> List[str]: ...
 def run(
