@@ -34,18 +34,33 @@ impl PartialEq for PyScenario {
     }
 }
 
-/// The built-in text, or the file's, with its origin for messages (as `Scenario::load`).
+/// The built-in text, or the file's, with its origin for messages. A built-in name is taken as
+/// the built-in unless a *file* of that name exists (a folder named `closed-loop`, such as the
+/// CLI's output folder, does not hide the built-in, as it does for `Scenario::load`).
 fn read_source(source: &str) -> Result<(String, String), ScenarioError> {
     match BUILT_IN.iter().find(|(n, _)| *n == source) {
-        Some((name, text)) if !Path::new(source).exists() => {
+        Some((name, text)) if !Path::new(source).is_file() => {
             Ok((format!("built-in scenario {name}"), text.to_string()))
         }
-        _ => std::fs::read_to_string(source)
-            .map(|text| (source.to_string(), text))
-            .map_err(|e| ScenarioError::Read {
-                path: source.to_string(),
-                reason: e.to_string(),
-            }),
+        _ => read_file(source),
+    }
+}
+
+fn read_file(source: &str) -> Result<(String, String), ScenarioError> {
+    std::fs::read_to_string(source)
+        .map(|text| (source.to_string(), text))
+        .map_err(|e| ScenarioError::Read {
+            path: source.to_string(),
+            reason: e.to_string(),
+        })
+}
+
+/// The text the library itself reads for `source` (`Scenario::load`'s rule: a built-in name
+/// unless a path of that name exists).
+fn library_text(source: &str) -> Option<String> {
+    match BUILT_IN.iter().find(|(n, _)| *n == source) {
+        Some((_, text)) if !Path::new(source).exists() => Some(text.to_string()),
+        _ => read_file(source).ok().map(|(_, text)| text),
     }
 }
 
@@ -84,10 +99,8 @@ impl PyScenario {
     /// in the temporary folder, named by a hash of the text.
     pub fn loadable_source(&self) -> std::io::Result<String> {
         if let Some(source) = &self.source {
-            if let Ok((_, text)) = read_source(source) {
-                if text == self.text {
-                    return Ok(source.clone());
-                }
+            if library_text(source).as_deref() == Some(self.text.as_str()) {
+                return Ok(source.clone());
             }
         }
         use std::hash::{Hash, Hasher};

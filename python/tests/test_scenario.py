@@ -89,3 +89,12 @@ def test_scenarios_pickle_with_their_overrides():
     assert again.overrides == s.overrides
     assert again.origin == "mine"
     assert "schedule.injection_duration_s=0.02" in repr(again)
+
+
+def test_a_folder_named_like_a_built_in_does_not_hide_it(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "closed-loop").mkdir()  # e.g. the CLI's output folder
+    assert flpec.scenario("closed-loop").origin == "built-in scenario closed-loop"
+    mine = tmp_path / "injection"
+    mine.write_text(flpec.scenario("injection", **{"simulation.t_end_s": 0.01}).to_toml())
+    assert flpec.scenario("injection").t_end_s == 0.01  # a file of that name does

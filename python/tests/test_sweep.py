@@ -125,3 +125,10 @@ def test_a_failed_dask_task_fails_its_rows_not_the_study(dask_client):
     rows = _sweep._on_dask(dask_client, [ExplodingStudy()], batch_size=2)
     assert [r[0] for r in rows[0]] == [0, 1, 2, 3, 4]
     assert all(r[1] == "failed" and "worker lost" in r[2] for r in rows[0])
+
+
+def test_a_folder_named_like_the_base_does_not_hide_it(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "closed-loop").mkdir()
+    df = flpec.sweep("closed-loop", vary={"piston.mass_kg": (0.4, 0.6)}, design="grid:2", **SHORT)
+    assert (df["status"] == "ok").all()
