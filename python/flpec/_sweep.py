@@ -109,13 +109,16 @@ def _on_dask(client: Any, studies: List[Any], batch_size: Optional[int]) -> List
     size = batch_size or _default_batch_size(client, total)
     if size < 1:
         raise ValueError(f"batch_size must be >= 1, not {size}")
-    tasks = []
+    tasks, shared = [], []
     for k, study in enumerate(studies):
-        # One copy of the study per worker, not one per task.
-        shared = client.scatter(study, broadcast=True)
+        # One copy of the study per worker, not one per task. `hash=False`: a fresh key, so
+        # that the same study sent again right after (whose copy is being released) is not
+        # mistaken for the old one ("lost dependencies").
+        shared.append(client.scatter(study, broadcast=True, hash=False))
         for start in range(0, study.n_runs, size):
             indices = list(range(start, min(start + size, study.n_runs)))
-            future = client.submit(_run_batch, shared, indices, pure=False)
+            # One retry: a worker lost mid-task (killed, out of memory) gets a second chance.
+            future = client.submit(_run_batch, shared[-1], indices, pure=False, retries=1)
             tasks.append((k, indices, future))
     rows: List[List[tuple]] = [[] for _ in studies]
     for k, indices, future in tasks:

@@ -77,6 +77,17 @@ def test_dask_sweep_equals_the_local_one(dask_client):
     assert without_wall(local).equals(without_wall(dist))
 
 
+def test_the_same_dask_sweep_twice_in_a_row(dask_client):
+    # The second sends an identical study while the first one's copy is being released.
+    vary = {"piston.mass_kg": (0.4, 0.6)}
+    first = flpec.sweep("closed-loop", vary=vary, design="grid:6", client=dask_client,
+                        batch_size=1, **SHORT)
+    second = flpec.sweep("closed-loop", vary=vary, design="grid:6", client=dask_client,
+                         batch_size=1, **SHORT)
+    assert (first["status"] == "ok").all() and (second["status"] == "ok").all()
+    assert without_wall(first).equals(without_wall(second))
+
+
 def test_dask_monte_carlo_with_drawn_misfires_equals_the_local_one(dask_client):
     vary = {
         "faults.misfire_sparks": "misfire:0:0.3:20",
