@@ -228,7 +228,7 @@ impl Controller for PyController {
 type RunOutput = (Vec<String>, Vec<Column>, Vec<(f64, String, String)>, String);
 
 /// Whether the calling thread is Python's main thread (the one that receives signals).
-fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
+pub(crate) fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
     let threading = py.import("threading")?;
     let current = threading.call_method0("current_thread")?;
     let main = threading.call_method0("main_thread")?;

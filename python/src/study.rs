@@ -5,6 +5,9 @@
 //! rebuilds the study from its pickled form computes the same points, and a row is the same
 //! whether it ran in this process or in another: only `wall_time_s` differs.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
 use flpec_study::run::{evaluate_caught, points};
 use flpec_study::spec::SensorSeed;
 use flpec_study::{EngineModel, Model, Point, Row, RunOptions, Status, Study, StudyError};
@@ -14,6 +17,7 @@ use pyo3::types::{PyDict, PyTuple};
 use pyo3::IntoPyObjectExt;
 
 use crate::errors::{catch_panic, panic_error, scenario_error};
+use crate::run::on_main_thread;
 use crate::scenario::PyScenario;
 
 /// A resolved study with its plan (see the module docs).
@@ -50,6 +54,9 @@ fn study_error(py: Python<'_>, e: &StudyError) -> PyErr {
         }
     }
 }
+
+/// How often a local study run from the main thread checks for Ctrl-C.
+const SIGNAL_CHECK_INTERVAL: Duration = Duration::from_millis(50);
 
 fn metric_value(m: Option<f64>) -> f64 {
     m.unwrap_or(f64::NAN)
@@ -175,16 +182,43 @@ impl PyStudy {
     }
 
     /// Every run, on `threads` threads (0: one per core), the GIL released; rows in run order.
+    /// Called from the main thread, Ctrl-C stops the study (the runs under way finish) and
+    /// raises `KeyboardInterrupt`.
     #[pyo3(signature = (threads = 0))]
     fn run<'py>(&self, py: Python<'py>, threads: usize) -> PyResult<Vec<Bound<'py, PyTuple>>> {
+        let cancel = AtomicBool::new(false);
         let options = RunOptions {
             jobs: threads,
             out_dir: None,
             plots: false,
+            cancel: Some(&cancel),
             ..RunOptions::default()
         };
-        let outcome =
-            py.detach(|| catch_panic(|| flpec_study::sweep(&self.study, &self.model, &options)));
+        let watch_signals = on_main_thread(py)?;
+        let (outcome, interrupt) = py.detach(|| {
+            std::thread::scope(|scope| {
+                let study = scope.spawn(|| {
+                    catch_panic(|| flpec_study::sweep(&self.study, &self.model, &options))
+                });
+                let mut interrupt = None;
+                while watch_signals && !study.is_finished() {
+                    std::thread::sleep(SIGNAL_CHECK_INTERVAL);
+                    if interrupt.is_none() {
+                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            cancel.store(true, Ordering::Relaxed);
+                            interrupt = Some(e);
+                        }
+                    }
+                }
+                let outcome = study
+                    .join()
+                    .unwrap_or_else(|_| Err("the study's thread panicked".to_string()));
+                (outcome, interrupt)
+            })
+        });
+        if let Some(e) = interrupt {
+            return Err(e);
+        }
         match outcome {
             Ok(Ok(result)) => self.rows(py, &result.rows),
             Ok(Err(e)) => Err(study_error(py, &e)),
