@@ -2,7 +2,7 @@
 //!
 //! Keeping the base text and the `KEY=VALUE` overrides (not only the resolved values) means an
 //! override is applied exactly as the CLI's `--set` is, on the base file, and a scenario pickles
-//! as three strings, so it can be sent to a Dask worker that has no access to the file.
+//! as its text and overrides, so it can be sent to a Dask worker that has no access to the file.
 
 use std::path::Path;
 
@@ -335,13 +335,7 @@ impl PyScenario {
         let py = slf.py();
         let s = slf.get();
         let restore = py.get_type::<PyScenario>().getattr("_from_parts")?;
-        let args = (
-            s.origin.clone(),
-            s.text.clone(),
-            s.sets.clone(),
-            s.source.clone(),
-        );
-        PyTuple::new(py, [restore, args.into_pyobject(py)?.into_any()])
+        PyTuple::new(py, [restore, s.parts().into_pyobject(py)?.into_any()])
     }
 
     fn __repr__(&self) -> String {
