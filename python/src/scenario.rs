@@ -28,9 +28,11 @@ pub struct PyScenario {
 }
 
 impl PartialEq for PyScenario {
-    /// Equal when they resolve to the same values (whatever text and overrides got there).
+    /// Equal when they resolve to the same values, whatever text and overrides got there (the
+    /// resolved TOML is compared: the library's own record of which sections a file gave is
+    /// not a value).
     fn eq(&self, other: &Self) -> bool {
-        self.inner == other.inner
+        self.inner.to_toml() == other.inner.to_toml()
     }
 }
 

@@ -11,6 +11,11 @@ import pytest
 
 import flpec
 
+# The signal must reach the Rust loop, not Python code importing a module (a KeyboardInterrupt
+# inside an import can leave that module's import lock taken, and a later import of it from
+# another thread, such as Dask's event loop, then waits for ever): import and warm up first.
+pytest.importorskip("pandas")
+
 
 def interrupt_in(seconds: float) -> threading.Timer:
     timer = threading.Timer(seconds, lambda: os.kill(os.getpid(), signal.SIGINT))
@@ -20,6 +25,7 @@ def interrupt_in(seconds: float) -> threading.Timer:
 
 @pytest.mark.skipif(not hasattr(signal, "SIGINT"), reason="no SIGINT")
 def test_ctrl_c_stops_a_long_run():
+    flpec.run("injection")
     timer = interrupt_in(0.3)
     t0 = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
@@ -31,6 +37,8 @@ def test_ctrl_c_stops_a_long_run():
 
 @pytest.mark.skipif(not hasattr(signal, "SIGINT"), reason="no SIGINT")
 def test_ctrl_c_stops_a_local_sweep():
+    flpec.sweep("closed-loop", vary={"piston.mass_kg": (0.4, 0.6)}, design="grid:2",
+                **{"simulation.t_end_s": 0.01})
     timer = interrupt_in(0.3)
     t0 = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):

@@ -37,9 +37,9 @@ def test_a_sweep_row_is_the_run_it_names():
 
 
 def test_failed_and_incomplete_runs_are_rows():
-    # min_step_s must stay below max_step_s: the combination (1e-5, 5e-4) is refused (failed),
-    # and 5e-4 as the smallest step stops the run part-way (incomplete).
-    vary = {"simulation.max_step_s": (1e-5, 1e-3), "simulation.min_step_s": (0.0, 5e-4)}
+    # min_step_s must stay below max_step_s: the combination (1e-5, 5e-5) is refused (failed),
+    # and 5e-5 as the smallest step stops the run part-way (incomplete).
+    vary = {"simulation.max_step_s": (1e-5, 1e-3), "simulation.min_step_s": (0.0, 5e-5)}
     df = flpec.sweep("closed-loop", vary=vary, design="grid:2", **{"simulation.t_end_s": 0.1})
     assert list(df["status"]) == ["ok", "failed", "ok", "incomplete"]
     assert "simulation.min_step_s" in df["message"].iloc[1]
@@ -101,7 +101,7 @@ def test_dask_monte_carlo_with_drawn_misfires_equals_the_local_one(dask_client):
 
 
 def test_dask_rows_of_failed_runs_equal_the_local_ones(dask_client):
-    vary = {"simulation.max_step_s": (1e-5, 1e-3), "simulation.min_step_s": (0.0, 5e-4)}
+    vary = {"simulation.max_step_s": (1e-5, 1e-3), "simulation.min_step_s": (0.0, 5e-5)}
     kw = {"simulation.t_end_s": 0.1}
     local = flpec.sweep("closed-loop", vary=vary, design="grid:2", **kw)
     dist = flpec.sweep("closed-loop", vary=vary, design="grid:2", client=dask_client,
