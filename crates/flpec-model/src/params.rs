@@ -95,16 +95,165 @@ pub struct FixedOrifice {
     pub cd_area_m2: f64,
 }
 
+/// Where the injector's mixture comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InjectorSource {
+    /// An external mixture supply at `supply.pressure_pa`, `supply.temperature_k` (the paper).
+    #[default]
+    Supply,
+    /// The finite reservoir (`[reservoir]`): the charge's air is drawn from it at `(P_r, T_r)`
+    /// and the fuel, a fixed mass fraction `injector.fuel_mass_fraction` of the mixture, comes
+    /// from its own bottle regulated to `P_r` (docs/AIR_SUPPLY.md).
+    Reservoir,
+}
+
 /// The on/off injector from the supply into the combustion chamber (`m_inj`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Injector {
     /// `Cd a_inj` \[m^2\]. Default 6.5e-7 (fitted in the paper's figure 5).
     pub cd_area_m2: f64,
+    /// Where the mixture comes from. Default `"supply"`.
+    pub source: InjectorSource,
+    /// Fuel mass fraction of the injected mixture \[-\] with `source = "reservoir"` (the rest
+    /// is the reservoir's air). Default 0.06 (propane-air near stoichiometric).
+    pub fuel_mass_fraction: f64,
 }
 impl Default for Injector {
     fn default() -> Self {
-        Self { cd_area_m2: 6.5e-7 }
+        Self {
+            cd_area_m2: 6.5e-7,
+            source: InjectorSource::Supply,
+            fuel_mass_fraction: 0.06,
+        }
+    }
+}
+
+/// The finite air reservoir the pump fills (docs/AIR_SUPPLY.md): a gas control volume of
+/// air with its own state `(m_r, U_r)`. `volume_m3 = 0` (the default) keeps the paper's
+/// infinite reservoir at `supply.pressure_pa`, which holds no state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Reservoir {
+    /// `V_r` \[m^3\]; 0 = an infinite reservoir at `supply.pressure_pa`. Default 0.
+    pub volume_m3: f64,
+    /// `P_r(0)` \[Pa\], absolute. Default 101325.
+    pub initial_pressure_pa: f64,
+    /// `T_r(0)` \[K\]. Default 298.
+    pub initial_temperature_k: f64,
+    /// Wall conductance to the ambient `G_r` \[W/K\]: `Qdot_wall = G_r (T_atm - T_r)`; 0 =
+    /// adiabatic. Default 0.
+    pub wall_conductance_w_per_k: f64,
+}
+impl Default for Reservoir {
+    fn default() -> Self {
+        Self {
+            volume_m3: 0.0,
+            initial_pressure_pa: 101_325.0,
+            initial_temperature_k: 298.0,
+            wall_conductance_w_per_k: 0.0,
+        }
+    }
+}
+
+impl Reservoir {
+    /// Whether the reservoir is finite (has a state).
+    pub fn is_finite(&self) -> bool {
+        self.volume_m3 > 0.0
+    }
+}
+
+/// What a load is.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LoadKind {
+    /// A fixed orifice from the reservoir to the atmosphere.
+    #[default]
+    Orifice,
+    /// An orifice to the atmosphere open for `duty` of every `period_s`, from `phase_s` on
+    /// (an actuator that fills and vents). The switching is a command: applied at its exact
+    /// instants by the run loop, never inside the right-hand side.
+    Switched,
+    /// A demanded mass flow read from `profile_csv` (`t_s, mdot_kg_per_s`, held piecewise
+    /// constant), delivered through a regulator while `P_r` exceeds `regulator_pa`.
+    Profile,
+}
+
+/// One pneumatic load on the reservoir (`[[loads]]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Load {
+    /// What it is. Default `"orifice"`.
+    pub kind: LoadKind,
+    /// `Cd a` of the orifice \[m^2\] (orifice, switched). Default 1e-7.
+    pub cd_area_m2: f64,
+    /// Switching period \[s\] (switched). Default 0.5.
+    pub period_s: f64,
+    /// Fraction of the period open \[-\] (switched). Default 0.5.
+    pub duty: f64,
+    /// Time of the first opening \[s\] (switched). Default 0.
+    pub phase_s: f64,
+    /// The demand profile (profile): a CSV file with columns `t_s, mdot_kg_per_s`.
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub profile_csv: String,
+    /// The regulator's outlet pressure \[Pa\] (profile): the demand is delivered in full
+    /// while `P_r > regulator_pa + band`, not at all below `regulator_pa` (a smooth ramp of
+    /// width `flow.regularisation_band * regulator_pa` between). Default 200000.
+    pub regulator_pa: f64,
+}
+impl Default for Load {
+    fn default() -> Self {
+        Self {
+            kind: LoadKind::Orifice,
+            cd_area_m2: 1e-7,
+            period_s: 0.5,
+            duty: 0.5,
+            phase_s: 0.0,
+            profile_csv: String::new(),
+            regulator_pa: 200_000.0,
+        }
+    }
+}
+
+impl Load {
+    /// Whether a switched load is open at `t_s` (other kinds: always "open").
+    pub fn is_open_at(&self, t_s: f64) -> bool {
+        if self.kind != LoadKind::Switched || t_s < self.phase_s {
+            return self.kind != LoadKind::Switched;
+        }
+        // Open on [phase + j period, phase + (j + duty) period), by the same instants as
+        // `next_switch_after`.
+        let j = ((t_s - self.phase_s) / self.period_s).floor();
+        [j - 1.0, j, j + 1.0].iter().any(|&j| {
+            let open = self.phase_s + j * self.period_s;
+            let close = self.phase_s + (j + self.duty) * self.period_s;
+            t_s >= open && t_s < close
+        })
+    }
+
+    /// The next switching instant strictly after `t_s` \[s\] (infinite for other kinds).
+    pub fn next_switch_after(&self, t_s: f64) -> f64 {
+        if self.kind != LoadKind::Switched {
+            return f64::INFINITY;
+        }
+        if t_s < self.phase_s {
+            return self.phase_s;
+        }
+        // The switching instants `phase + j period` and `phase + (j + duty) period`, computed
+        // from their index (never accumulated); the first strictly after `t_s` (robust to the
+        // rounding of the index near a switching instant).
+        let k = ((t_s - self.phase_s) / self.period_s).floor();
+        let mut next = f64::INFINITY;
+        for j in [k - 1.0, k, k + 1.0, k + 2.0] {
+            for at in [j, j + self.duty] {
+                let t = self.phase_s + at * self.period_s;
+                if t > t_s && t < next {
+                    next = t;
+                }
+            }
+        }
+        next
     }
 }
 
@@ -321,6 +470,11 @@ pub struct PlantParams {
     pub combustion_chamber: CombustionChamber,
     /// `[injector]`
     pub injector: Injector,
+    /// `[reservoir]`
+    pub reservoir: Reservoir,
+    /// `[[loads]]` on the reservoir.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<Load>,
     /// `[breathe_in]`
     pub breathe_in: BreatheIn,
     /// `[combustion]`
@@ -432,6 +586,48 @@ impl PlantParams {
         );
         c.non_negative("injector.cd_area_m2", self.injector.cd_area_m2);
         c.non_negative("breathe_in.cd_area_m2", self.breathe_in.cd_area_m2);
+        self.check_reservoir(c);
+    }
+
+    /// `reservoir`, `injector.source`, `loads`.
+    fn check_reservoir(&self, c: &mut Check) {
+        let r = &self.reservoir;
+        c.non_negative("reservoir.volume_m3", r.volume_m3);
+        c.positive("reservoir.initial_pressure_pa", r.initial_pressure_pa);
+        c.positive("reservoir.initial_temperature_k", r.initial_temperature_k);
+        c.non_negative(
+            "reservoir.wall_conductance_w_per_k",
+            r.wall_conductance_w_per_k,
+        );
+        if !r.is_finite() && self.injector.source == InjectorSource::Reservoir {
+            c.fail(
+                "reservoir.volume_m3",
+                r.volume_m3,
+                "> 0 (injector.source = \"reservoir\" needs a finite reservoir)".into(),
+            );
+        }
+        if !r.is_finite() && !self.loads.is_empty() {
+            c.fail(
+                "reservoir.volume_m3",
+                r.volume_m3,
+                "> 0 (loads draw from a finite reservoir)".into(),
+            );
+        }
+        c.within(
+            "injector.fuel_mass_fraction",
+            self.injector.fuel_mass_fraction,
+            0.0,
+            true,
+            1.0,
+            false,
+        );
+        for (i, l) in self.loads.iter().enumerate() {
+            c.non_negative(&format!("loads[{i}].cd_area_m2"), l.cd_area_m2);
+            c.positive(&format!("loads[{i}].period_s"), l.period_s);
+            c.within(&format!("loads[{i}].duty"), l.duty, 0.0, true, 1.0, true);
+            c.non_negative(&format!("loads[{i}].phase_s"), l.phase_s);
+            c.positive(&format!("loads[{i}].regulator_pa"), l.regulator_pa);
+        }
     }
 
     /// `combustion`.

@@ -105,6 +105,7 @@ pub struct Sensors {
     c: NoiseChannel,
     e: NoiseChannel,
     p: NoiseChannel,
+    r: NoiseChannel,
 }
 
 impl Sensors {
@@ -117,7 +118,13 @@ impl Sensors {
             c: ch(s.chamber_noise_std_pa, 1),
             e: ch(s.chamber_noise_std_pa, 2),
             p: ch(s.pump_noise_std_pa, 3),
+            r: ch(s.reservoir_noise_std_pa, 4),
         }
+    }
+
+    /// The reservoir pressure sensor's reading of `pr_pa` \[Pa\] (its own noise stream).
+    pub fn sample_reservoir(&mut self, pr_pa: f64) -> f64 {
+        pr_pa + self.r.next_value()
     }
 
     /// Sensed `(P_c, P_e, P_p)` \[Pa\] from the true ones, advancing each channel one sample.

@@ -64,6 +64,18 @@ pub struct Evaluation<S = f64> {
     pub hdot_2_w: S,
     /// Enthalpy flow with `mdot_3` \[W\].
     pub hdot_3_w: S,
+    /// `P_r` \[Pa\]: the finite reservoir's pressure, else `supply.pressure_pa`.
+    pub pr_pa: S,
+    /// `T_r` \[K\]: the finite reservoir's temperature, else `supply.temperature_k`.
+    pub tr_k: S,
+    /// Total flow out of the reservoir to the loads \[kg/s\].
+    pub mdot_load: S,
+    /// The profile loads' demanded flow now \[kg/s\] (a constant between restarts).
+    pub mdot_demand: S,
+    /// The part of `mdot_demand` the regulator cannot deliver now \[kg/s\].
+    pub mdot_unmet: S,
+    /// Heat into the reservoir through its wall, `G_r (T_atm - T_r)` \[W\].
+    pub qdot_wall_w: S,
     /// Net opening force on the combustion valve \[N\].
     pub combustion_valve_force_n: S,
     /// Net opening force on the exhaust valve \[N\].
@@ -92,16 +104,22 @@ impl Engine {
             tp_k: S::constant(tatm),
             ..Default::default()
         };
+        ev.pr_pa = S::constant(prm.supply.pressure_pa);
+        ev.tr_k = S::constant(prm.supply.temperature_k);
         self.gas_states(y, &mut ev)?;
         ev.q_j = y[l.q];
         ev.q_rate_w = y[l.q + 1];
         if self.inputs.injector_open {
+            let (p_up, t_up) = self.injector_upstream(&ev);
             ev.mdot_inj = self.law_supply.mass_flow_kg_per_s(
                 S::constant(prm.injector.cd_area_m2),
-                S::constant(prm.supply.pressure_pa),
-                S::constant(prm.supply.temperature_k),
+                p_up,
+                t_up,
                 ev.pc_pa,
             );
+        }
+        if l.reservoir.is_some() {
+            self.load_flows(&mut ev);
         }
         ev.mdot_1 = self.law_air.mass_flow_kg_per_s(
             S::constant(prm.breathe_in.cd_area_m2),
@@ -170,7 +188,73 @@ impl Engine {
                 "pump chamber mass, energy, volume <= 0",
             )?;
         }
+        if let Some(i) = l.reservoir {
+            (ev.pr_pa, ev.tr_k) = gas_state(
+                &self.gas_r,
+                i,
+                S::constant(self.params.reservoir.volume_m3),
+                "reservoir mass, energy <= 0",
+            )?;
+        }
         Ok(())
+    }
+
+    /// The injector's upstream `(P, T)`: the supply, or the reservoir with
+    /// `injector.source = "reservoir"` (the fuel bottle regulated to `P_r`, mixed at `T_r`).
+    pub(super) fn injector_upstream<S: Scalar>(&self, ev: &Evaluation<S>) -> (S, S) {
+        use crate::params::InjectorSource;
+        let prm = &self.params;
+        if prm.injector.source == InjectorSource::Reservoir && self.layout.reservoir.is_some() {
+            (ev.pr_pa, ev.tr_k)
+        } else {
+            (
+                S::constant(prm.supply.pressure_pa),
+                S::constant(prm.supply.temperature_k),
+            )
+        }
+    }
+
+    /// The loads' total outflow from the reservoir, the profile demand, and the wall heat.
+    fn load_flows<S: Scalar>(&self, ev: &mut Evaluation<S>) {
+        use crate::params::LoadKind;
+        let prm = &self.params;
+        let patm = S::constant(prm.ambient.pressure_pa);
+        for (k, load) in prm.loads.iter().enumerate() {
+            let open = self.loads_open & (1u64 << k) != 0;
+            match load.kind {
+                LoadKind::Orifice => {
+                    ev.mdot_load += self.law_air.mass_flow_kg_per_s(
+                        S::constant(load.cd_area_m2),
+                        ev.pr_pa,
+                        ev.tr_k,
+                        patm,
+                    )
+                }
+                LoadKind::Switched if open => {
+                    ev.mdot_load += self.law_air.mass_flow_kg_per_s(
+                        S::constant(load.cd_area_m2),
+                        ev.pr_pa,
+                        ev.tr_k,
+                        patm,
+                    )
+                }
+                LoadKind::Switched => {}
+                LoadKind::Profile => {
+                    let demand = self.load_demands.get(k).copied().unwrap_or(0.0);
+                    let delivered = S::constant(demand)
+                        * regulator_fraction(
+                            ev.pr_pa,
+                            load.regulator_pa,
+                            prm.flow.regularisation_band * load.regulator_pa,
+                        );
+                    ev.mdot_demand += S::constant(demand);
+                    ev.mdot_load += delivered;
+                    ev.mdot_unmet += S::constant(demand) - delivered;
+                }
+            }
+        }
+        ev.qdot_wall_w = (S::constant(prm.ambient.temperature_k) - ev.tr_k)
+            * prm.reservoir.wall_conductance_w_per_k;
     }
 
     /// The velocity of `part` (state `i + 1`): zero while it rests at a stop.
@@ -252,7 +336,22 @@ impl Engine {
             &self.law_p,
             ev.pp_pa,
             ev.tp_k,
-            S::constant(prm.supply.pressure_pa),
+            ev.pr_pa,
         );
+    }
+}
+
+/// The fraction of a demand a regulator set to `regulator_pa` delivers at reservoir pressure
+/// `pr_pa`: 0 at or below `regulator_pa`, 1 from `regulator_pa + width_pa` on, a C1 smoothstep
+/// between (the regulator's droop, so the right-hand side stays smooth where it runs dry).
+fn regulator_fraction<S: Scalar>(pr_pa: S, regulator_pa: f64, width_pa: f64) -> S {
+    let x = (pr_pa - regulator_pa) / width_pa.max(1.0);
+    let xv = x.value();
+    if xv <= 0.0 {
+        S::constant(0.0)
+    } else if xv >= 1.0 {
+        S::constant(1.0)
+    } else {
+        x * x * (S::constant(3.0) - x * 2.0)
     }
 }

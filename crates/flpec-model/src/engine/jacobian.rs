@@ -14,7 +14,7 @@
 
 use flpec_ode::NonPhysical;
 
-use super::layout::acc;
+use super::layout::{acc, supply_acc};
 use super::Engine;
 use crate::scalar::Dual;
 
@@ -33,7 +33,7 @@ impl Engine {
             0..=4 => self.jacobian_with::<4, { 4 + acc::COUNT }>(y, jac),
             5..=6 => self.jacobian_with::<6, { 6 + acc::COUNT }>(y, jac),
             7..=14 => self.jacobian_with::<14, { 14 + acc::COUNT }>(y, jac),
-            15..=24 => self.jacobian_with::<24, { 24 + acc::COUNT }>(y, jac),
+            15..=24 => self.jacobian_with::<24, { 24 + acc::COUNT + supply_acc::COUNT }>(y, jac),
             _ => Ok(false),
         }
     }

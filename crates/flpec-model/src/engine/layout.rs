@@ -55,6 +55,42 @@ pub mod acc {
     ];
 }
 
+/// Offsets of the supply bookkeeping integrals after [`Layout::supply_accumulators`], present
+/// only with a finite reservoir. Each is the integral since `t = 0` of the rate named.
+pub mod supply_acc {
+    /// Mass out of the reservoir to the loads \[kg\].
+    pub const LOAD_MASS: usize = 0;
+    /// Enthalpy out to the loads \[J\].
+    pub const LOAD_ENTHALPY: usize = 1;
+    /// Heat out of the reservoir through its wall to the ambient \[J\].
+    pub const WALL_HEAT: usize = 2;
+    /// Fuel mass in from the fuel bottle (injector fed from the reservoir) \[kg\].
+    pub const FUEL_MASS: usize = 3;
+    /// Enthalpy in with the fuel \[J\].
+    pub const FUEL_ENTHALPY: usize = 4;
+    /// Air drawn from the reservoir by the injector \[kg\].
+    pub const INJECTOR_AIR_MASS: usize = 5;
+    /// Mass the profile loads demanded \[kg\] (delivered or not).
+    pub const DEMANDED_MASS: usize = 6;
+    /// Mass the profile loads demanded and the regulator could not deliver \[kg\].
+    pub const UNMET_MASS: usize = 7;
+    /// Number of them.
+    pub const COUNT: usize = 8;
+    /// Their nominal magnitudes.
+    pub const SCALES: [f64; COUNT] = [1e-4, 100.0, 100.0, 1e-4, 100.0, 1e-4, 1e-4, 1e-4];
+    /// Their state names.
+    pub const NAMES: [&str; COUNT] = [
+        "load_mass_out_kg",
+        "load_enthalpy_out_j",
+        "wall_heat_out_j",
+        "fuel_mass_in_kg",
+        "fuel_enthalpy_in_j",
+        "injector_air_mass_kg",
+        "demanded_mass_kg",
+        "unmet_mass_kg",
+    ];
+}
+
 /// Index of every state of one configuration. A part that the configuration lacks is `None`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Layout {
@@ -74,8 +110,12 @@ pub struct Layout {
     pub piston: Option<usize>,
     /// Exhaust valve: lift \[m\], velocity \[m/s\].
     pub exhaust_valve: Option<usize>,
+    /// The finite reservoir: mass \[kg\], internal energy \[J\].
+    pub reservoir: Option<usize>,
     /// First of the [`acc`] bookkeeping integrals.
     pub accumulators: usize,
+    /// First of the [`supply_acc`] integrals (with a finite reservoir).
+    pub supply_accumulators: Option<usize>,
     /// State names with units.
     pub names: Vec<&'static str>,
     /// Nominal magnitude of each state in its unit (the integrator's absolute tolerance is
@@ -86,6 +126,11 @@ pub struct Layout {
 impl Layout {
     /// The layout of a configuration.
     pub fn new(configuration: Configuration) -> Self {
+        Layout::with_reservoir(configuration, false)
+    }
+
+    /// The layout of a configuration, with a finite reservoir's state (whole device only).
+    pub fn with_reservoir(configuration: Configuration, reservoir: bool) -> Self {
         let mut names: Vec<&'static str> = vec!["mc_kg", "uc_j", "q_j", "q_dot_w"];
         let mut scales: Vec<f64> = vec![1e-5, 1.0, 100.0, 1e4];
         let mut take = |n: &[&'static str], s: &[f64]| {
@@ -101,7 +146,11 @@ impl Layout {
         let p = device.then(|| take(&["mp_kg", "up_j"], &[1e-4, 10.0]));
         let piston = device.then(|| take(&["ve_m3", "ve_dot_m3_per_s"], &[1e-4, 1e-2]));
         let exhaust_valve = device.then(|| take(&["xev_m", "xev_dot_m_per_s"], &[1e-3, 1.0]));
+        let reservoir = (device && reservoir).then(|| take(&["mr_kg", "ur_j"], &[1e-3, 100.0]));
         let accumulators = take(&acc::NAMES, &acc::SCALES);
+        let supply_accumulators = reservoir
+            .is_some()
+            .then(|| take(&supply_acc::NAMES, &supply_acc::SCALES));
         Layout {
             dimension: names.len(),
             c: 0,
@@ -111,7 +160,9 @@ impl Layout {
             p,
             piston,
             exhaust_valve,
+            reservoir,
             accumulators,
+            supply_accumulators,
             names,
             scales,
         }

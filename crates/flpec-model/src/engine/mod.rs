@@ -75,6 +75,8 @@ pub struct Engine {
     gas_c: ControlVolume,
     gas_e: ControlVolume,
     gas_p: ControlVolume,
+    /// The finite reservoir's air.
+    gas_r: ControlVolume,
     air: Gas,
     mixture: Gas,
     law_c: FlowLaw,
@@ -86,6 +88,10 @@ pub struct Engine {
     combustion_valve: CombustionValve,
     exhaust_valve: ExhaustValve,
     piston: LiquidPiston,
+    /// Bit `k`: load `k` open (switched loads).
+    loads_open: u64,
+    /// Each profile load's demanded flow \[kg/s\].
+    load_demands: Vec<f64>,
     outputs: Vec<OutputId>,
     output_names: Vec<&'static str>,
 }
@@ -107,7 +113,7 @@ impl Engine {
         );
         let air = gas(params.gas.gamma_atmosphere);
         let mixture = gas(params.gas.gamma_supply);
-        let layout = Layout::new(configuration);
+        let layout = Layout::with_reservoir(configuration, params.reservoir.is_finite());
         let combustion_valve = CombustionValve {
             params: params.combustion_valve.clone(),
         };
@@ -118,11 +124,16 @@ impl Engine {
             params: params.piston.clone(),
         };
         let parts = MovingParts::new(&layout, &combustion_valve, &piston, &exhaust_valve);
-        let outputs: Vec<OutputId> = OutputId::of(configuration).collect();
+        let mut outputs: Vec<OutputId> = OutputId::of(configuration).collect();
+        if layout.reservoir.is_some() {
+            outputs.extend(OutputId::RESERVOIR);
+        }
+        let n_loads = params.loads.len();
         Ok(Engine {
             gas_c: ControlVolume { gas: gc },
             gas_e: ControlVolume { gas: ge },
             gas_p: ControlVolume { gas: gp },
+            gas_r: ControlVolume { gas: air },
             air,
             mixture,
             law_c: FlowLaw::new(gc, band),
@@ -147,6 +158,8 @@ impl Engine {
             charge_energy_j: 0.0,
             chamber_mass_at_spark_kg: 0.0,
             injected_at_last_spark_kg: 0.0,
+            loads_open: 0,
+            load_demands: vec![0.0; n_loads],
             output_names: outputs.iter().map(|o| o.name()).collect(),
             outputs,
         })
@@ -167,6 +180,27 @@ impl Engine {
     /// The actuator inputs now held.
     pub fn inputs(&self) -> Inputs {
         self.inputs
+    }
+    /// Whether the reservoir is finite (has a state).
+    pub fn has_reservoir(&self) -> bool {
+        self.layout.reservoir.is_some()
+    }
+    /// The demanded flow of each profile load now held \[kg/s\] (0 for other loads).
+    pub fn load_demands(&self) -> &[f64] {
+        &self.load_demands
+    }
+    /// Hold the loads' inputs: `open` (bit `k` = load `k` open; only switched loads read it)
+    /// and each profile load's demanded flow \[kg/s\]. As [`Engine::set_inputs`], the caller
+    /// must then settle and restart the integrator.
+    pub fn set_loads(&mut self, open: u64, demands: &[f64]) {
+        self.loads_open = open;
+        self.load_demands.clear();
+        self.load_demands.extend_from_slice(demands);
+        self.load_demands.resize(self.params.loads.len(), 0.0);
+    }
+    /// Which loads are held open (bit `k` = load `k`).
+    pub fn loads_open(&self) -> u64 {
+        self.loads_open
     }
     /// Set the actuator inputs. The caller must then call [`Engine::settle`] and restart the
     /// integrator, since the right-hand side changed.
@@ -212,6 +246,14 @@ impl Engine {
         }
         if let Some(i) = l.piston {
             y[i] = ve;
+        }
+        if let Some(i) = l.reservoir {
+            let r = &self.params.reservoir;
+            let m = self
+                .gas_r
+                .mass_kg(r.initial_pressure_pa, r.volume_m3, r.initial_temperature_k);
+            y[i] = m;
+            y[i + 1] = self.gas_r.internal_energy_j(m, r.initial_temperature_k);
         }
         self.parts.reset_modes();
         self.charge_energy_j = 0.0;

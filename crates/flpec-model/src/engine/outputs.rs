@@ -50,6 +50,14 @@ pub enum OutputId {
     PumpInletFlow,
     /// `mdot_5` \[kg/s\], p -> reservoir.
     PumpOutletFlow,
+    /// `P_r` \[Pa\] of the finite reservoir.
+    ReservoirPressure,
+    /// `T_r` \[K\] of the finite reservoir.
+    ReservoirTemperature,
+    /// Total flow to the loads \[kg/s\], reservoir -> atmosphere.
+    LoadFlow,
+    /// The profile loads' demanded flow \[kg/s\].
+    DemandFlow,
 }
 
 impl OutputId {
@@ -76,6 +84,14 @@ impl OutputId {
         OutputId::PumpOutletFlow,
     ];
 
+    /// The outputs a finite reservoir adds, after those of the configuration.
+    pub const RESERVOIR: [OutputId; 4] = [
+        OutputId::ReservoirPressure,
+        OutputId::ReservoirTemperature,
+        OutputId::LoadFlow,
+        OutputId::DemandFlow,
+    ];
+
     /// Its column name, with the unit.
     pub fn name(self) -> &'static str {
         match self {
@@ -98,6 +114,10 @@ impl OutputId {
             OutputId::ExhaustValveFlow => "mdot_3_kg_per_s",
             OutputId::PumpInletFlow => "mdot_4_kg_per_s",
             OutputId::PumpOutletFlow => "mdot_5_kg_per_s",
+            OutputId::ReservoirPressure => "p_reservoir_pa",
+            OutputId::ReservoirTemperature => "t_reservoir_k",
+            OutputId::LoadFlow => "mdot_load_kg_per_s",
+            OutputId::DemandFlow => "mdot_demand_kg_per_s",
         }
     }
 
@@ -112,6 +132,8 @@ impl OutputId {
             CombustionValveLift | CombustionValveFlow => configuration != Configuration::Chamber,
             ChamberPressure | ChamberTemperature | HeatPotential | HeatReleaseRate
             | HeatReleased | InjectorFlow | BreatheInFlow => true,
+            // Present with a finite reservoir, whatever the configuration (Engine::new).
+            ReservoirPressure | ReservoirTemperature | LoadFlow | DemandFlow => false,
         }
     }
 
@@ -137,6 +159,10 @@ impl OutputId {
             OutputId::ExhaustValveFlow => ev.mdot_3,
             OutputId::PumpInletFlow => ev.mdot_4,
             OutputId::PumpOutletFlow => ev.mdot_5,
+            OutputId::ReservoirPressure => ev.pr_pa,
+            OutputId::ReservoirTemperature => ev.tr_k,
+            OutputId::LoadFlow => ev.mdot_load,
+            OutputId::DemandFlow => ev.mdot_demand,
         }
     }
 

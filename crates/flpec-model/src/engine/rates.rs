@@ -18,8 +18,15 @@ impl Engine {
         let h_supply = self.mixture.enthalpy_j_per_kg(prm.supply.temperature_k);
         let h_air = self.air.enthalpy_j_per_kg(prm.ambient.temperature_k);
         dydt.fill(S::constant(0.0));
+        let from_reservoir = self.injects_from_reservoir();
+        // Enthalpy flow of the injected mixture [W]: at T_s, or at T_r from the reservoir.
+        let hdot_inj = if from_reservoir {
+            ev.mdot_inj * self.mixture.cp_j_per_kg_k() * ev.tr_k
+        } else {
+            ev.mdot_inj * h_supply
+        };
         dydt[l.c] = ev.mdot_inj + ev.mdot_1 - ev.mdot_2;
-        dydt[l.c + 1] = ev.mdot_inj * h_supply + ev.mdot_1 * h_air - ev.hdot_2_w + ev.qdot_c_w;
+        dydt[l.c + 1] = hdot_inj + ev.mdot_1 * h_air - ev.hdot_2_w + ev.qdot_c_w;
         dydt[l.q] = ev.q_rate_w;
         if self.charge_energy_j > 0.0 {
             dydt[l.q + 1] =
@@ -28,7 +35,7 @@ impl Engine {
         }
         let a = l.accumulators;
         dydt[a + acc::SUPPLY_MASS] = ev.mdot_inj;
-        dydt[a + acc::SUPPLY_ENTHALPY] = ev.mdot_inj * h_supply;
+        dydt[a + acc::SUPPLY_ENTHALPY] = hdot_inj;
         dydt[a + acc::ATMOSPHERE_MASS] = ev.mdot_1;
         dydt[a + acc::ATMOSPHERE_ENTHALPY] = ev.mdot_1 * h_air;
         dydt[a + acc::HEAT_RELEASED] = ev.qdot_c_w;
@@ -48,6 +55,49 @@ impl Engine {
         if l.e.is_some() {
             self.device_rates(ev, h_air, dydt);
         }
+        if let (Some(r), Some(b)) = (l.reservoir, l.supply_accumulators) {
+            self.reservoir_rates(ev, hdot_inj, r, b, dydt);
+        }
+    }
+
+    /// The injector draws its mixture's air from the finite reservoir.
+    pub(super) fn injects_from_reservoir(&self) -> bool {
+        self.layout.reservoir.is_some()
+            && self.params.injector.source == crate::params::InjectorSource::Reservoir
+    }
+
+    /// The finite reservoir (state at `r`) and its bookkeeping (at `b`): filled by `mdot_5`,
+    /// drained by the loads and (fed from it) the injector's air, heated through its wall.
+    fn reservoir_rates<S: Scalar>(
+        &self,
+        ev: &Evaluation<S>,
+        hdot_inj: S,
+        r: usize,
+        b: usize,
+        dydt: &mut [S],
+    ) {
+        use super::layout::supply_acc as sa;
+        let cp_r = self.gas_r.gas.cp_j_per_kg_k();
+        let h5 = ev.mdot_5 * self.gas_p.gas.cp_j_per_kg_k() * ev.tp_k;
+        let hdot_load = ev.mdot_load * cp_r * ev.tr_k;
+        let (air, hdot_air) = if self.injects_from_reservoir() {
+            let air = ev.mdot_inj * (1.0 - self.params.injector.fuel_mass_fraction);
+            (air, air * cp_r * ev.tr_k)
+        } else {
+            (S::constant(0.0), S::constant(0.0))
+        };
+        dydt[r] = ev.mdot_5 - ev.mdot_load - air;
+        dydt[r + 1] = h5 - hdot_load - hdot_air + ev.qdot_wall_w;
+        dydt[b + sa::LOAD_MASS] = ev.mdot_load;
+        dydt[b + sa::LOAD_ENTHALPY] = hdot_load;
+        dydt[b + sa::WALL_HEAT] = -ev.qdot_wall_w;
+        if self.injects_from_reservoir() {
+            dydt[b + sa::FUEL_MASS] = ev.mdot_inj - air;
+            dydt[b + sa::FUEL_ENTHALPY] = hdot_inj - hdot_air;
+        }
+        dydt[b + sa::INJECTOR_AIR_MASS] = air;
+        dydt[b + sa::DEMANDED_MASS] = ev.mdot_demand;
+        dydt[b + sa::UNMET_MASS] = ev.mdot_unmet;
     }
 
     /// The rows only the whole device has: chambers e and p, the piston, the exhaust valve,

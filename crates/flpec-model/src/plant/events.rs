@@ -46,6 +46,9 @@ impl CheckValve {
 
 /// What the plant reports as it advances, in time order.
 #[derive(Clone, Copy, Debug, PartialEq)]
+// `StepEnd` carries a whole evaluation (it grew with the reservoir's fields); events are
+// queued in a reused buffer, so the size costs no allocation.
+#[allow(clippy::large_enum_variant)]
 pub enum PlantEvent {
     /// A moving part changed mode, located by the integrator (an event function's zero) or
     /// found by the reset map after a command change.

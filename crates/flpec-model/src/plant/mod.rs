@@ -566,6 +566,32 @@ impl Plant {
         })
     }
 
+    /// Hold the loads' inputs from the current time on (see [`Engine::set_loads`]): a switched
+    /// load's opening or closing, a profile load's new demand. Like a command, a change is a
+    /// discontinuity of the right-hand side: the modes are settled and the integrator restarted
+    /// here. Returns whether anything changed.
+    pub fn set_loads(&mut self, open: u64, demands: &[f64]) -> Result<bool, PlantError> {
+        if open == self.engine.loads_open() && demands == self.engine.load_demands() {
+            return Ok(false);
+        }
+        let t = self.t_s;
+        self.engine.set_loads(open, demands);
+        self.settle(t, &[])?;
+        self.solver
+            .reset(&self.engine, t, &self.y)
+            .map_err(PlantError::Solver)?;
+        self.command_restarts += 1;
+        self.step_reported = true;
+        self.event_pending = false;
+        self.ev = self
+            .engine
+            .evaluate(&self.y)
+            .map_err(|e| PlantError::non_physical(t, e))?;
+        self.scan_open = CheckValve::ALL.map(|v| v.is_open(&self.ev));
+        self.scan_t_s = t;
+        Ok(true)
+    }
+
     /// The events since the last call, in time order.
     pub fn drain_events(&mut self) -> std::vec::Drain<'_, PlantEvent> {
         self.events.drain(..)

@@ -16,7 +16,9 @@ pub use events::{CommandEdge, Observer, RunEvent, SparkRecord};
 use std::cmp::Ordering;
 use std::time::Instant;
 
-use flpec_control::{Commands, Controller, IterativeController, Sample, Schedule};
+use flpec_control::{
+    Commands, Controller, IterativeController, PulsePauseController, Sample, Schedule,
+};
 use flpec_model::plant::{Actuators, Applied, PlantEvent};
 use flpec_model::Plant;
 use flpec_ode::Options;
@@ -29,16 +31,20 @@ use error::Failure;
 /// The controller a scenario chooses, built from its settings.
 pub fn controller_for(scenario: &Scenario) -> Result<Box<dyn Controller>, ScenarioError> {
     let dt_sample = 1.0 / scenario.sensors.sample_rate_hz;
+    let config_error = |e: flpec_control::ConfigError| ScenarioError::Range {
+        origin: String::new(),
+        key: format!("controller.{}", e.field),
+        value: e.value.to_string(),
+        allowed: e.to_string(),
+    };
     Ok(match scenario.controller_type() {
         ControllerType::Iterative => Box::new(
-            IterativeController::new(scenario.controller_config()).map_err(|e| {
-                ScenarioError::Range {
-                    origin: String::new(),
-                    key: format!("controller.{}", e.field),
-                    value: e.value.to_string(),
-                    allowed: e.to_string(),
-                }
-            })?,
+            IterativeController::new(scenario.controller_config())
+                .map_err(config_error)?
+                .with_supply_pressure_source(scenario.supply_pressure_source()),
+        ),
+        ControllerType::OnDemand => Box::new(
+            PulsePauseController::new(scenario.pulse_pause_config()).map_err(config_error)?,
         ),
         ControllerType::Schedule => {
             let s = &scenario.schedule;
@@ -91,6 +97,9 @@ fn columns(scenario: &Scenario, plant: &Plant) -> Vec<String> {
     columns.extend(plant.engine().output_names().iter().map(|s| s.to_string()));
     if scenario.kind == Kind::ClosedLoop {
         columns.push("pp_sensor_pa".into());
+        if scenario.reservoir.is_finite() {
+            columns.push("p_reservoir_sensor_pa".into());
+        }
         columns.extend(["injector_open".into(), "exhaust_open".into()]);
     } else {
         columns.push("injector_open".into());
@@ -187,6 +196,14 @@ pub fn run_with_options(
         held: Commands::default(),
         spark_in_period: false,
         sensed_pp: scenario.ambient.pressure_pa,
+        sensed_pr: f64::NAN,
+        next_load_change_s: if scenario.loads.is_empty() {
+            f64::INFINITY
+        } else {
+            0.0
+        },
+        loads_open: 0,
+        load_demands: vec![0.0; scenario.loads.len()],
         sparks_commanded: 0,
         row: Vec::with_capacity(columns.len()),
         outputs: Vec::with_capacity(columns.len()),
@@ -216,6 +233,9 @@ pub fn run_with_options(
         current_cycle: run.controller.current_cycle(),
         failure: failure.map(|f| f.to_string()),
         wall_time_s: wall.elapsed().as_secs_f64(),
+        supply_integrals: (0..flpec_model::engine::layout::supply_acc::COUNT)
+            .map(|k| run.plant.engine().supply_integral(run.plant.state(), k))
+            .collect(),
     };
     let observers = run.observers;
     let summary = builder.finish(end);
@@ -237,6 +257,12 @@ struct RunLoop<'a, 'o, 'b> {
     /// The commands of the current sample period carry the spark pulse (trace column).
     spark_in_period: bool,
     sensed_pp: f64,
+    /// The reservoir sensor's last reading \[Pa\] (NaN without a finite reservoir).
+    sensed_pr: f64,
+    /// The next instant a load switches or a demand changes \[s\] (infinite: none).
+    next_load_change_s: f64,
+    loads_open: u64,
+    load_demands: Vec<f64>,
     sparks_commanded: u32,
     row: Vec<f64>,
     outputs: Vec<f64>,
@@ -297,9 +323,42 @@ impl RunLoop<'_, '_, '_> {
     }
 
     fn advance_to(&mut self, t: f64) -> Result<(), Failure> {
+        // The loads' switchings and demand changes are discontinuities: each is applied at its
+        // own instant, through the plant, like a command.
+        while self.next_load_change_s <= t {
+            let ts = self.next_load_change_s;
+            let result = self.plant.advance_to(ts);
+            self.forward_plant_events()?;
+            result?;
+            self.apply_loads(ts)?;
+        }
         let result = self.plant.advance_to(t);
         self.forward_plant_events()?; // what happened up to the failure is kept
         Ok(result?)
+    }
+
+    /// The loads' inputs at `t` held from `t` on; the next change found.
+    fn apply_loads(&mut self, t: f64) -> Result<(), Failure> {
+        let mut next = f64::INFINITY;
+        self.loads_open = 0;
+        for (k, load) in self.scenario.loads.iter().enumerate() {
+            if load.is_open_at(t) {
+                self.loads_open |= 1u64 << k;
+            }
+            next = next.min(load.next_switch_after(t));
+            if let Some(rows) = self.scenario.load_profiles.get(k).filter(|r| !r.is_empty()) {
+                self.load_demands[k] = crate::scenario::profile::demand_at(rows, t);
+                next = next.min(crate::scenario::profile::next_change_after(rows, t));
+            }
+        }
+        self.next_load_change_s = if next > self.t_end {
+            f64::INFINITY
+        } else {
+            next
+        };
+        self.plant.set_loads(self.loads_open, &self.load_demands)?;
+        self.forward_plant_events()?;
+        Ok(())
     }
 
     /// Move the plant's queued events into `self.plant_events` (a buffer reused all run).
@@ -331,12 +390,15 @@ impl RunLoop<'_, '_, '_> {
             pp = f64::NAN;
         }
         self.sensed_pp = pp;
+        if self.scenario.reservoir.is_finite() {
+            self.sensed_pr = self.sensors.sample_reservoir(truth.pr_pa);
+        }
         let sensed = Sample {
             t_s: t,
             pc_pa: pc,
             pe_pa: pe,
             pp_pa: pp,
-            ps_pa: f64::NAN,
+            ps_pa: self.sensed_pr,
         };
         self.emit(&RunEvent::Sample {
             truth: &truth,
@@ -445,6 +507,9 @@ impl RunLoop<'_, '_, '_> {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         if self.scenario.kind == Kind::ClosedLoop {
             self.row.push(self.sensed_pp);
+            if self.scenario.reservoir.is_finite() {
+                self.row.push(self.sensed_pr);
+            }
             self.row.push(b(self.held.injector_open));
             self.row.push(b(self.held.exhaust_open));
         } else {

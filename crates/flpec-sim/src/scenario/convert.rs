@@ -14,6 +14,8 @@ impl Scenario {
             gas: self.gas.clone(),
             combustion_chamber: self.combustion_chamber.clone(),
             injector: self.injector.clone(),
+            reservoir: self.reservoir.clone(),
+            loads: self.loads.clone(),
             breathe_in: self.breathe_in.clone(),
             combustion: self.combustion.clone(),
             combustion_valve: self.combustion_valve.clone(),
@@ -69,6 +71,45 @@ impl Scenario {
             timeout_s: c.timeout_s,
             no_pump_arming_pa: c.no_pump_arming_pa,
             rest_duration_s: c.rest_duration_s,
+        }
+    }
+
+    /// The pulse-pause controller's settings (`[controller] type = "on-demand"`).
+    pub fn pulse_pause_config(&self) -> flpec_control::PulsePauseConfig {
+        let c = &self.controller;
+        let d = flpec_control::PulsePauseConfig::default();
+        let base = self.controller_config();
+        flpec_control::PulsePauseConfig {
+            sample_period_s: base.sample_period_s,
+            atmosphere_pressure_pa: base.atmosphere_pressure_pa,
+            set_point_pa: c.set_point_pa.unwrap_or(d.set_point_pa),
+            band_pa: c.band_pa.unwrap_or(d.band_pa),
+            reservoir_sensor_hold_s: d.reservoir_sensor_hold_s,
+            initial_injection_s: c.initial_injection_s,
+            injection_min_s: c.injection_min_s,
+            injection_max_s: c.injection_max_s,
+            pumping_margin_pa: c.pumping_margin_pa.unwrap_or(d.pumping_margin_pa),
+            margin_gain_s_per_pa: c.margin_gain_s_per_pa.unwrap_or(d.margin_gain_s_per_pa),
+            injection_step_max_s: c.injection_step_max_s.unwrap_or(d.injection_step_max_s),
+            exhaust_duration_s: base.exhaust_duration_s,
+            detection_hysteresis_pa: base.detection_hysteresis_pa,
+            timeout_s: c.timeout_s,
+            no_pump_arming_pa: c.no_pump_arming_pa,
+            rest_duration_s: c.rest_duration_s,
+            misfire_window_s: c.misfire_window_s.unwrap_or(d.misfire_window_s),
+            ignition_rise_pa: c.ignition_rise_pa.unwrap_or(d.ignition_rise_pa),
+            max_resparks: c.max_resparks.unwrap_or(d.max_resparks),
+        }
+    }
+
+    /// Where the paper's law reads `P_s`: the reservoir sensor with a finite reservoir (unless
+    /// `controller.supply_pressure_source = "fixed"`), else the constant.
+    pub fn supply_pressure_source(&self) -> flpec_control::SupplyPressureSource {
+        use flpec_control::SupplyPressureSource as S;
+        match self.controller.supply_pressure_source.as_deref() {
+            Some(name) => S::from_name(name).unwrap_or_default(),
+            None if self.reservoir.is_finite() => S::Sensor,
+            None => S::Fixed,
         }
     }
 }

@@ -37,6 +37,16 @@ pub enum ScenarioError {
         /// The deserialiser's message.
         message: String,
     },
+    /// A load's demand profile could not be used.
+    #[error("{path} ({key}): {message}")]
+    Profile {
+        /// The CSV file.
+        path: String,
+        /// The scenario key naming it.
+        key: String,
+        /// What is wrong: line, value and what is allowed.
+        message: String,
+    },
     /// A value is out of its allowed range.
     #[error("{origin}: {key} = {value}: allowed {allowed}")]
     Range {

@@ -13,12 +13,13 @@ use serde::{Deserialize, Serialize};
 
 use flpec_model::params::{
     Ambient, BreatheIn, Combustion, CombustionChamber, CombustionValveParams, ExhaustValveParams,
-    FlowParams, GasSection, Injector, PistonParams, PumpParams, Supply,
+    FlowParams, GasSection, Injector, Load, PistonParams, PumpParams, Reservoir, Supply,
 };
 
 mod convert;
 mod error;
 mod overrides;
+pub mod profile;
 mod schema;
 mod validate;
 
@@ -31,7 +32,7 @@ pub use schema::{
 use overrides::{apply_set, one_line};
 
 /// The built-in scenarios, name and file text (the files under `scenarios/`).
-pub const BUILT_IN: [(&str, &str); 4] = [
+pub const BUILT_IN: [(&str, &str); 5] = [
     (
         "injection",
         include_str!("../../../../scenarios/injection.toml"),
@@ -47,6 +48,10 @@ pub const BUILT_IN: [(&str, &str); 4] = [
     (
         "misfire",
         include_str!("../../../../scenarios/misfire.toml"),
+    ),
+    (
+        "air-supply",
+        include_str!("../../../../scenarios/air-supply.toml"),
     ),
 ];
 
@@ -82,6 +87,12 @@ pub struct Scenario {
     /// `[injector]`
     #[serde(default)]
     pub injector: Injector,
+    /// `[reservoir]`: a finite reservoir when `volume_m3 > 0`.
+    #[serde(default)]
+    pub reservoir: Reservoir,
+    /// `[[loads]]` drawing from the reservoir.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<Load>,
     /// `[breathe_in]`
     #[serde(default)]
     pub breathe_in: BreatheIn,
@@ -116,6 +127,10 @@ pub struct Scenario {
     /// scenario's kind or controller ignores); not part of the file format.
     #[serde(skip)]
     pub sections_given: Vec<String>,
+    /// Each profile load's demand `(t_s, mdot_kg_per_s)` rows, read at load from its CSV
+    /// (empty for other loads).
+    #[serde(skip)]
+    pub load_profiles: Vec<Vec<(f64, f64)>>,
 }
 
 impl Scenario {
@@ -176,6 +191,7 @@ impl Scenario {
                 }
             })?;
         scenario.sections_given = sections_given;
+        scenario.load_profiles = profile::read_profiles(origin, &scenario.loads)?;
         scenario.validate().map_err(|e| match e {
             ScenarioError::Range {
                 key,
@@ -207,6 +223,8 @@ impl Scenario {
             gas: Default::default(),
             combustion_chamber: Default::default(),
             injector: Default::default(),
+            reservoir: Default::default(),
+            loads: Vec::new(),
             breathe_in: Default::default(),
             combustion: Default::default(),
             combustion_valve: Default::default(),
@@ -218,6 +236,7 @@ impl Scenario {
             controller: Default::default(),
             faults: Default::default(),
             sections_given: Vec::new(),
+            load_profiles: Vec::new(),
         }
     }
 

@@ -126,6 +126,9 @@ pub struct SensorSettings {
     pub noise_bandwidth_hz: f64,
     /// Seed of the ChaCha8 generator. Default 1.
     pub seed: u64,
+    /// Noise of the reservoir pressure sensor \[Pa\] (std per sample, same filter as the
+    /// others); read only with a finite reservoir. Default 2000.
+    pub reservoir_noise_std_pa: f64,
 }
 
 impl Default for SensorSettings {
@@ -136,6 +139,7 @@ impl Default for SensorSettings {
             chamber_noise_std_pa: 0.0,
             noise_bandwidth_hz: 1000.0,
             seed: 1,
+            reservoir_noise_std_pa: 2000.0,
         }
     }
 }
@@ -178,6 +182,34 @@ pub struct ControllerSettings {
     /// How long `P_p` must stay within 2 h for the piston to count as at rest and the spark to
     /// fire without waiting for a `P_p` minimum \[s\]. Default 0.020.
     pub rest_duration_s: f64,
+    /// On-demand: the reservoir pressure to hold \[Pa\], absolute. Default 620000.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub set_point_pa: Option<f64>,
+    /// On-demand: width of the band around the set point \[Pa\]. Default 30000.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub band_pa: Option<f64>,
+    /// On-demand: the pumping margin `max (P_p - P_s)` each stroke aims at \[Pa\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pumping_margin_pa: Option<f64>,
+    /// On-demand: the margin law's gain \[s/Pa\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub margin_gain_s_per_pa: Option<f64>,
+    /// On-demand: the largest change of the injection per cycle \[s\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub injection_step_max_s: Option<f64>,
+    /// On-demand: how long after a spark a flat `P_c` means a misfire \[s\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub misfire_window_s: Option<f64>,
+    /// On-demand: the rise of `P_c` that confirms ignition \[Pa\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ignition_rise_pa: Option<f64>,
+    /// On-demand: re-sparks per cycle at most before the timeout recovery.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_resparks: Option<u32>,
+    /// The paper's law on a finite reservoir: `"sensor"` reads `P_s` from the reservoir
+    /// sensor (the default with a finite reservoir), `"fixed"` uses `supply.pressure_pa`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub supply_pressure_source: Option<String>,
 }
 
 impl Default for ControllerSettings {
@@ -197,6 +229,15 @@ impl Default for ControllerSettings {
             timeout_s: c.timeout_s,
             no_pump_arming_pa: c.no_pump_arming_pa,
             rest_duration_s: c.rest_duration_s,
+            set_point_pa: None,
+            band_pa: None,
+            pumping_margin_pa: None,
+            margin_gain_s_per_pa: None,
+            injection_step_max_s: None,
+            misfire_window_s: None,
+            ignition_rise_pa: None,
+            max_resparks: None,
+            supply_pressure_source: None,
         }
     }
 }
@@ -209,6 +250,9 @@ pub enum ControllerType {
     Iterative,
     /// The open-loop schedule of `[schedule]`.
     Schedule,
+    /// The pulse-pause controller of `flpec_control::pulse_pause`, holding a finite
+    /// reservoir at `controller.set_point_pa`.
+    OnDemand,
 }
 
 impl ControllerType {
@@ -217,6 +261,7 @@ impl ControllerType {
         match self {
             ControllerType::Iterative => "iterative",
             ControllerType::Schedule => "schedule",
+            ControllerType::OnDemand => "on-demand",
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Every value checked once at load, each error naming the key, the value (in compact
 //! notation) and its allowed range.
 
-use super::{ControllerType, Scenario, ScenarioError};
+use super::{ControllerType, Kind, Scenario, ScenarioError};
 
 /// A number as a person writes it: `0.045`, `6e5`, `1e308`, never 300 digits.
 pub(crate) fn compact(v: f64) -> String {
@@ -146,10 +146,78 @@ impl Scenario {
         self.validate_schedule()?;
         self.validate_sensors()?;
         self.validate_faults()?;
-        if self.controller_type() == ControllerType::Iterative {
-            self.validate_controller()?;
+        match self.controller_type() {
+            ControllerType::Iterative => self.validate_controller()?,
+            ControllerType::OnDemand => self.validate_on_demand()?,
+            ControllerType::Schedule => {}
+        }
+        self.validate_loads()
+    }
+
+    /// Loads: at most 64; a profile load names its CSV.
+    fn validate_loads(&self) -> Result<(), ScenarioError> {
+        if self.loads.len() > 64 {
+            return Err(ScenarioError::range(
+                "",
+                "loads",
+                format!("{} loads", self.loads.len()),
+                "at most 64",
+            ));
+        }
+        for (i, l) in self.loads.iter().enumerate() {
+            if l.kind == flpec_model::params::LoadKind::Profile && l.profile_csv.is_empty() {
+                return Err(ScenarioError::range(
+                    "",
+                    &format!("loads[{i}].profile_csv"),
+                    "\"\"",
+                    "a CSV file with columns t_s, mdot_kg_per_s",
+                ));
+            }
         }
         Ok(())
+    }
+
+    /// The on-demand controller: a closed-loop scenario with a finite reservoir, a set point
+    /// the supply allows, and the pulse-pause settings in range.
+    fn validate_on_demand(&self) -> Result<(), ScenarioError> {
+        if self.kind != Kind::ClosedLoop {
+            return Err(ScenarioError::range(
+                "",
+                "controller.type",
+                "\"on-demand\"",
+                format!("\"schedule\" for kind = \"{}\"", self.kind.as_str()),
+            ));
+        }
+        if !self.reservoir.is_finite() {
+            return Err(ScenarioError::range(
+                "",
+                "reservoir.volume_m3",
+                compact(self.reservoir.volume_m3),
+                "> 0 (the on-demand controller holds a finite reservoir)",
+            ));
+        }
+        let c = self.pulse_pause_config();
+        if c.upper_edge_pa() > self.supply.pressure_pa {
+            return Err(ScenarioError::range(
+                "",
+                "controller.set_point_pa",
+                compact(c.set_point_pa),
+                format!(
+                    "set_point_pa + band_pa/2 <= supply.pressure_pa = {} (the reservoir's rated \
+                     pressure), i.e. <= {}",
+                    compact(self.supply.pressure_pa),
+                    compact(self.supply.pressure_pa - 0.5 * c.band_pa)
+                ),
+            ));
+        }
+        c.validate().map_err(|e| {
+            let key = match e.field {
+                "sample_period_s" => "sensors.sample_rate_hz".to_string(),
+                "atmosphere_pressure_pa" => "ambient.pressure_pa".to_string(),
+                f => format!("controller.{f}"),
+            };
+            ScenarioError::range("", &key, compact(e.value), e.to_string())
+        })
     }
 
     fn validate_simulation(&self) -> Result<(), ScenarioError> {

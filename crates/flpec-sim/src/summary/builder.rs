@@ -33,6 +33,9 @@ pub struct RunEnd {
     pub failure: Option<String>,
     /// Wall time of the run \[s\].
     pub wall_time_s: f64,
+    /// The supply bookkeeping integrals at the end (`flpec_model::engine::layout::supply_acc`;
+    /// empty without a finite reservoir).
+    pub supply_integrals: Vec<f64>,
 }
 
 /// Per-spark bookkeeping.
@@ -62,6 +65,10 @@ pub struct SummaryBuilder {
     valve_lift_offs: u32,
     /// The piston's last mode change: time and whether it came to rest on `V_e,max`.
     piston_last: Option<(f64, bool)>,
+    /// With a finite reservoir: its statistics.
+    supply: Option<super::supply::SupplyTracker>,
+    /// `(r, T_atm, P_atm)` for the supply block's isothermal work.
+    ambient: (f64, f64, f64),
 }
 
 impl SummaryBuilder {
@@ -84,6 +91,18 @@ impl SummaryBuilder {
             has_pump: scenario.kind == crate::scenario::Kind::ClosedLoop,
             valve_lift_offs: 0,
             piston_last: None,
+            supply: scenario.reservoir.is_finite().then(|| {
+                let d = flpec_control::PulsePauseConfig::default();
+                super::supply::SupplyTracker::new(
+                    scenario.controller.set_point_pa.unwrap_or(d.set_point_pa),
+                    scenario.controller.band_pa.unwrap_or(d.band_pa),
+                )
+            }),
+            ambient: (
+                scenario.gas.r_j_per_kg_k,
+                scenario.ambient.temperature_k,
+                scenario.ambient.pressure_pa,
+            ),
         }
     }
 
@@ -241,7 +260,21 @@ impl SummaryBuilder {
             },
         };
         let warnings = self.warnings(&combustion, cycles.as_deref(), &end, pumped);
+        let (r, t_atm, p_atm) = self.ambient;
+        let supply = self.supply.as_ref().map(|s| {
+            s.finish(
+                t_reached,
+                &end.supply_integrals,
+                pumped,
+                fuel_energy_j,
+                combustion.len(),
+                r,
+                t_atm,
+                p_atm,
+            )
+        });
         Summary {
+            supply,
             warnings,
             scenario: self.scenario,
             kind: self.kind.into(),
@@ -348,6 +381,7 @@ fn ignored_sections(s: &Scenario) -> Vec<String> {
     };
     match s.controller_type() {
         ControllerType::Iterative => ignored("schedule", "the iterative controller runs"),
+        ControllerType::OnDemand => ignored("schedule", "the on-demand controller runs"),
         ControllerType::Schedule => {}
     }
     match s.kind {
@@ -392,7 +426,20 @@ impl Observer for SummaryBuilder {
     fn on_event(&mut self, event: &RunEvent<'_>) -> io::Result<()> {
         match event {
             RunEvent::Sample { truth, sensed } => {
+                if let Some(s) = self.supply.as_mut() {
+                    s.sample(sensed.t_s, truth.pr_pa);
+                }
                 self.track_peaks(sensed.t_s, truth.pc_pa, truth.xv_m)
+            }
+            RunEvent::Detected { t_s, event, .. } => {
+                use flpec_control::Event;
+                if let Some(s) = self.supply.as_mut() {
+                    match event {
+                        Event::Pause => s.pause(*t_s, true),
+                        Event::Resume => s.pause(*t_s, false),
+                        _ => {}
+                    }
+                }
             }
             RunEvent::Spark(s) => self.on_spark(s),
             RunEvent::Plant(e) => self.on_plant(e),

@@ -1,6 +1,7 @@
 //! `summary.json`: what a run did, its balances, and every combustion and cycle.
 
 mod builder;
+pub mod supply;
 
 pub use builder::{RunEnd, SummaryBuilder};
 
@@ -149,4 +150,7 @@ pub struct Summary {
     /// every cycle ended on a timeout), a balance above its bar, a section the scenario
     /// ignores. Empty when there is nothing to say.
     pub warnings: Vec<String>,
+    /// With a finite reservoir: how it was held and what the air cost.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub supply: Option<supply::SupplySummary>,
 }
