@@ -32,7 +32,7 @@ pub use schema::{
 use overrides::{apply_set, one_line};
 
 /// The built-in scenarios, name and file text (the files under `scenarios/`).
-pub const BUILT_IN: [(&str, &str); 5] = [
+pub const BUILT_IN: [(&str, &str); 7] = [
     (
         "injection",
         include_str!("../../../../scenarios/injection.toml"),
@@ -52,6 +52,11 @@ pub const BUILT_IN: [(&str, &str); 5] = [
     (
         "air-supply",
         include_str!("../../../../scenarios/air-supply.toml"),
+    ),
+    ("fill", include_str!("../../../../scenarios/fill.toml")),
+    (
+        "load-step",
+        include_str!("../../../../scenarios/load-step.toml"),
     ),
 ];
 
