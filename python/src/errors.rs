@@ -69,6 +69,13 @@ pub fn scenario_error(py: Python<'_>, e: &ScenarioError) -> PyErr {
                 kw.set_item("origin", origin)?;
                 format!("{origin}: malformed TOML: {message}")
             }
+            ScenarioError::Profile { path, key, message } => {
+                kw.set_item("origin", path)?;
+                kw.set_item("key", key)?;
+                kw.set_item("value", path)?;
+                kw.set_item("allowed", message)?;
+                format!("{path} ({key}): {message}")
+            }
             ScenarioError::BadSet { flag, reason } => {
                 let (key, value) = flag.split_once('=').unwrap_or((flag.as_str(), ""));
                 kw.set_item("key", key.trim())?;
