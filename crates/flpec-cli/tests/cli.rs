@@ -1,20 +1,13 @@
 //! The `flpec` binary as a user meets it: outputs, exit codes, and bad input (issue 5).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn flpec(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flpec"))
-        .args(args)
-        .output()
-        .expect("runs the binary")
-}
+mod common;
+use common::{flpec, fresh_dir};
 
 fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("flpec-cli-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    fresh_dir("cli-test", name, true)
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> String {

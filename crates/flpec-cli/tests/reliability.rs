@@ -3,18 +3,11 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
-fn flpec(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flpec"))
-        .args(args)
-        .output()
-        .expect("runs the binary")
-}
+mod common;
+use common::{flpec, fresh_dir};
 
 fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("flpec-rel-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    fresh_dir("rel", name, true)
 }
 
 fn stderr(o: &Output) -> String {

@@ -3,19 +3,12 @@
 //! (0.2 s of simulated time).
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
-fn flpec(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flpec"))
-        .args(args)
-        .output()
-        .expect("runs the binary")
-}
+mod common;
+use common::{flpec, fresh_dir};
 
 fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("flpec-cli-study-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    fresh_dir("cli-study", name, false)
 }
 
 #[test]

@@ -547,6 +547,18 @@ impl Plant {
             self.events.push(PlantEvent::Ignition(spark));
             Some(Ignition::Fired(spark))
         };
+        self.restart_here()?;
+        Ok(Applied {
+            restarted: true,
+            ignition,
+        })
+    }
+
+    /// After an input changed at the plant's time: settle the modes on the current state,
+    /// restart the integrator there (dropping the part of its last step beyond it) and
+    /// re-read the derived quantities and the check valves.
+    fn restart_here(&mut self) -> Result<(), PlantError> {
+        let t = self.t_s;
         self.settle(t, &[])?;
         self.solver
             .reset(&self.engine, t, &self.y)
@@ -560,10 +572,7 @@ impl Plant {
             .map_err(|e| PlantError::non_physical(t, e))?;
         self.scan_open = CheckValve::ALL.map(|v| v.is_open(&self.ev));
         self.scan_t_s = t;
-        Ok(Applied {
-            restarted: true,
-            ignition,
-        })
+        Ok(())
     }
 
     /// Hold the loads' inputs from the current time on (see [`Engine::set_loads`]): a switched
@@ -574,21 +583,8 @@ impl Plant {
         if open == self.engine.loads_open() && demands == self.engine.load_demands() {
             return Ok(false);
         }
-        let t = self.t_s;
         self.engine.set_loads(open, demands);
-        self.settle(t, &[])?;
-        self.solver
-            .reset(&self.engine, t, &self.y)
-            .map_err(PlantError::Solver)?;
-        self.command_restarts += 1;
-        self.step_reported = true;
-        self.event_pending = false;
-        self.ev = self
-            .engine
-            .evaluate(&self.y)
-            .map_err(|e| PlantError::non_physical(t, e))?;
-        self.scan_open = CheckValve::ALL.map(|v| v.is_open(&self.ev));
-        self.scan_t_s = t;
+        self.restart_here()?;
         Ok(true)
     }
 
