@@ -40,6 +40,14 @@ pub(crate) struct Lu {
     piv: Vec<usize>,
     /// `1 / U_kk`, so that the back substitution multiplies instead of dividing.
     inv_diag: Vec<f64>,
+    /// The multipliers of `L` as full columns, zero on and above the diagonal, and `U`
+    /// without its diagonal as full columns, zero on and below it (both column-major,
+    /// written by [`Lu::factor`]): the substitutions then update whole columns of fixed
+    /// length, which the compiler vectorises, instead of the shrinking tails of `a`. The
+    /// padding subtracts `x * 0` from entries the tail form would not touch, which leaves
+    /// them unchanged, so the solution is the tail form's, operation for operation.
+    lower: Vec<f64>,
+    upper: Vec<f64>,
 }
 
 /// The matrix is singular to working precision (a zero or non-finite pivot).
@@ -53,6 +61,8 @@ impl Lu {
             a: vec![0.0; n * n],
             piv: (0..n).collect(),
             inv_diag: vec![0.0; n],
+            lower: vec![0.0; n * n],
+            upper: vec![0.0; n * n],
         }
     }
 
@@ -121,15 +131,40 @@ impl Lu {
 
     /// Factorise the matrix held in `self.a` in place.
     pub(crate) fn factor(&mut self) -> Result<(), Singular> {
-        let n = self.n;
-        let (a, piv, inv_diag) = (&mut self.a[..], &mut self.piv[..], &mut self.inv_diag[..]);
-        specialise!(n => factor_in(n, a, piv, inv_diag))
+        let (a, p, d) = (&mut self.a[..], &mut self.piv[..], &mut self.inv_diag[..]);
+        let (l, u) = (&mut self.lower[..], &mut self.upper[..]);
+        // One function per size, for the reason given in [`Lu::solve`].
+        macro_rules! sizes {
+            ($($k:literal)*) => {
+                match self.n {
+                    $($k => factor_sized::<$k>(a, p, d, l, u),)*
+                    n => factor_and_split(n, a, p, d, l, u),
+                }
+            };
+        }
+        sizes!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
     }
 
     /// Solve `A x = b` in place (`b` becomes `x`).
     pub(crate) fn solve(&self, b: &mut [f64]) {
-        let n = self.n;
-        specialise!(n => solve_in(n, &self.a, &self.piv, &self.inv_diag, b))
+        let (l, u, p, d) = (
+            &self.lower[..],
+            &self.upper[..],
+            &self.piv[..],
+            &self.inv_diag[..],
+        );
+        // Each size its own function: the factors then arrive as arguments, which the
+        // compiler knows cannot overlap `b` (read through `self`, they might as far as it can
+        // tell), and it vectorises the column updates instead of unrolling them one by one.
+        macro_rules! sizes {
+            ($($k:literal)*) => {
+                match self.n {
+                    $($k => solve_sized::<$k>(l, u, p, d, b),)*
+                    n => solve_in(n, l, u, p, d, b),
+                }
+            };
+        }
+        sizes!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
     }
 }
 
@@ -184,33 +219,91 @@ fn factor_in(
     Ok(())
 }
 
-/// Forward and back substitution with the factors of [`factor_in`]; `b` becomes `x`.
+/// The padded factors of [`Lu::lower`] and [`Lu::upper`] from the factorised `a`.
 #[inline(always)]
-fn solve_in(n: usize, a: &[f64], piv: &[usize], inv_diag: &[f64], b: &mut [f64]) {
-    let a = &a[..n * n];
+fn split_factors(n: usize, a: &[f64], lower: &mut [f64], upper: &mut [f64]) {
+    let (a, lower, upper) = (&a[..n * n], &mut lower[..n * n], &mut upper[..n * n]);
+    for (k, ((col, l), u)) in a
+        .chunks_exact(n)
+        .zip(lower.chunks_exact_mut(n))
+        .zip(upper.chunks_exact_mut(n))
+        .enumerate()
+    {
+        for i in 0..n {
+            l[i] = if i > k { col[i] } else { 0.0 };
+            u[i] = if i < k { col[i] } else { 0.0 };
+        }
+    }
+}
+
+/// [`factor_in`], then [`split_factors`].
+#[inline(always)]
+fn factor_and_split(
+    n: usize,
+    a: &mut [f64],
+    piv: &mut [usize],
+    inv_diag: &mut [f64],
+    lower: &mut [f64],
+    upper: &mut [f64],
+) -> Result<(), Singular> {
+    factor_in(n, a, piv, inv_diag)?;
+    split_factors(n, a, lower, upper);
+    Ok(())
+}
+
+/// [`factor_and_split`] for `n = N`, kept out of line so that its slices are arguments.
+#[inline(never)]
+fn factor_sized<const N: usize>(
+    a: &mut [f64],
+    piv: &mut [usize],
+    inv_diag: &mut [f64],
+    lower: &mut [f64],
+    upper: &mut [f64],
+) -> Result<(), Singular> {
+    factor_and_split(N, a, piv, inv_diag, lower, upper)
+}
+
+/// [`solve_in`] for `n = N`, kept out of line so that its slices are arguments.
+#[inline(never)]
+fn solve_sized<const N: usize>(
+    lower: &[f64],
+    upper: &[f64],
+    piv: &[usize],
+    inv_diag: &[f64],
+    b: &mut [f64],
+) {
+    solve_in(N, lower, upper, piv, inv_diag, b)
+}
+
+/// Forward and back substitution with the padded factors of [`split_factors`]; `b` becomes
+/// `x`.
+#[inline(always)]
+fn solve_in(
+    n: usize,
+    lower: &[f64],
+    upper: &[f64],
+    piv: &[usize],
+    inv_diag: &[f64],
+    b: &mut [f64],
+) {
+    let (lower, upper) = (&lower[..n * n], &upper[..n * n]);
     let (piv, inv_diag, b) = (&piv[..n], &inv_diag[..n], &mut b[..n]);
     for (k, &p) in piv.iter().enumerate() {
         b.swap(k, p);
     }
     // Forward substitution with the unit lower triangle, column by column.
-    for k in 0..n {
+    for (k, col) in lower.chunks_exact(n).enumerate() {
         let x = b[k];
-        if x != 0.0 {
-            let col = &a[k * n + k + 1..(k + 1) * n];
-            for (bi, &l) in b[k + 1..].iter_mut().zip(col) {
-                *bi -= x * l;
-            }
+        for (bi, &l) in b.iter_mut().zip(col) {
+            *bi -= x * l;
         }
     }
     // Back substitution with the upper triangle, column by column.
-    for k in (0..n).rev() {
+    for (k, col) in upper.chunks_exact(n).enumerate().rev() {
         let x = b[k] * inv_diag[k];
         b[k] = x;
-        if x != 0.0 {
-            let col = &a[k * n..k * n + k];
-            for (bi, &u) in b[..k].iter_mut().zip(col) {
-                *bi -= x * u;
-            }
+        for (bi, &u) in b.iter_mut().zip(col) {
+            *bi -= x * u;
         }
     }
 }
