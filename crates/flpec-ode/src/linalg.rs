@@ -168,16 +168,18 @@ impl Lu {
     }
 }
 
-/// Right-looking elimination with partial pivoting of the column-major `n x n` matrix `a`.
+/// Right-looking elimination with partial pivoting of the column-major `n x n` matrix `a`;
+/// `padded` (`n` entries) is work space.
 #[inline(always)]
 fn factor_in(
     n: usize,
     a: &mut [f64],
     piv: &mut [usize],
     inv_diag: &mut [f64],
+    padded: &mut [f64],
 ) -> Result<(), Singular> {
     let a = &mut a[..n * n];
-    let (piv, inv_diag) = (&mut piv[..n], &mut inv_diag[..n]);
+    let (piv, inv_diag, padded) = (&mut piv[..n], &mut inv_diag[..n], &mut padded[..n]);
     for k in 0..n {
         // Pivot: the largest |a[i][k]| for i >= k.
         let col = &a[k * n..(k + 1) * n];
@@ -204,13 +206,18 @@ fn factor_in(
         for v in &mut a[k * n + k + 1..(k + 1) * n] {
             *v *= inv;
         }
-        // Update the trailing columns: a[k+1.., j] -= a[k, j] * l[k+1..].
+        // Update the trailing columns: a[k+1.., j] -= a[k, j] * l[k+1..], as whole columns
+        // against the multipliers padded with zeros on and above row `k` (those rows are
+        // left as they are, `x - u * 0 = x`): a fixed-length update that the compiler
+        // vectorises, the same operations on the rows that change.
         let (left, right) = a.split_at_mut((k + 1) * n);
-        let l = &left[k * n + k + 1..(k + 1) * n];
+        let col_k = &left[k * n..(k + 1) * n];
+        padded[..=k].fill(0.0);
+        padded[k + 1..].copy_from_slice(&col_k[k + 1..]);
         for colj in right.chunks_exact_mut(n) {
             let u = colj[k];
             if u != 0.0 {
-                for (x, &m) in colj[k + 1..].iter_mut().zip(l) {
+                for (x, &m) in colj.iter_mut().zip(&*padded) {
                     *x -= u * m;
                 }
             }
@@ -229,10 +236,10 @@ fn split_factors(n: usize, a: &[f64], lower: &mut [f64], upper: &mut [f64]) {
         .zip(upper.chunks_exact_mut(n))
         .enumerate()
     {
-        for i in 0..n {
-            l[i] = if i > k { col[i] } else { 0.0 };
-            u[i] = if i < k { col[i] } else { 0.0 };
-        }
+        l[..=k].fill(0.0);
+        l[k + 1..].copy_from_slice(&col[k + 1..]);
+        u[..k].copy_from_slice(&col[..k]);
+        u[k..].fill(0.0);
     }
 }
 
@@ -246,7 +253,8 @@ fn factor_and_split(
     lower: &mut [f64],
     upper: &mut [f64],
 ) -> Result<(), Singular> {
-    factor_in(n, a, piv, inv_diag)?;
+    // `upper` is written last: until then it serves as the work space.
+    factor_in(n, a, piv, inv_diag, upper)?;
     split_factors(n, a, lower, upper);
     Ok(())
 }
