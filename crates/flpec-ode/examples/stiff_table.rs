@@ -75,6 +75,12 @@ fn main() {
         for rtol in TOLERANCES {
             row(fd, Method::Rodas4, false, rtol);
         }
+        for rtol in TOLERANCES {
+            row(p, Method::Rodas5, true, rtol);
+        }
+        for rtol in TOLERANCES {
+            row(fd, Method::Rodas5, false, rtol);
+        }
         if p.name == "HIRES" || p.name == "VDPOL" {
             for rtol in TOLERANCES {
                 row(p, Method::DormandPrince5, true, rtol);

@@ -6,10 +6,10 @@
 //! located events, changes the system's discrete state, edits the continuous state and calls
 //! [`Solver::reset`]. The crate knows no physics.
 //!
-//! Two methods ([`Method`]): Dormand-Prince 5(4) ([`Method::DormandPrince5`], explicit, for
-//! non-stiff problems) and Rodas4 ([`Method::Rodas4`], L-stable linearly implicit Rosenbrock,
-//! for stiff ones), with the same event machinery and the same API. Rodas4 uses the system's
-//! Jacobian, analytic or by finite differences ([`System::jacobian`] documents the increment,
+//! Three methods ([`Method`]): Dormand-Prince 5(4) ([`Method::DormandPrince5`], explicit, for
+//! non-stiff problems), Rodas4 and Rodas5 ([`Method::Rodas4`], [`Method::Rodas5`], L-stable
+//! linearly implicit Rosenbrock methods of order 4 and 5, for stiff ones), with the same
+//! event machinery and the same API. The Rosenbrock methods use the system's Jacobian, analytic or by finite differences ([`System::jacobian`] documents the increment,
 //! its error and the check of its rounding); [`test_set`] has the standard stiff problems'
 //! table of digits and cost.
 //!

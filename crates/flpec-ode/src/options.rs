@@ -19,17 +19,25 @@ pub enum Method {
     /// estimate and 3rd-order dense output. Six stages, one Jacobian and one LU factorisation of
     /// `I/(h gamma) - J` per step. The step is bounded by accuracy only.
     Rodas4,
+    /// Rodas5 (Di Marzo's RODAS5(4), 1993, the coefficients and the dense output of
+    /// OrdinaryDiffEq.jl's `Rodas5Tableau`; see the crate's `tableau` module): a stiffly
+    /// accurate, L-stable linearly implicit Rosenbrock method of order 5 with an embedded
+    /// order-4 error estimate and 4th-order dense output. Eight stages (eight right-hand sides
+    /// per attempt against Rodas4's six), one Jacobian and one LU factorisation of
+    /// `I/(h gamma) - J` per step; step-size control as Rodas4's with the exponent 1/5.
+    Rodas5,
 }
 
 impl Method {
     /// Every method, in a stable order (used by the conformance suite and the benchmark).
-    pub const ALL: [Method; 2] = [Method::DormandPrince5, Method::Rodas4];
+    pub const ALL: [Method; 3] = [Method::DormandPrince5, Method::Rodas4, Method::Rodas5];
 
-    /// The short name used in settings files: `"dopri5"` or `"rodas4"`.
+    /// The short name used in settings files: `"dopri5"`, `"rodas4"` or `"rodas5"`.
     pub fn name(&self) -> &'static str {
         match self {
             Method::DormandPrince5 => "dopri5",
             Method::Rodas4 => "rodas4",
+            Method::Rodas5 => "rodas5",
         }
     }
 
@@ -38,6 +46,7 @@ impl Method {
     /// ```
     /// use flpec_ode::Method;
     /// assert_eq!(Method::from_name("rodas4"), Some(Method::Rodas4));
+    /// assert_eq!(Method::from_name("Rodas5"), Some(Method::Rodas5));
     /// assert_eq!(Method::from_name("DOPRI5"), Some(Method::DormandPrince5));
     /// assert_eq!(Method::from_name("euler"), None);
     /// ```
@@ -52,6 +61,19 @@ impl Method {
         match self {
             Method::DormandPrince5 => 5,
             Method::Rodas4 => 4,
+            Method::Rodas5 => 5,
+        }
+    }
+}
+
+impl Method {
+    /// The order of the continuous extension ([`crate::Solver::interpolate`]): its error inside
+    /// a step of size `h` is `O(h^(order + 1))`. 4 for Dormand-Prince and Rodas5, 3 for Rodas4.
+    pub fn dense_output_order(&self) -> u32 {
+        match self {
+            Method::DormandPrince5 => 4,
+            Method::Rodas4 => 3,
+            Method::Rodas5 => 4,
         }
     }
 }
@@ -68,7 +90,7 @@ impl core::str::FromStr for Method {
         Method::from_name(s).ok_or_else(|| OdeError::InvalidOption {
             field: "method",
             value: s.to_string(),
-            allowed: "\"dopri5\" or \"rodas4\"",
+            allowed: "\"dopri5\", \"rodas4\" or \"rodas5\"",
         })
     }
 }
@@ -93,7 +115,8 @@ pub struct Options {
     /// it (`simulation.method`).
     pub method: Method,
     /// Relative tolerance [-], in `[0, 1)`. Default `1e-6`. Smaller is more accurate and
-    /// costs more steps (about `rtol^(-1/5)` for Dormand-Prince, `rtol^(-1/4)` for Rodas4).
+    /// costs more steps (about `rtol^(-1/5)` for Dormand-Prince and Rodas5, `rtol^(-1/4)` for
+    /// Rodas4).
     pub rtol: f64,
     /// Absolute tolerance [unit of the state, times its scale], `>= 0`; `rtol` and `atol` may
     /// not both be zero. Default `1e-9`. Governs states passing through zero.

@@ -33,10 +33,20 @@ pub(super) fn min_step(min_step_s: f64, t: f64) -> f64 {
     min_step_s.max(16.0 * EPS * t.abs())
 }
 
+/// The exponent of a Rosenbrock method's controller, `1 / (q + 1)` for an embedded estimate of
+/// order `q`: 1/4 for Rodas4 (order 3), 1/5 for Rodas5 (order 4; and for Dormand-Prince's
+/// estimate, whose controller does not use it).
+fn rosenbrock_exponent(method: Method) -> f64 {
+    match method {
+        Method::Rodas4 => 0.25,
+        Method::Rodas5 | Method::DormandPrince5 => 0.2,
+    }
+}
+
 /// The controller's memory: the previous error (Dormand-Prince's PI controller), the last
-/// accepted step and error (Gustafsson's predictive controller for Rodas4), and whether the
-/// step before was rejected (then the next may not grow). It computes the next step size; the
-/// solver applies it.
+/// accepted step and error (Gustafsson's predictive controller for Rodas4 and Rodas5), and
+/// whether the step before was rejected (then the next may not grow). It computes the next
+/// step size; the solver applies it.
 #[derive(Clone, Debug)]
 pub(super) struct StepControl {
     method: Method,
@@ -63,8 +73,9 @@ impl StepControl {
 
     /// The next step size after an accepted step of size `h` with error norm `err`: the PI
     /// controller of Hairer, Norsett & Wanner I, II.4 (eq. (4.13) with beta = 0.04,
-    /// `dopri5.f`) for Dormand-Prince; for Rodas4 the controller of `rodas.f` with Gustafsson's
-    /// predictive correction (Hairer & Wanner II, IV.8, eq. (8.21)). `truncated`: the step was
+    /// `dopri5.f`) for Dormand-Prince; for Rodas4 and Rodas5 the controller of `rodas.f` with
+    /// Gustafsson's predictive correction (Hairer & Wanner II, IV.8, eq. (8.21)), with the
+    /// exponent 1/4 (Rodas4's estimate is of order 3) or 1/5 (Rodas5's, order 4). `truncated`: the step was
     /// shortened from `h_proposed` to hit a stop time.
     pub(super) fn accept(&mut self, h: f64, err: f64, h_proposed: f64, truncated: bool) -> f64 {
         let mut hnew = match self.method {
@@ -76,10 +87,11 @@ impl StepControl {
                 self.facold = err.max(1e-4);
                 h / fac
             }
-            Method::Rodas4 => {
-                let mut fac = (err.powf(0.25) / 0.9).clamp(1.0 / 6.0, 5.0);
+            Method::Rodas4 | Method::Rodas5 => {
+                let expo = rosenbrock_exponent(self.method);
+                let mut fac = (err.powf(expo) / 0.9).clamp(1.0 / 6.0, 5.0);
                 if self.have_acc {
-                    let facgus = ((self.h_acc / h) * (err * err / self.err_acc).powf(0.25) / 0.9)
+                    let facgus = ((self.h_acc / h) * (err * err / self.err_acc).powf(expo) / 0.9)
                         .clamp(1.0 / 6.0, 5.0);
                     fac = fac.max(facgus);
                 }
@@ -104,7 +116,9 @@ impl StepControl {
     pub(super) fn reject(&mut self, h: f64, err: f64) -> f64 {
         let fac = match self.method {
             Method::DormandPrince5 => (err.powf(0.2 - 0.04 * 0.75) / 0.9).min(5.0),
-            Method::Rodas4 => (err.powf(0.25) / 0.9).clamp(1.0 / 6.0, 5.0),
+            Method::Rodas4 | Method::Rodas5 => {
+                (err.powf(rosenbrock_exponent(self.method)) / 0.9).clamp(1.0 / 6.0, 5.0)
+            }
         };
         self.last_rejected = true;
         h / fac

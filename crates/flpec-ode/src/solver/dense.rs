@@ -1,7 +1,7 @@
 //! Dense output: the continuous extension of the last accepted step, for interpolation and
 //! event location.
 
-use crate::tableau::{dp5, rodas4 as ro};
+use crate::tableau::{dp5, rodas4 as ro, rodas5 as ro5};
 
 /// What the coefficient buffer holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -12,6 +12,8 @@ enum Kind {
     Dopri,
     /// Rodas4 continuous extension, 4 coefficient vectors.
     Rodas,
+    /// Rodas5 continuous extension, 5 coefficient vectors.
+    Rodas5,
 }
 
 /// The continuous extension of the step `[t0, t0 + h]`.
@@ -117,6 +119,55 @@ impl DenseOutput {
         }
     }
 
+    /// Rodas5's extension of the step `[t0, t0 + h]` from `y` to `y_new`, with the stages
+    /// `k[0..8n] = k1..k8`.
+    pub(super) fn set_rodas5(&mut self, t0: f64, h: f64, (y, y_new): (&[f64], &[f64]), k: &[f64]) {
+        use ro5::*;
+        let n = self.n;
+        self.kind = Kind::Rodas5;
+        self.t0 = t0;
+        self.h = h;
+        let [r1, r2, r3, r4, r5] = self.split();
+        let (k1, k2, k3, k4, k5, k6, k7, k8) = (
+            &k[..n],
+            &k[n..2 * n],
+            &k[2 * n..3 * n],
+            &k[3 * n..4 * n],
+            &k[4 * n..5 * n],
+            &k[5 * n..6 * n],
+            &k[6 * n..7 * n],
+            &k[7 * n..8 * n],
+        );
+        for i in 0..n {
+            r1[i] = y[i];
+            r2[i] = y_new[i];
+            r3[i] = D21 * k1[i]
+                + D22 * k2[i]
+                + D23 * k3[i]
+                + D24 * k4[i]
+                + D25 * k5[i]
+                + D26 * k6[i]
+                + D27 * k7[i]
+                + D28 * k8[i];
+            r4[i] = D31 * k1[i]
+                + D32 * k2[i]
+                + D33 * k3[i]
+                + D34 * k4[i]
+                + D35 * k5[i]
+                + D36 * k6[i]
+                + D37 * k7[i]
+                + D38 * k8[i];
+            r5[i] = D41 * k1[i]
+                + D42 * k2[i]
+                + D43 * k3[i]
+                + D44 * k4[i]
+                + D45 * k5[i]
+                + D46 * k6[i]
+                + D47 * k7[i]
+                + D48 * k8[i];
+        }
+    }
+
     /// The extension at `t` into `out` (extrapolated outside `[t0, t0 + h]`).
     pub(super) fn eval(&self, t: f64, out: &mut [f64]) {
         let n = self.n;
@@ -146,6 +197,19 @@ impl DenseOutput {
                 let q2 = &rest[..n];
                 for i in 0..n {
                     out[i] = y0[i] * s1 + s * (y1[i] + s1 * (q1[i] + s * q2[i]));
+                }
+            }
+            Kind::Rodas5 => {
+                // OrdinaryDiffEq.jl's Rodas5 interpolant:
+                // y(t0 + s h) = (1-s) y0 + s (y1 + (1-s) (q1 + s (q2 + s q3))).
+                let s = (t - self.t0) / self.h;
+                let s1 = 1.0 - s;
+                let (y0, rest) = c.split_at(n);
+                let (y1, rest) = rest.split_at(n);
+                let (q1, rest) = rest.split_at(n);
+                let (q2, q3) = rest.split_at(n);
+                for i in 0..n {
+                    out[i] = y0[i] * s1 + s * (y1[i] + s1 * (q1[i] + s * (q2[i] + s * q3[i])));
                 }
             }
         }

@@ -1,11 +1,11 @@
 //! The stepping solver: one adaptive step per call, dense output, event location, time events.
 //!
 //! One file per concern: this one holds the public [`Solver`] API and the step loop;
-//! `dopri5.rs` and `rodas4.rs` one attempt of each method, `jacobian.rs` the Rosenbrock
-//! method's `df/dy` and `df/dt`, `blocks.rs` its block-triangular solve with quadratures,
-//! `dense.rs` the continuous extensions, `events.rs` the location of state events,
-//! `chatter.rs` the chattering guard, `control.rs` the step-size control, and `stage.rs` what
-//! the methods share.
+//! `dopri5.rs`, `rodas4.rs` and `rodas5.rs` one attempt of each method, `jacobian.rs` the
+//! Rosenbrock methods' `df/dy` and `df/dt`, `blocks.rs` their block-triangular solve with
+//! quadratures, `dense.rs` the continuous extensions, `events.rs` the location of state
+//! events, `chatter.rs` the chattering guard, `control.rs` the step-size control, and
+//! `stage.rs` what the methods share.
 
 mod blocks;
 mod chatter;
@@ -15,6 +15,7 @@ mod dopri5;
 mod events;
 mod jacobian;
 mod rodas4;
+mod rodas5;
 mod stage;
 
 use blocks::Blocks;
@@ -103,13 +104,13 @@ pub struct Solver {
     y_new: Vec<f64>,
     f_new: Vec<f64>,
     y_stage: Vec<f64>,
-    /// Stage vectors, `6 n`.
+    /// Stage vectors, `6 n` (`8 n` for Rodas5).
     k: Vec<f64>,
     dense: DenseOutput,
     /// `J = df/dy`, column-major `n x n` (`jac[j * n + i] = df_i/dy_j`); the quadrature
     /// columns are zero (never written).
     jac: Vec<f64>,
-    /// The row-major Jacobian of [`System::jacobian`] (`n x n` for Rodas4).
+    /// The row-major Jacobian of [`System::jacobian`] (`n x n` for Rodas4 and Rodas5).
     jac_row_major: Vec<f64>,
     dfdt: Vec<f64>,
     /// `df/dt` is zero ([`System::is_autonomous`]): the stages skip it.
@@ -188,7 +189,12 @@ impl Solver {
         let (atol, scales) = initial_tolerances(sys, &options, t0, y0)?;
         let n = sys.dimension();
         let m = sys.event_count();
-        let rosenbrock = options.method == Method::Rodas4;
+        let rosenbrock = matches!(options.method, Method::Rodas4 | Method::Rodas5);
+        let stages = if options.method == Method::Rodas5 {
+            8
+        } else {
+            6
+        };
         let blocks = Blocks::new(sys, n, rosenbrock);
         let nd = blocks.dynamic.len();
         let square = |rosenbrock| {
@@ -213,7 +219,7 @@ impl Solver {
             y_new: vec![0.0; n],
             f_new: vec![0.0; n],
             y_stage: vec![0.0; n],
-            k: vec![0.0; 6 * n],
+            k: vec![0.0; stages * n],
             dense: DenseOutput::new(t0, y0),
             jac: square(rosenbrock),
             jac_row_major: square(rosenbrock),
@@ -312,7 +318,7 @@ impl Solver {
     }
 
     /// Dense output: the state at `t` in `[last_step_start(), t()]` into `out`, from the
-    /// method's continuous extension (order 4 for Dormand-Prince, 3 for Rodas4). At `t()` it
+    /// method's continuous extension (order 4 for Dormand-Prince and Rodas5, 3 for Rodas4). At `t()` it
     /// returns `y()` exactly.
     pub fn interpolate(&self, t: f64, out: &mut [f64]) -> Result<(), OdeError> {
         if out.len() != self.n {
@@ -422,6 +428,7 @@ impl Solver {
                     .set_dopri5(self.t, h, (y, y_new), &self.f, &self.k, &self.f_new)
             }
             Method::Rodas4 => self.dense.set_rodas4(self.t, h, (y, y_new), &self.k),
+            Method::Rodas5 => self.dense.set_rodas5(self.t, h, (y, y_new), &self.k),
         }
         self.t_prev = self.t;
         self.jac_current = false;
@@ -494,6 +501,7 @@ impl Solver {
             let result = match self.opts.method {
                 Method::DormandPrince5 => self.attempt_dopri5(sys, h, t_new),
                 Method::Rodas4 => self.attempt_rodas4(sys, h, t_new)?,
+                Method::Rodas5 => self.attempt_rodas5(sys, h, t_new)?,
             };
             let rejection = match result {
                 Ok(_) if self.opts.fixed_step_s.is_some() => return Ok((h, t_new)),

@@ -19,12 +19,26 @@ impl Solver {
         h: f64,
         t_new: f64,
     ) -> Result<Result<f64, Rejection>, OdeError> {
+        if let Err(r) = self.factor_iteration_matrix(sys, h, GAMMA)? {
+            return Ok(Err(r));
+        }
+        Ok(self.rodas4_stages(sys, h, t_new))
+    }
+
+    /// The Jacobian if it is not current, then the LU of the iteration matrix
+    /// `I/(h gamma) - J` (its dynamic block); shared by Rodas4 and Rodas5.
+    pub(super) fn factor_iteration_matrix<S: System + ?Sized>(
+        &mut self,
+        sys: &S,
+        h: f64,
+        gamma: f64,
+    ) -> Result<Result<(), Rejection>, OdeError> {
         let n = self.n;
         if !self.jac_current {
             self.compute_jacobian(sys, h)?;
             self.jac_current = true;
         }
-        let hg = h * GAMMA;
+        let hg = h * gamma;
         if self.blocks.contiguous {
             self.lu.set_shifted_negative_leading(1.0 / hg, &self.jac, n);
         } else {
@@ -35,7 +49,7 @@ impl Solver {
         if self.lu.factor().is_err() {
             return Ok(Err(Rejection::Singular));
         }
-        Ok(self.rodas4_stages(sys, h, t_new))
+        Ok(Ok(()))
     }
 
     /// The six stages with the factorised iteration matrix, the solution and the error norm.

@@ -1,4 +1,4 @@
-//! What the two methods share: the counted right-hand side, the stage buffers, linear
+//! What the methods share: the counted right-hand side, the stage buffers, linear
 //! combinations summed in the order a tableau is written, and the causes of a rejection.
 
 use super::Stats;
@@ -49,6 +49,20 @@ pub(super) fn split6(k: &mut [f64], n: usize) -> [&mut [f64]; 6] {
     let (e, r) = r.split_at_mut(n);
     let f = &mut r[..n];
     [a, b, c, d, e, f]
+}
+
+/// Split a buffer of `count * n` values, `count >= 8`, into its first eight slices of length
+/// `n` (Rodas5's stages).
+pub(super) fn split8(k: &mut [f64], n: usize) -> [&mut [f64]; 8] {
+    let (a, r) = k.split_at_mut(n);
+    let (b, r) = r.split_at_mut(n);
+    let (c, r) = r.split_at_mut(n);
+    let (d, r) = r.split_at_mut(n);
+    let (e, r) = r.split_at_mut(n);
+    let (f, r) = r.split_at_mut(n);
+    let (g, r) = r.split_at_mut(n);
+    let h = &mut r[..n];
+    [a, b, c, d, e, f, g, h]
 }
 
 /// `out = base + c_1 k_1 + c_2 k_2 + ...`, summed left to right,

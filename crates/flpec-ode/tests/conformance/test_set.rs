@@ -20,14 +20,13 @@ fn options(p: &StiffProblem, method: Method, rtol: f64) -> Options {
 
 /// Rodas4 on `p` at `rtol`: the digits reached and the statistics.
 fn rodas4(p: &StiffProblem, rtol: f64) -> (f64, Stats) {
-    let s = integrate(
-        &*p.system,
-        options(p, Method::Rodas4, rtol),
-        0.0,
-        &p.y0,
-        p.t_end,
-    )
-    .unwrap_or_else(|e| panic!("{} at rtol {rtol:e}: {e}", p.name));
+    solve(p, Method::Rodas4, rtol)
+}
+
+/// `method` on `p` at `rtol`: the digits reached and the statistics.
+fn solve(p: &StiffProblem, method: Method, rtol: f64) -> (f64, Stats) {
+    let s = integrate(&*p.system, options(p, method, rtol), 0.0, &p.y0, p.t_end)
+        .unwrap_or_else(|e| panic!("{} {method} at rtol {rtol:e}: {e}", p.name));
     (p.digits(s.y()), s.stats())
 }
 
@@ -69,6 +68,75 @@ fn rodas4_reaches_the_tolerance_on_the_test_set_with_either_jacobian() {
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn rodas5_reaches_the_tolerance_on_the_test_set_with_either_jacobian() {
+    // Rodas4's accuracy bar: at least -log10(rtol) - 1 digits (measured 3.96 to 5.80 digits
+    // at 1e-4, 6.56 to 7.29 at 1e-6, 7.84 to 8.96 at 1e-8: the Rodas5 rows of the table in
+    // `flpec_ode::test_set`), and no column left to rounding. Rejections: at most one
+    // attempt in ten (VDPOL rejects about as many attempts at its fast transitions as with
+    // Rodas4, 15 to 36 per run, in 2 to 3 times fewer steps: measured 19 of 200 attempts
+    // with finite differences at 1e-4, the most).
+    let mut failures = Vec::new();
+    for analytic in [true, false] {
+        for p in stiff_problems(analytic) {
+            for rtol in [1e-4, 1e-6, 1e-8] {
+                let (digits, st) = solve(&p, Method::Rodas5, rtol);
+                let bar = -rtol.log10() - 1.0;
+                if digits < bar {
+                    failures.push(format!(
+                        "{} {} rtol {rtol:e}: {digits:.2} digits < {bar}",
+                        p.name,
+                        kind(analytic)
+                    ));
+                }
+                let attempts = st.steps + st.rejected_steps;
+                if st.rejected_steps * 10 > attempts || st.jacobian_columns_round_off > 0 {
+                    failures.push(format!(
+                        "{} {} rtol {rtol:e}: {st:?}",
+                        p.name,
+                        kind(analytic)
+                    ));
+                }
+                // Autonomous: per attempt (one LU each) eight evaluations, plus `f(t0)` and
+                // the starting-step estimate; per finite-difference Jacobian one per column
+                // and the widened ones.
+                if analytic {
+                    assert_eq!(st.rhs_evaluations, 2 + 8 * st.lu_factorisations, "{st:?}");
+                } else {
+                    let n = p.y0.len() as u64;
+                    assert_eq!(
+                        st.rhs_evaluations,
+                        2 + 8 * st.lu_factorisations
+                            + n * st.jacobian_evaluations
+                            + st.jacobian_columns_widened,
+                        "{} {st:?}",
+                        p.name
+                    );
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn rodas5_takes_fewer_steps_than_rodas4_at_tight_tolerances() {
+    // Order 5 against 4: at rtol 1e-8 (analytic Jacobian) fewer steps and fewer right-hand
+    // sides on every problem. Measured: 791, 1621, 404, 139 steps against 2100, 5003, 995,
+    // 294; 6354, 13234, 3266, 1114 right-hand sides against 12602, 30074, 5984, 1814. (Both
+    // reach the accuracy bar; Rodas4 overshoots the tolerance further, 8.5 to 10 digits
+    // against Rodas5's 7.8 to 9.)
+    for p in stiff_problems(true) {
+        let (d4, s4) = rodas4(&p, 1e-8);
+        let (d5, s5) = solve(&p, Method::Rodas5, 1e-8);
+        assert!(
+            s5.steps < s4.steps && s5.rhs_evaluations < s4.rhs_evaluations,
+            "{}: Rodas5 {d5:.2} digits in {s5:?}, Rodas4 {d4:.2} in {s4:?}",
+            p.name,
+        );
+    }
 }
 
 #[test]

@@ -33,7 +33,7 @@ impl Scenario {
                 "",
                 "simulation.method",
                 format!("\"{}\"", self.simulation.method),
-                "\"rodas4\" or \"dopri5\"",
+                "\"rodas4\", \"rodas5\" or \"dopri5\"",
             )
         })
     }
