@@ -209,134 +209,149 @@ fn assert_same_fd(a: &[f64], b: &[f64], what: &str) {
 
 #[test]
 fn quadratures_give_the_full_solve_solution_with_fewer_right_hand_sides() {
-    let o = Options {
-        method: Method::Rodas4,
-        rtol: 1e-6,
-        atol: 1e-10,
-        ..Options::default()
-    };
-    let nq = 4;
-    for layout in ["appended", "interleaved"] {
-        let make = |flag| match layout {
-            "appended" => WithQuadratures::appended(&Robertson, nq, flag),
-            _ => WithQuadratures::interleaved(&Robertson, nq, flag),
+    for method in [Method::Rodas4, Method::Rodas5] {
+        let o = Options {
+            method,
+            rtol: 1e-6,
+            atol: 1e-10,
+            ..Options::default()
         };
-        let (full, fast) = (make(false), make(true));
-        let y0 = full.initial_state(&[1.0, 0.0, 0.0]);
-        let (y_full, s_full) = run(&full, &y0, 40.0, o.clone());
-        let (y_fast, s_fast) = run(&fast, &y0, 40.0, o.clone());
-        assert_same_fd(&y_full, &y_fast, layout);
-        // The inner states still agree with the reference.
-        for (y, r) in fast.inner_state(&y_fast).iter().zip(&ROBERTSON_T40) {
-            assert!(((y - r) / r).abs() < 1e-5, "{layout}: {y:e} vs {r:e}");
+        let nq = 4;
+        for layout in ["appended", "interleaved"] {
+            let make = |flag| match layout {
+                "appended" => WithQuadratures::appended(&Robertson, nq, flag),
+                _ => WithQuadratures::interleaved(&Robertson, nq, flag),
+            };
+            let (full, fast) = (make(false), make(true));
+            let y0 = full.initial_state(&[1.0, 0.0, 0.0]);
+            let (y_full, s_full) = run(&full, &y0, 40.0, o.clone());
+            let (y_fast, s_fast) = run(&fast, &y0, 40.0, o.clone());
+            assert_same_fd(&y_full, &y_fast, layout);
+            // The inner states still agree with the reference.
+            for (y, r) in fast.inner_state(&y_fast).iter().zip(&ROBERTSON_T40) {
+                assert!(
+                    ((y - r) / r).abs() < 1e-5,
+                    "{method} {layout}: {y:e} vs {r:e}"
+                );
+            }
+            // Same steps, and `nq` fewer evaluations per Jacobian.
+            assert_eq!(
+                (s_full.steps, s_full.rejected_steps),
+                (s_fast.steps, s_fast.rejected_steps),
+                "{method} {layout}"
+            );
+            assert_eq!(s_full.jacobian_evaluations, s_fast.jacobian_evaluations);
+            assert_eq!(
+                (s_full.rhs_evaluations - s_full.jacobian_columns_widened)
+                    - (s_fast.rhs_evaluations - s_fast.jacobian_columns_widened),
+                nq as u64 * s_fast.jacobian_evaluations,
+                "{method} {layout}: {s_full:?} vs {s_fast:?}"
+            );
+            assert_eq!(s_fast.jacobian_evaluations, s_fast.steps);
         }
-        // Same steps, and `nq` fewer evaluations per Jacobian.
-        assert_eq!(
-            (s_full.steps, s_full.rejected_steps),
-            (s_fast.steps, s_fast.rejected_steps),
-            "{layout}"
-        );
-        assert_eq!(s_full.jacobian_evaluations, s_fast.jacobian_evaluations);
-        assert_eq!(
-            (s_full.rhs_evaluations - s_full.jacobian_columns_widened)
-                - (s_fast.rhs_evaluations - s_fast.jacobian_columns_widened),
-            nq as u64 * s_fast.jacobian_evaluations,
-            "{layout}: {s_full:?} vs {s_fast:?}"
-        );
-        assert_eq!(s_fast.jacobian_evaluations, s_fast.steps);
     }
 }
 
 #[test]
 fn quadratures_with_an_analytic_jacobian_give_the_full_solve() {
-    // Robertson to t = 40 with its analytic Jacobian, the quadratures' rows analytic too: the
-    // block solve against the full LU, nothing else differing.
-    let o = Options {
-        method: Method::Rodas4,
-        rtol: 1e-6,
-        atol: 1e-10,
-        ..Options::default()
-    };
-    let rober = stiff::Rober {
-        analytic_jacobian: true,
-    };
-    for layout in ["appended", "interleaved"] {
-        let make = |flag| match layout {
-            "appended" => WithQuadratures::appended(&rober, 4, flag),
-            _ => WithQuadratures::interleaved(&rober, 4, flag),
+    for method in [Method::Rodas4, Method::Rodas5] {
+        // Robertson to t = 40 with its analytic Jacobian, the quadratures' rows analytic too: the
+        // block solve against the full LU, nothing else differing.
+        let o = Options {
+            method,
+            rtol: 1e-6,
+            atol: 1e-10,
+            ..Options::default()
         };
-        let (full, fast) = (make(false), make(true));
-        let y0 = full.initial_state(&[1.0, 0.0, 0.0]);
-        let (y_full, s_full) = run(&full, &y0, 40.0, o.clone());
-        let (y_fast, s_fast) = run(&fast, &y0, 40.0, o.clone());
-        assert_same(&y_full, &y_fast, layout);
-        assert_eq!(s_full, s_fast, "{layout}");
-        for (y, r) in fast.inner_state(&y_fast).iter().zip(&ROBERTSON_T40) {
-            assert!(((y - r) / r).abs() < 1e-5, "{layout}: {y:e} vs {r:e}");
+        let rober = stiff::Rober {
+            analytic_jacobian: true,
+        };
+        for layout in ["appended", "interleaved"] {
+            let make = |flag| match layout {
+                "appended" => WithQuadratures::appended(&rober, 4, flag),
+                _ => WithQuadratures::interleaved(&rober, 4, flag),
+            };
+            let (full, fast) = (make(false), make(true));
+            let y0 = full.initial_state(&[1.0, 0.0, 0.0]);
+            let (y_full, s_full) = run(&full, &y0, 40.0, o.clone());
+            let (y_fast, s_fast) = run(&fast, &y0, 40.0, o.clone());
+            assert_same(&y_full, &y_fast, layout);
+            assert_eq!(s_full, s_fast, "{method} {layout}");
+            for (y, r) in fast.inner_state(&y_fast).iter().zip(&ROBERTSON_T40) {
+                assert!(
+                    ((y - r) / r).abs() < 1e-5,
+                    "{method} {layout}: {y:e} vs {r:e}"
+                );
+            }
         }
     }
 }
 
 #[test]
 fn quadratures_of_a_non_autonomous_problem() {
-    // `df/dt` is differentiated numerically; its quadrature rows enter `b_Q`.
-    let o = Options {
-        method: Method::Rodas4,
-        rtol: 1e-8,
-        atol: 1e-10,
-        ..Options::default()
-    };
-    let (full, fast) = (
-        WithQuadratures::interleaved(&ForcedDecay, 2, false),
-        WithQuadratures::interleaved(&ForcedDecay, 2, true),
-    );
-    let y0 = full.initial_state(&[1.0]);
-    let (y_full, s_full) = run(&full, &y0, 5.0, o.clone());
-    let (y_fast, s_fast) = run(&fast, &y0, 5.0, o);
-    assert_same_fd(&y_full, &y_fast, "forced decay");
-    assert!(
-        ((fast.inner_state(&y_fast)[0] - ForcedDecay::exact(5.0, 1.0))
-            / ForcedDecay::exact(5.0, 1.0))
-        .abs()
-            < 1e-6
-    );
-    assert_eq!(
-        (s_full.rhs_evaluations - s_full.jacobian_columns_widened)
-            - (s_fast.rhs_evaluations - s_fast.jacobian_columns_widened),
-        2 * s_fast.jacobian_evaluations
-    );
+    for method in [Method::Rodas4, Method::Rodas5] {
+        // `df/dt` is differentiated numerically; its quadrature rows enter `b_Q`.
+        let o = Options {
+            method,
+            rtol: 1e-8,
+            atol: 1e-10,
+            ..Options::default()
+        };
+        let (full, fast) = (
+            WithQuadratures::interleaved(&ForcedDecay, 2, false),
+            WithQuadratures::interleaved(&ForcedDecay, 2, true),
+        );
+        let y0 = full.initial_state(&[1.0]);
+        let (y_full, s_full) = run(&full, &y0, 5.0, o.clone());
+        let (y_fast, s_fast) = run(&fast, &y0, 5.0, o);
+        assert_same_fd(&y_full, &y_fast, "forced decay");
+        assert!(
+            ((fast.inner_state(&y_fast)[0] - ForcedDecay::exact(5.0, 1.0))
+                / ForcedDecay::exact(5.0, 1.0))
+            .abs()
+                < 1e-6
+        );
+        assert_eq!(
+            (s_full.rhs_evaluations - s_full.jacobian_columns_widened)
+                - (s_fast.rhs_evaluations - s_fast.jacobian_columns_widened),
+            2 * s_fast.jacobian_evaluations
+        );
+    }
 }
 
 #[test]
 fn quadratures_of_the_stiff_hybrid_chain() {
-    // 25 dynamic states and 6 appended quadratures, eigenvalues up to ~1e5 1/s. This problem
-    // amplifies round-off: a relative perturbation of 1e-15 of the initial state changes the
-    // step sequence (rejections) and the state at t = 0.02 by ~5e-6. So the two runs agree
-    // to the tolerance, and the count of evaluations is checked per Jacobian.
-    let chain = DeadVolumeChain::standard();
-    let nq = 6;
-    let (full, fast) = (
-        WithQuadratures::appended(&chain, nq, false),
-        WithQuadratures::appended(&chain, nq, true),
-    );
-    let y0 = full.initial_state(&DeadVolumeChain::initial_state());
-    let n = y0.len() as u64;
-    let o = Options::with_method(Method::Rodas4);
-    let (y_full, s_full) = run(&full, &y0, 0.02, o.clone());
-    let (y_fast, s_fast) = run(&fast, &y0, 0.02, o);
-    assert!(
-        max_abs_diff(&y_full, &y_fast) < 1e-4,
-        "{y_full:?} vs {y_fast:?}"
-    );
-    // `f(t0, y0)` and the starting-step estimate, then per Jacobian one evaluation per
-    // differentiated column, per attempt 6 stages.
-    for (s, columns) in [(s_full, n), (s_fast, n - nq as u64)] {
-        assert_eq!(
-            s.rhs_evaluations,
-            2 + columns * s.jacobian_evaluations
-                + s.jacobian_columns_widened
-                + 6 * s.lu_factorisations,
-            "{s:?}"
+    for method in [Method::Rodas4, Method::Rodas5] {
+        let stages = if method == Method::Rodas5 { 8 } else { 6 };
+        // 25 dynamic states and 6 appended quadratures, eigenvalues up to ~1e5 1/s. This problem
+        // amplifies round-off: a relative perturbation of 1e-15 of the initial state changes the
+        // step sequence (rejections) and the state at t = 0.02 by ~5e-6. So the two runs agree
+        // to the tolerance, and the count of evaluations is checked per Jacobian.
+        let chain = DeadVolumeChain::standard();
+        let nq = 6;
+        let (full, fast) = (
+            WithQuadratures::appended(&chain, nq, false),
+            WithQuadratures::appended(&chain, nq, true),
         );
+        let y0 = full.initial_state(&DeadVolumeChain::initial_state());
+        let n = y0.len() as u64;
+        let o = Options::with_method(method);
+        let (y_full, s_full) = run(&full, &y0, 0.02, o.clone());
+        let (y_fast, s_fast) = run(&fast, &y0, 0.02, o);
+        assert!(
+            max_abs_diff(&y_full, &y_fast) < 1e-4,
+            "{y_full:?} vs {y_fast:?}"
+        );
+        // `f(t0, y0)` and the starting-step estimate, then per Jacobian one evaluation per
+        // differentiated column, per attempt 6 stages (Rodas4) or 8 (Rodas5).
+        for (s, columns) in [(s_full, n), (s_fast, n - nq as u64)] {
+            assert_eq!(
+                s.rhs_evaluations,
+                2 + columns * s.jacobian_evaluations
+                    + s.jacobian_columns_widened
+                    + stages * s.lu_factorisations,
+                "{s:?}"
+            );
+        }
     }
 }
