@@ -19,12 +19,64 @@ pub enum Method {
     /// estimate and 3rd-order dense output. Six stages, one Jacobian and one LU factorisation of
     /// `I/(h gamma) - J` per step. The step is bounded by accuracy only.
     Rodas4,
-    /// Rodas5 (Di Marzo's RODAS5(4), 1993, the coefficients and the dense output of
-    /// OrdinaryDiffEq.jl's `Rodas5Tableau`; see the crate's `tableau` module): a stiffly
-    /// accurate, L-stable linearly implicit Rosenbrock method of order 5 with an embedded
-    /// order-4 error estimate and 4th-order dense output. Eight stages (eight right-hand sides
-    /// per attempt against Rodas4's six), one Jacobian and one LU factorisation of
-    /// `I/(h gamma) - J` per step; step-size control as Rodas4's with the exponent 1/5.
+    /// Rodas5 (G. A. Di Marzo's RODAS5(4), Geneva 1993, with the coefficients of
+    /// OrdinaryDiffEq.jl's `Rodas5Tableau` and G. Steinebach's 4th-order dense output from the
+    /// same place, OrdinaryDiffEq.jl pull request 1607; see the crate's `tableau` module): a
+    /// stiffly accurate, L-stable linearly implicit Rosenbrock method of order 5 with an
+    /// embedded order-4 error estimate and 4th-order dense output. Eight stages (eight
+    /// right-hand sides per attempt against Rodas4's six), one Jacobian and one LU
+    /// factorisation of `I/(h gamma) - J` per step; step-size control as Rodas4's (`rodas.f`
+    /// with Gustafsson's predictive correction) with the exponent 1/5.
+    ///
+    /// On the test set's stiff problems ([`crate::test_set`]) it reaches the tolerance in 1.2
+    /// to 3.1 times fewer steps than Rodas4, and with fewer right-hand sides in all but two
+    /// runs.
+    ///
+    /// **Blind spot.** With `J = 0` its embedded solution weights `f(t + c_i h)` and `df/dt`
+    /// exactly as the solution does, so for a right-hand side of `t` alone (`y' = cos t`) the
+    /// error estimate is zero to round-off and the step grows by the controller's largest
+    /// factor each step (8 steps and an error of 0.34 to t = 10 at rtol 1e-10; Rodas4 958
+    /// steps, 1.6e-11). More generally the estimate sees no part of the error that `J` does
+    /// not carry. Bound the step ([`Options::max_step_s`]) or use Rodas4 when some component
+    /// is a function of time alone.
+    ///
+    /// **On the engine** (`flpec run closed-loop`, 1 s simulated, rtol = atol; steps, rejected
+    /// attempts, right-hand sides and LU factorisations from `summary.json`'s `solver` block;
+    /// instructions from `valgrind --tool=callgrind`, whole process; the residuals
+    /// `energy_balance.relative` and `mass_balance.relative`; the pumped-mass error against
+    /// Rodas4 at rtol 1e-11, to which Rodas4 at 1e-9 and Rodas5 at 1e-11 agree within 1.1e-10
+    /// and 4.4e-9):
+    ///
+    /// | method | rtol | steps | rejected | RHS | LU | instructions | first law | mass | pumped mass |
+    /// |--------|------|-------|----------|-----|----|--------------|-----------|------|-------------|
+    /// | rodas4 | 3e-7 | 10978 | 1083 | 72563 | 12061 | 775.2e6 | 5.6e-8 | 2.6e-14 | 6.0e-6 |
+    /// | rodas4 | 1e-6 | 7612 | 890 | 51209 | 8502 | 588.2e6 | 2.4e-8 | 7.3e-14 | 4.3e-5 |
+    /// | rodas4 | 3e-6 | 5537 | 895 | 38785 | 6432 | 477.0e6 | 1.1e-6 | 1.3e-13 | 3.3e-5 |
+    /// | rodas4 | 1e-5 | 3992 | 862 | 29313 | 4854 | 392.7e6 | 6.6e-6 | 4.3e-13 | 1.2e-4 |
+    /// | rodas4 | 3e-5 | 3095 | 761 | 23309 | 3856 | 340.5e6 | 8.0e-6 | 7.7e-14 | 1.1e-4 |
+    /// | rodas4 | 1e-4 | 2379 | 689 | 18510 | 3068 | 299.7e6 | 1.9e-6 | 6.0e-14 | 1.1e-3 |
+    /// | rodas5 | 1e-7 | 7128 | 1138 | 66325 | 8266 | 656.3e6 | 9.1e-8 | 2.3e-12 | 8.6e-7 |
+    /// | rodas5 | 3e-7 | 5537 | 1059 | 52958 | 6596 | 551.7e6 | 2.7e-7 | 9.6e-13 | 4.2e-5 |
+    /// | rodas5 | 1e-6 | 4289 | 963 | 42173 | 5252 | 467.5e6 | 8.4e-7 | 2.0e-12 | 9.0e-5 |
+    /// | rodas5 | 3e-6 | 3408 | 904 | 34630 | 4312 | 408.6e6 | 1.3e-6 | 1.7e-12 | 2.8e-4 |
+    /// | rodas5 | 1e-5 | 2756 | 909 | 29446 | 3665 | 366.9e6 | 5.0e-7 | 2.6e-13 | 1.7e-4 |
+    /// | rodas5 | 3e-5 | 2358 | 880 | 25985 | 3238 | 339.9e6 | 3.1e-6 | 1.7e-14 | 3.5e-4 |
+    /// | rodas5 | 1e-4 | 1959 | 779 | 21928 | 2738 | 310.7e6 | 6.3e-6 | 6.9e-13 | 5.4e-2 |
+    ///
+    /// At the same tolerance Rodas5 takes 1.2 to 2.0 times fewer steps and, from 3e-7 to
+    /// 1e-5, 7 to 29 % fewer instructions (the same at 3e-5, 4 % more at 1e-4), but it is
+    /// less accurate: the pumped mass is off by 1.4 to 8.5 times more (49 times at 1e-4,
+    /// where the closed loop settles on another injection). Rodas5 needs rtol 3e-7 (552e6
+    /// instructions) for Rodas4's 4e-5 at 1e-6 (588e6), and 1e-7 (656e6) to beat Rodas4 at
+    /// 3e-7 (775e6), while Rodas4 at 3e-6 (477e6) beats Rodas5 at 3e-7. So at equal accuracy
+    /// the two cost within about 15 % of each other. Both reject about 700 to 1150 attempts
+    /// per run, whatever the method and the tolerance, at the plant's non-smooth points (at
+    /// 1e-6, 888 of Rodas4's 890 and 952 of Rodas5's 963 in the error test, the rest
+    /// non-physical trial states); the share is larger for Rodas5's fewer steps. The mass residual stays at round-off with either (Rodas5's ~1e-12, Rodas4's
+    /// ~1e-13). Rodas5 is therefore offered as a choice (`simulation.method = "rodas5"`),
+    /// not as a default: it does not pay on the engine at equal accuracy, and its error
+    /// estimate tracks the engine's error less well than Rodas4's (Rodas4's overshoots the
+    /// tolerance, Rodas5's does not).
     Rodas5,
 }
 
