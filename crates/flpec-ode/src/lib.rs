@@ -9,9 +9,10 @@
 //! Three methods ([`Method`]): Dormand-Prince 5(4) ([`Method::DormandPrince5`], explicit, for
 //! non-stiff problems), Rodas4 and Rodas5 ([`Method::Rodas4`], [`Method::Rodas5`], L-stable
 //! linearly implicit Rosenbrock methods of order 4 and 5, for stiff ones), with the same
-//! event machinery and the same API. The Rosenbrock methods use the system's Jacobian, analytic or by finite differences ([`System::jacobian`] documents the increment,
-//! its error and the check of its rounding); [`test_set`] has the standard stiff problems'
-//! table of digits and cost.
+//! event machinery and the same API. The Rosenbrock methods use the system's Jacobian,
+//! analytic or by finite differences ([`System::jacobian`] documents the increment, its error
+//! and the check of its rounding); [`test_set`] has the standard stiff problems' table of
+//! digits and cost.
 //!
 //! # Event semantics
 //!

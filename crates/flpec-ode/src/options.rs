@@ -32,13 +32,12 @@ pub enum Method {
     /// to 3.1 times fewer steps than Rodas4, and with fewer right-hand sides in all but two
     /// runs.
     ///
-    /// **Blind spot.** With `J = 0` its embedded solution weights `f(t + c_i h)` and `df/dt`
-    /// exactly as the solution does, so for a right-hand side of `t` alone (`y' = cos t`) the
+    /// **Blind spot.** For a right-hand side of `t` alone (`y' = g(t)`, so `J = 0`) its
+    /// embedded solution weights `g(t + c_i h)` and `g'(t)` exactly as the solution does: the
     /// error estimate is zero to round-off and the step grows by the controller's largest
-    /// factor each step (8 steps and an error of 0.34 to t = 10 at rtol 1e-10; Rodas4 958
-    /// steps, 1.6e-11). More generally the estimate sees no part of the error that `J` does
-    /// not carry. Bound the step ([`Options::max_step_s`]) or use Rodas4 when some component
-    /// is a function of time alone.
+    /// factor each step (`y' = cos t`: 8 steps and an error of 0.34 to t = 10 at rtol 1e-10;
+    /// Rodas4 958 steps, 1.6e-11). Bound the step ([`Options::max_step_s`]) or use Rodas4
+    /// when a component's derivative is a function of time alone.
     ///
     /// **On the engine** (`flpec run closed-loop`, 1 s simulated, rtol = atol; steps, rejected
     /// attempts, right-hand sides and LU factorisations from `summary.json`'s `solver` block;
@@ -47,8 +46,8 @@ pub enum Method {
     /// Rodas4 at rtol 1e-11, to which Rodas4 at 1e-9 and Rodas5 at 1e-11 agree within 1.1e-10
     /// and 4.4e-9):
     ///
-    /// | method | rtol | steps | rejected | RHS | LU | instructions | first law | mass | pumped mass |
-    /// |--------|------|-------|----------|-----|----|--------------|-----------|------|-------------|
+    /// | method | rtol | steps | rejected | RHS | LU | instructions | 1st law | mass | pumped |
+    /// |--------|------|-------|----------|-----|----|--------------|---------|------|--------|
     /// | rodas4 | 3e-7 | 10978 | 1083 | 72563 | 12061 | 775.2e6 | 5.6e-8 | 2.6e-14 | 6.0e-6 |
     /// | rodas4 | 1e-6 | 7612 | 890 | 51209 | 8502 | 588.2e6 | 2.4e-8 | 7.3e-14 | 4.3e-5 |
     /// | rodas4 | 3e-6 | 5537 | 895 | 38785 | 6432 | 477.0e6 | 1.1e-6 | 1.3e-13 | 3.3e-5 |
@@ -72,11 +71,12 @@ pub enum Method {
     /// the two cost within about 15 % of each other. Both reject about 700 to 1150 attempts
     /// per run, whatever the method and the tolerance, at the plant's non-smooth points (at
     /// 1e-6, 888 of Rodas4's 890 and 952 of Rodas5's 963 in the error test, the rest
-    /// non-physical trial states); the share is larger for Rodas5's fewer steps. The mass residual stays at round-off with either (Rodas5's ~1e-12, Rodas4's
-    /// ~1e-13). Rodas5 is therefore offered as a choice (`simulation.method = "rodas5"`),
-    /// not as a default: it does not pay on the engine at equal accuracy, and its error
-    /// estimate tracks the engine's error less well than Rodas4's (Rodas4's overshoots the
-    /// tolerance, Rodas5's does not).
+    /// non-physical trial states); the share is larger for Rodas5's fewer steps. The mass
+    /// residual stays at round-off with either (Rodas5's ~1e-12, Rodas4's ~1e-13). Rodas5 is
+    /// therefore offered as a choice (`simulation.method = "rodas5"`), not as a default: it
+    /// does not pay on the engine at equal accuracy, and its error estimate tracks the
+    /// engine's error less well than Rodas4's (Rodas4's overshoots the tolerance, Rodas5's
+    /// does not).
     Rodas5,
 }
 

@@ -413,10 +413,10 @@ impl System for Cosine {
 
 #[test]
 fn rodas5_error_estimate_is_blind_to_a_right_hand_side_of_t_alone() {
-    // A property of Di Marzo's coefficients, documented at `Method::Rodas5`: with `J = 0` the
-    // embedded solution weights `f(t + c_i h)` and `df/dt` exactly as the solution does, so the
-    // estimate `k8` is zero to round-off and the controller grows the step by its largest
-    // factor every step. Measured at rtol 1e-10: 8 steps to t = 10 and an error of 0.34;
+    // A property of Di Marzo's coefficients, documented at `Method::Rodas5`: for `y' = g(t)`
+    // the embedded solution weights `g(t + c_i h)` and `g'(t)` exactly as the solution does,
+    // so the estimate `k8` is zero to round-off and the controller grows the step by its
+    // largest factor every step. Measured at rtol 1e-10: 8 steps to t = 10 and an error of 0.34;
     // Rodas4 takes 958 steps, error 1.6e-11.
     let tol = 1e-10;
     let ro5 = integrate(&Cosine, options(Method::Rodas5, tol), 0.0, &[0.0], 10.0).unwrap();

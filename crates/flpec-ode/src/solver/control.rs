@@ -75,8 +75,8 @@ impl StepControl {
     /// controller of Hairer, Norsett & Wanner I, II.4 (eq. (4.13) with beta = 0.04,
     /// `dopri5.f`) for Dormand-Prince; for Rodas4 and Rodas5 the controller of `rodas.f` with
     /// Gustafsson's predictive correction (Hairer & Wanner II, IV.8, eq. (8.21)), with the
-    /// exponent 1/4 (Rodas4's estimate is of order 3) or 1/5 (Rodas5's, order 4). `truncated`: the step was
-    /// shortened from `h_proposed` to hit a stop time.
+    /// exponent 1/4 (Rodas4's estimate is of order 3) or 1/5 (Rodas5's, order 4).
+    /// `truncated`: the step was shortened from `h_proposed` to hit a stop time.
     pub(super) fn accept(&mut self, h: f64, err: f64, h_proposed: f64, truncated: bool) -> f64 {
         let mut hnew = match self.method {
             Method::DormandPrince5 => {

@@ -318,8 +318,8 @@ impl Solver {
     }
 
     /// Dense output: the state at `t` in `[last_step_start(), t()]` into `out`, from the
-    /// method's continuous extension (order 4 for Dormand-Prince and Rodas5, 3 for Rodas4). At `t()` it
-    /// returns `y()` exactly.
+    /// method's continuous extension (order 4 for Dormand-Prince and Rodas5, 3 for Rodas4).
+    /// At `t()` it returns `y()` exactly.
     pub fn interpolate(&self, t: f64, out: &mut [f64]) -> Result<(), OdeError> {
         if out.len() != self.n {
             return Err(OdeError::DimensionMismatch {

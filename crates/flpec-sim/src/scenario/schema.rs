@@ -50,9 +50,11 @@ pub struct SimulationSettings {
     /// Interval of `trace.csv` rows \[s\]. Default 1e-4.
     pub output_interval_s: f64,
     /// Integration method: `"rodas4"` (L-stable Rosenbrock, order 4), `"rodas5"` (L-stable
-    /// Rosenbrock, order 5) or `"dopri5"` (Dormand-Prince 5(4)). Default `"rodas4"`: on the closed loop it takes 4.6x fewer steps and about 25 %
-    /// less time than Dormand-Prince at rtol 1e-6, which is stability-bound by the dead
-    /// volumes (see `cargo run --release -p flpec-sim --example bench`).
+    /// Rosenbrock, order 5) or `"dopri5"` (Dormand-Prince 5(4)). Default `"rodas4"`: on the
+    /// closed loop it takes 4.6x fewer steps and about 25 % less time than Dormand-Prince at
+    /// rtol 1e-6, which is stability-bound by the dead volumes (see `cargo run --release -p
+    /// flpec-sim --example bench`); `"rodas5"` costs about the same as `"rodas4"` at equal
+    /// accuracy (see `flpec_ode::Method::Rodas5`).
     pub method: String,
     /// Largest step \[s\]. Default: unbounded (`0` = unbounded).
     pub max_step_s: f64,
