@@ -316,13 +316,14 @@ fn misfires_and_a_sensor_dropout_are_recovered() {
 fn closed_loop_cost_stays_in_its_band() {
     // A coarse snapshot of the integrator's cost on the main job (exact counts depend on the
     // platform's libm, so a band): a change in cost shows up here in review. Measured at
-    // 7 622 steps, 51 305 RHS evaluations and 120 events (rodas4, analytic Jacobian).
+    // 5 537 steps, 38 785 RHS evaluations and 120 events (rodas4, analytic Jacobian, the
+    // default rtol = atol = 3e-6; 7 612 and 51 209 at the former 1e-6).
     let (s, _) = run_builtin("closed-loop", &[]);
     let st = &s.solver;
     assert_eq!(st.method, "rodas4");
-    assert!((6_500..=8_800).contains(&st.steps), "steps {}", st.steps);
+    assert!((4_700..=6_400).contains(&st.steps), "steps {}", st.steps);
     assert!(
-        (43_000..=60_000).contains(&st.rhs_evaluations),
+        (33_000..=45_000).contains(&st.rhs_evaluations),
         "RHS evaluations {}",
         st.rhs_evaluations
     );

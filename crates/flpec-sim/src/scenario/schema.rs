@@ -42,10 +42,18 @@ impl Kind {
 pub struct SimulationSettings {
     /// End time \[s\]. Default 1.0.
     pub t_end_s: f64,
-    /// Relative tolerance \[-\] of the integrator. Default 1e-6.
+    /// Relative tolerance \[-\] of the integrator. Default 3e-6: the loosest setting measured
+    /// to keep the accuracy contract with a margin (`tests/accuracy_contract.rs`: against
+    /// rtol 1e-9, the same spark instants and pumped verdicts, injection durations within
+    /// 5 us, balances closed). The paper's law integrates the sensed peak pressure cycle
+    /// after cycle, so an injection duration carries every earlier cycle's pressure error:
+    /// on the closed loop it is off by 0.8 us at 3e-6 and 4e-6, but by 1.8 us at 1e-6, 3.0 us
+    /// at 1e-5 and 5.9-6.6 us at 5e-6 to 1e-5 with other `atol`s, so looser settings hold
+    /// the contract by luck. 3e-6 takes 5 537 steps for the closed-loop second against
+    /// 7 612 at 1e-6 (0.73x).
     pub rtol: f64,
     /// Absolute tolerance \[-\], relative to each state's nominal magnitude (the engine states
-    /// it: e.g. 1e-5 kg for a chamber's mass). Default 1e-6.
+    /// it: e.g. 1e-5 kg for a chamber's mass). Default 3e-6 (see `rtol`).
     pub atol: f64,
     /// Interval of `trace.csv` rows \[s\]. Default 1e-4.
     pub output_interval_s: f64,
@@ -77,8 +85,8 @@ impl Default for SimulationSettings {
     fn default() -> Self {
         Self {
             t_end_s: 1.0,
-            rtol: 1e-6,
-            atol: 1e-6,
+            rtol: 3e-6,
+            atol: 3e-6,
             output_interval_s: 1e-4,
             method: "rodas4".into(),
             max_step_s: 0.0,
