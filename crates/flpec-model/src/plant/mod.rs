@@ -432,11 +432,11 @@ impl Plant {
     /// the check valves up to it, then settle a located event there and restart.
     fn finish_step(&mut self) -> Result<(), PlantError> {
         let t = self.solver.t();
-        self.scan_check_valves(t)?;
         let evaluation = self
             .engine
             .evaluate(self.solver.y())
             .map_err(|e| PlantError::non_physical(t, e))?;
+        self.scan_check_valves_to(t, Some(&evaluation))?;
         self.events.push(PlantEvent::StepEnd { t_s: t, evaluation });
         self.step_reported = true;
         if self.event_pending {
@@ -471,6 +471,15 @@ impl Plant {
     /// Find the check valves that opened or closed in `(scan_t_s, to_s]` (inside the solver's
     /// last step), locate each by bisection on the dense output, and queue them in time order.
     fn scan_check_valves(&mut self, to_s: f64) -> Result<(), PlantError> {
+        self.scan_check_valves_to(to_s, None)
+    }
+
+    /// [`Plant::scan_check_valves`], given the evaluation at `to_s` if the caller has it.
+    fn scan_check_valves_to(
+        &mut self,
+        to_s: f64,
+        at_end: Option<&Evaluation>,
+    ) -> Result<(), PlantError> {
         if to_s <= self.scan_t_s {
             return Ok(());
         }
@@ -485,7 +494,10 @@ impl Plant {
                 .map_err(|e| PlantError::non_physical(t, e))?;
             Ok(CheckValve::ALL.map(|v| v.is_open(&ev)))
         };
-        let end = open_at(self, to_s)?;
+        let end = match at_end {
+            Some(ev) => CheckValve::ALL.map(|v| v.is_open(ev)),
+            None => open_at(self, to_s)?,
+        };
         if end != self.scan_open {
             let mut found: [Option<PlantEvent>; 3] = [None; 3];
             for (i, valve) in CheckValve::ALL.into_iter().enumerate() {
