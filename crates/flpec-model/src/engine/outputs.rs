@@ -195,10 +195,16 @@ impl Engine {
     /// The quantities named by [`Engine::output_names`] at state `y`, into `out`.
     pub fn outputs(&self, y: &[f64], out: &mut Vec<f64>) -> Result<(), NonPhysical> {
         let ev = self.evaluate(y)?;
+        self.outputs_of(&ev, y, out);
+        Ok(())
+    }
+
+    /// [`Engine::outputs`] from the evaluation `ev` of the same state `y` (a caller that has
+    /// it saves evaluating again).
+    pub fn outputs_of(&self, ev: &Evaluation, y: &[f64], out: &mut Vec<f64>) {
         out.clear();
         let heat = y[self.layout.accumulators + acc::HEAT_RELEASED];
-        out.extend(self.outputs.iter().map(|o| o.value(&ev, heat)));
-        Ok(())
+        out.extend(self.outputs.iter().map(|o| o.value(ev, heat)));
     }
 }
 

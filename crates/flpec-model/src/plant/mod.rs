@@ -619,9 +619,8 @@ impl Plant {
     }
     /// The quantities named by [`Engine::output_names`] at the current time, into `out`.
     pub fn outputs(&self, out: &mut Vec<f64>) -> Result<(), PlantError> {
-        self.engine
-            .outputs(&self.y, out)
-            .map_err(|e| PlantError::non_physical(self.t_s, e))
+        self.engine.outputs_of(&self.ev, &self.y, out);
+        Ok(())
     }
     /// The assembled engine (parameters, layout, modes, output names).
     pub fn engine(&self) -> &Engine {
