@@ -22,7 +22,8 @@
 //! parts), `evaluate.rs` ([`Evaluation`]) and `rates.rs` (the right-hand side), both generic
 //! over [`crate::scalar::Scalar`], `jacobian.rs` (the same code on dual numbers), `reset.rs`
 //! (spark and settle), `outputs.rs` ([`OutputId`]), `system.rs` (the integrator's trait),
-//! `layout.rs` ([`Layout`]), `balance.rs` ([`Balance`]).
+//! `layout.rs` ([`Layout`]), `balance.rs` ([`Balance`]), `ledger.rs` ([`EnergyLedger`]: where
+//! the energy went between two instants).
 //!
 //! # Flow directions
 //! `mdot_inj` supply -> c, `mdot_1` atmosphere -> c, `mdot_2` c -> e (or c -> atmosphere in the
@@ -33,6 +34,7 @@ mod balance;
 mod evaluate;
 mod jacobian;
 pub mod layout;
+mod ledger;
 mod outputs;
 mod parts;
 mod rates;
@@ -43,6 +45,7 @@ mod types;
 pub use balance::{Balance, EnergyBalance, MassBalance};
 pub use evaluate::Evaluation;
 pub use layout::Layout;
+pub use ledger::EnergyLedger;
 pub use outputs::OutputId;
 pub use reset::Overshoot;
 pub use types::{Configuration, Inputs, Part, Spark, Transition, TransitionKind};

@@ -47,6 +47,10 @@ pub struct SparkRecord {
     pub reservoir_mass_out_kg: f64,
     /// Heat released up to the spark \[J\].
     pub heat_released_j: f64,
+    /// `sum E_c` of the sparks before this one \[J\].
+    pub fuel_energy_before_j: f64,
+    /// The plant's cumulative energy terms at the spark (the per-cycle breakdown's marks).
+    pub ledger: flpec_model::engine::EnergyLedger,
 }
 
 /// One item of a run's stream, in time order.

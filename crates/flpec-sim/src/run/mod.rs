@@ -233,6 +233,8 @@ pub fn run_with_options(
         current_cycle: run.controller.current_cycle(),
         failure: failure.map(|f| f.to_string()),
         wall_time_s: wall.elapsed().as_secs_f64(),
+        ledger_start: run.plant.engine().energy_ledger(run.plant.initial_state()),
+        ledger_end: run.plant.engine().energy_ledger(run.plant.state()),
         supply_integrals: (0..flpec_model::engine::layout::supply_acc::COUNT)
             .map(|k| run.plant.engine().supply_integral(run.plant.state(), k))
             .collect(),
@@ -477,12 +479,18 @@ impl RunLoop<'_, '_, '_> {
         {
             let engine = self.plant.engine();
             let y = self.plant.state();
+            let ec_j = match ignition {
+                flpec_model::plant::Ignition::Fired(sp) => sp.charge_energy_j,
+                flpec_model::plant::Ignition::Misfired => 0.0,
+            };
             let record = SparkRecord {
                 t_s: t,
                 ignition,
                 pc_pa,
                 reservoir_mass_out_kg: engine.reservoir_mass_out_kg(y),
                 heat_released_j: engine.heat_released_j(y),
+                fuel_energy_before_j: self.plant.fuel_energy_j() - ec_j,
+                ledger: engine.energy_ledger(y),
             };
             self.emit(&RunEvent::Spark(&record))?;
         }

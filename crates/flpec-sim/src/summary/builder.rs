@@ -4,11 +4,11 @@
 use std::io;
 
 use flpec_control::CycleRecord;
-use flpec_model::engine::Balance;
+use flpec_model::engine::{Balance, EnergyLedger};
 use flpec_model::plant::{Ignition, PlantEvent, PlantStats, TransitionKind};
 use flpec_model::Part;
 
-use super::{CombustionSummary, CycleSummary, Performance, SolverSummary, Summary};
+use super::{CombustionSummary, CycleEnergy, CycleSummary, Performance, SolverSummary, Summary};
 use crate::run::{Observer, RunEvent};
 use crate::scenario::Scenario;
 
@@ -33,6 +33,10 @@ pub struct RunEnd {
     pub failure: Option<String>,
     /// Wall time of the run \[s\].
     pub wall_time_s: f64,
+    /// The plant's cumulative energy terms at the start and at `t_reached_s`.
+    pub ledger_start: EnergyLedger,
+    /// See `ledger_start`.
+    pub ledger_end: EnergyLedger,
     /// The supply bookkeeping integrals at the end (`flpec_model::engine::layout::supply_acc`;
     /// empty without a finite reservoir).
     pub supply_integrals: Vec<f64>,
@@ -44,6 +48,9 @@ struct SparkMark {
     combustion: CombustionSummary,
     reservoir_at_spark_kg: f64,
     heat_at_spark_j: f64,
+    /// `sum E_c` before this spark \[J\] and the plant's energy terms at it.
+    fuel_before_j: f64,
+    ledger: EnergyLedger,
 }
 
 /// Observes a run and assembles its [`Summary`].
@@ -134,6 +141,8 @@ impl SummaryBuilder {
             },
             reservoir_at_spark_kg: s.reservoir_mass_out_kg,
             heat_at_spark_j: s.heat_released_j,
+            fuel_before_j: s.fuel_energy_before_j,
+            ledger: s.ledger,
         });
     }
 
@@ -195,24 +204,91 @@ impl SummaryBuilder {
         combustion
     }
 
-    /// The cycles, with what the plant did in each; and the mean injection of the last five.
-    fn cycles(&mut self, current: Option<CycleRecord>) -> (Vec<CycleSummary>, Option<f64>) {
+    /// The sparks of each cycle, paired by time: cycle `k` owns the sparks at or after its
+    /// `t_spark_s` and before the next cycle's (a re-spark of a misfired charge stays in its
+    /// cycle, so there may be more sparks than cycles). Index ranges into `self.sparks`.
+    fn sparks_by_cycle(&self, cycles: &[CycleSummary]) -> Vec<std::ops::Range<usize>> {
+        // Sparks and cycle starts are both sample instants `k dt`, computed the same way; the
+        // tolerance only guards against a controller that stamps its cycle otherwise.
+        const SAME_INSTANT_S: f64 = 1e-9;
+        let mut ranges = Vec::with_capacity(cycles.len());
+        let mut first = 0;
+        for (k, cy) in cycles.iter().enumerate() {
+            let from = cy.t_spark_s - SAME_INSTANT_S;
+            let to = cycles
+                .get(k + 1)
+                .map_or(f64::INFINITY, |next| next.t_spark_s - SAME_INSTANT_S);
+            while first < self.sparks.len() && self.sparks[first].combustion.t_spark_s < from {
+                first += 1;
+            }
+            let mut end = first;
+            while end < self.sparks.len() && self.sparks[end].combustion.t_spark_s < to {
+                end += 1;
+            }
+            ranges.push(first..end);
+            first = end;
+        }
+        ranges
+    }
+
+    /// The cycles, with what the plant did in each (sparks paired by time, the energy
+    /// breakdown between the cycles' first sparks); and the mean injection of the last five.
+    fn cycles(
+        &mut self,
+        current: Option<CycleRecord>,
+        end: &RunEnd,
+    ) -> (Vec<CycleSummary>, Option<f64>) {
         let mut cycles = std::mem::take(&mut self.cycles);
         if let Some(rec) = current {
             if cycles.last().is_none_or(|l| l.index < rec.index) {
                 cycles.push(cycle_summary(&rec));
             }
         }
-        for cy in cycles.iter_mut() {
-            let i = cy.index as usize;
-            if let Some(mark) = self.sparks.get(i) {
-                cy.misfire = mark.misfire;
-                cy.peak_pc_pa = mark.combustion.peak_pc_pa;
-                cy.pumped_mass_kg = self
-                    .sparks
-                    .get(i + 1)
-                    .map(|next| next.reservoir_at_spark_kg - mark.reservoir_at_spark_kg);
+        let ranges = self.sparks_by_cycle(&cycles);
+        // The energy windows: cycle k from its first spark to the next cycle's; the first
+        // from the start of the run, the last to its end, so the windows tile the run.
+        let fuel_end_j = end.balance.energy.fuel_energy_j;
+        let marks: Vec<(f64, f64, EnergyLedger)> = ranges
+            .iter()
+            .zip(&cycles)
+            .enumerate()
+            .map(|(k, (r, cy))| match self.sparks.get(r.start) {
+                _ if k == 0 => (0.0, 0.0, end.ledger_start),
+                Some(m) if !r.is_empty() => (cy.t_spark_s, m.fuel_before_j, m.ledger),
+                // A cycle without a spark of its own (not produced by our controllers):
+                // its window is empty, at the end of the run.
+                _ => (end.t_reached_s, fuel_end_j, end.ledger_end),
+            })
+            .collect();
+        for (k, cy) in cycles.iter_mut().enumerate() {
+            let sparks = &self.sparks[ranges[k].clone()];
+            if let Some(first) = sparks.first() {
+                cy.misfire = first.misfire;
+                cy.peak_pc_pa = sparks
+                    .iter()
+                    .map(|m| m.combustion.peak_pc_pa)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                cy.pumped_mass_kg = ranges
+                    .get(k + 1)
+                    .and_then(|r| self.sparks.get(r.start).filter(|_| !r.is_empty()))
+                    .map(|next| next.reservoir_at_spark_kg - first.reservoir_at_spark_kg);
             }
+            cy.sparks = sparks.len() as u32;
+            let (t0, fuel0, ledger0) = marks[k];
+            let (t1, fuel1, ledger1) =
+                marks
+                    .get(k + 1)
+                    .copied()
+                    .unwrap_or((end.t_reached_s, fuel_end_j, end.ledger_end));
+            let charge_kg = sparks.iter().map(|m| m.combustion.charge_kg).sum();
+            cy.energy = Some(CycleEnergy::between(
+                t0,
+                t1,
+                fuel1 - fuel0,
+                charge_kg,
+                &ledger0,
+                &ledger1,
+            ));
         }
         let tail: Vec<f64> = cycles
             .iter()
@@ -230,7 +306,8 @@ impl SummaryBuilder {
         // A controller that reports cycles lists them (an external one too).
         let cyclic = self.cyclic || !self.cycles.is_empty() || end.current_cycle.is_some();
         let (cycles, converged) = if cyclic {
-            let (c, k) = self.cycles(end.current_cycle);
+            let current = end.current_cycle;
+            let (c, k) = self.cycles(current, &end);
             (Some(c), k)
         } else {
             (None, None)
@@ -465,5 +542,8 @@ fn cycle_summary(rec: &CycleRecord) -> CycleSummary {
         recovery: rec.recovery.map(|r| r.as_str().to_string()),
         peak_pc_pa: 0.0,
         misfire: false,
+        resparks: rec.resparks,
+        sparks: 0,
+        energy: None,
     }
 }

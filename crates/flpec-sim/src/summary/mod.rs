@@ -85,8 +85,87 @@ pub struct CycleSummary {
     pub recovery: Option<String>,
     /// Peak `P_c` of this cycle's combustion \[Pa\].
     pub peak_pc_pa: f64,
-    /// The cycle's spark did not ignite (`[faults]`).
+    /// The cycle's first spark did not ignite (`[faults]`).
     pub misfire: bool,
+    /// Re-sparks of a misfired charge in this cycle (the on-demand controller).
+    pub resparks: u32,
+    /// Sparks in this cycle, paired by time (`1 + resparks` when each was commanded).
+    pub sparks: u32,
+    /// Where the cycle's energy went (flattened into the cycle's entry).
+    #[serde(flatten)]
+    pub energy: Option<CycleEnergy>,
+}
+
+/// One cycle's energy breakdown: the plant's bookkeeping between the cycle's first spark and
+/// the next cycle's ([`flpec_model::engine::EnergyLedger`]). The first cycle's window starts
+/// at `t = 0` (the run-up and first injection), the last one's ends at the end of the run (a
+/// cycle still running is counted so far), so the windows tile the run and each term summed
+/// over the cycles is the run's total (`energy_balance`, `pumped_mass_kg`). Over a window,
+/// exactly: `heat_released = piston_work + exhaust_enthalpy_out - charge_enthalpy_in +
+/// chamber_energy_change`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct CycleEnergy {
+    /// Start of the window \[s\].
+    pub energy_window_start_s: f64,
+    /// End of the window \[s\].
+    pub energy_window_end_s: f64,
+    /// `sum E_c` of the window's sparks \[J\] (the fuel's energy; a misfire adds 0).
+    pub fuel_energy_j: f64,
+    /// Mass of the charges the cycle's sparks fired, the mass `E_c` is computed from \[kg\]
+    /// (the next cycle's charge, injected inside this window, is not counted here).
+    pub charge_kg: f64,
+    /// Heat released into chamber c, `int Qdot_c` \[J\].
+    pub heat_released_j: f64,
+    /// Work of the expansion gas on the piston, `int P_e dV_e` \[J\].
+    pub piston_work_j: f64,
+    /// Enthalpy out through the exhaust valve less that of the air breathed in through the
+    /// breathe-in valve \[J\].
+    pub exhaust_enthalpy_out_j: f64,
+    /// Enthalpy in with the injected charge \[J\] (from the supply or the reservoir).
+    pub charge_enthalpy_in_j: f64,
+    /// Change of the internal energy held in chambers c and e \[J\].
+    pub chamber_energy_change_j: f64,
+    /// Kinetic energy lost in inelastic impacts (piston stops, valve seats and stops) \[J\].
+    pub impact_losses_j: f64,
+    /// Dissipated by the piston's damping and the exhaust valve's friction \[J\].
+    pub damping_losses_j: f64,
+    /// Work of the piston on the pump's gas, `int P_p dV_e` \[J\].
+    pub pump_work_j: f64,
+    /// Air delivered through the outlet check valve \[kg\].
+    pub air_delivered_kg: f64,
+    /// Enthalpy delivered with it \[J\].
+    pub air_delivered_enthalpy_j: f64,
+}
+
+impl CycleEnergy {
+    /// The breakdown over `[t0_s, t1_s]` from the plant's terms at both ends, and the fuel
+    /// energy and charge of the cycle's sparks.
+    pub fn between(
+        t0_s: f64,
+        t1_s: f64,
+        fuel_energy_j: f64,
+        charge_kg: f64,
+        at_start: &flpec_model::engine::EnergyLedger,
+        at_end: &flpec_model::engine::EnergyLedger,
+    ) -> CycleEnergy {
+        let d = at_end.since(at_start);
+        CycleEnergy {
+            energy_window_start_s: t0_s,
+            energy_window_end_s: t1_s,
+            fuel_energy_j,
+            charge_kg,
+            heat_released_j: d.heat_released_j,
+            piston_work_j: d.piston_work_j,
+            exhaust_enthalpy_out_j: d.exhaust_enthalpy_out_j,
+            charge_enthalpy_in_j: d.charge_enthalpy_in_j,
+            chamber_energy_change_j: d.chamber_energy_j,
+            impact_losses_j: d.impact_losses_j,
+            damping_losses_j: d.damping_losses_j,
+            pump_work_j: d.pump_work_j,
+            air_delivered_kg: d.air_delivered_kg,
+            air_delivered_enthalpy_j: d.air_delivered_enthalpy_j,
+        }
+    }
 }
 
 /// What the device delivered for the fuel it burned, over the whole run.
