@@ -10,7 +10,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::plots::{write_plots, CyclePoint, PlotInput};
+use crate::plots::{write_plots, CyclePoint, PlotInput, SupplyBand};
 use crate::record::{EventsCsv, Memory, TraceCsv};
 use crate::run::{run, Observer, SimError};
 use crate::scenario::Scenario;
@@ -126,6 +126,7 @@ pub fn run_to_dir(
                 t_spark_s: c.t_spark_s,
                 injection_duration_s: c.injection_duration_s,
                 pumped: c.pumped,
+                energy: c.energy,
             })
             .collect();
         let input = PlotInput {
@@ -135,6 +136,13 @@ pub fn run_to_dir(
             cycles: &cycles,
             supply_pressure_pa: scenario.supply.pressure_pa,
             atmosphere_pressure_pa: scenario.ambient.pressure_pa,
+            supply: scenario.reservoir.is_finite().then(|| {
+                let d = flpec_control::PulsePauseConfig::default();
+                SupplyBand {
+                    set_point_pa: scenario.controller.set_point_pa.unwrap_or(d.set_point_pa),
+                    band_pa: scenario.controller.band_pa.unwrap_or(d.band_pa),
+                }
+            }),
             complete: summary.complete,
         };
         match write_plots(&input, &dir.join("plots")) {

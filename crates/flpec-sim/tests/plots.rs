@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use flpec_sim::plots::{write_plots, Columns, CyclePoint, PlotInput};
+use flpec_sim::plots::{energy_parts, write_plots, Columns, CyclePoint, PlotInput, SUPPLY_FIGURES};
 
 const P_ATM: f64 = 101_325.0;
 const P_S: f64 = 600_000.0;
@@ -121,6 +121,7 @@ fn closed_loop_trace() -> (Columns, Vec<CyclePoint>) {
                 9 => None,
                 _ => Some(true),
             },
+            energy: None,
         })
         .collect();
     (trace, cycles)
@@ -179,6 +180,7 @@ fn input<'a>(
         cycles,
         supply_pressure_pa: P_S,
         atmosphere_pressure_pa: P_ATM,
+        supply: None,
         complete,
     }
 }
@@ -282,4 +284,68 @@ fn unknown_kind_and_missing_columns_still_plot() {
     let svg = std::fs::read_to_string(dir.join("fig8_closed_loop.svg")).unwrap();
     assert!(svg.contains("INCOMPLETE RUN (stopped at t = unknown s)"));
     assert!(svg.contains("no controller cycles recorded"));
+}
+
+#[test]
+fn air_supply_writes_its_four_figures_from_a_run() {
+    // A real run (2 s of the built-in scenario): the figures read its trace and the summary's
+    // per-cycle terms.
+    let scenario =
+        flpec_sim::Scenario::load("air-supply", &["simulation.t_end_s=2".to_string()]).unwrap();
+    let dir = temp_dir("air-supply");
+    let files = flpec_sim::output::run_to_dir(&scenario, &dir, true, &mut []).unwrap();
+    let plots = dir.join("plots");
+    let mut stems: Vec<&str> = vec!["fig8_closed_loop"];
+    stems.extend(SUPPLY_FIGURES);
+    for stem in stems {
+        assert!(
+            files.plots.contains(&plots.join(format!("{stem}.png"))),
+            "{stem}"
+        );
+    }
+    let supply: Vec<PathBuf> = files
+        .plots
+        .iter()
+        .filter(|p| SUPPLY_FIGURES.iter().any(|s| p.file_stem().unwrap() == *s))
+        .cloned()
+        .collect();
+    check(&supply, &plots, &SUPPLY_FIGURES, "air-supply");
+    let svg = |stem: &str| std::fs::read_to_string(plots.join(format!("{stem}.svg"))).unwrap();
+    let p = svg("supply_pressure");
+    assert!(p.contains("reservoir pressure P_r [kPa]") && p.contains("set point 620 kPa"));
+    assert!(p.contains("±5 % of the set point"));
+    let f = svg("supply_flow");
+    assert!(f.contains("mass flow [g/s]") && f.contains("delivered to the loads"));
+    assert!(f.contains("pumped into the reservoir, 0.5 s running mean"));
+    assert!(f.contains("no separate demand"));
+    let m = svg("supply_cycle_mass");
+    assert!(m.contains("mass per cycle [mg]") && m.contains("charge injected"));
+    let e = svg("supply_cycle_energy");
+    assert!(e.contains("energy per cycle [J]") && e.contains("pump work W_p"));
+    assert!(e.contains("not released") && e.contains("fuel energy E_c"));
+    // The bars' four parts add up to each cycle's fuel energy.
+    let cycles = files.summary.cycles.as_deref().unwrap();
+    assert!(cycles.len() > 3);
+    for c in cycles {
+        let en = c.energy.unwrap();
+        let sum: f64 = energy_parts(&en).iter().sum();
+        assert!(
+            (sum - en.fuel_energy_j).abs() < 1e-9 * en.fuel_energy_j.max(1.0),
+            "{sum} vs {en:?}"
+        );
+    }
+}
+
+#[test]
+fn no_supply_figures_without_a_finite_reservoir() {
+    let scenario =
+        flpec_sim::Scenario::load("closed-loop", &["simulation.t_end_s=0.2".to_string()]).unwrap();
+    let dir = temp_dir("closed-loop-run");
+    let files = flpec_sim::output::run_to_dir(&scenario, &dir, true, &mut []).unwrap();
+    assert!(!files.plots.is_empty());
+    assert!(files.plots.iter().all(|p| !p
+        .file_stem()
+        .unwrap()
+        .to_string_lossy()
+        .starts_with("supply_")));
 }

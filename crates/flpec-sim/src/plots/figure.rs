@@ -102,7 +102,7 @@ pub struct Markers {
 /// A dashed horizontal line at `y`.
 #[derive(Clone)]
 pub struct Reference {
-    /// Legend entry.
+    /// Legend entry (empty: none).
     pub label: String,
     /// Level, in the axis unit.
     pub y: f64,
@@ -232,7 +232,11 @@ fn draw_panel<DB: DrawingBackend>(
 
     let legend_rows = panel.lines.iter().filter(|l| l.label.is_some()).count()
         + panel.markers.len()
-        + panel.references.len();
+        + panel
+            .references
+            .iter()
+            .filter(|r| !r.label.is_empty())
+            .count();
 
     let (w_px, h_px) = area.dim_in_pixel();
     let caption_px = if panel.caption.is_some() {
@@ -319,15 +323,19 @@ fn draw_panel<DB: DrawingBackend>(
             filled: false,
             stroke_width: 2,
         };
-        chart
-            .draw_series(DashedLineSeries::new(
-                vec![(x0, r.y), (x1, r.y)],
-                12,
-                8,
-                style,
-            ))?
-            .label(r.label.as_str())
-            .legend(move |(x, y)| DashedPathElement::new(vec![(x, y), (x + 30, y)], 8, 5, style));
+        let series = chart.draw_series(DashedLineSeries::new(
+            vec![(x0, r.y), (x1, r.y)],
+            12,
+            8,
+            style,
+        ))?;
+        // An empty label keeps a second level of the same kind (a band's lower edge) out of
+        // the legend.
+        if !r.label.is_empty() {
+            series.label(r.label.as_str()).legend(move |(x, y)| {
+                DashedPathElement::new(vec![(x, y), (x + 30, y)], 8, 5, style)
+            });
+        }
     }
     for m in &panel.markers {
         let style = m.color.filled();

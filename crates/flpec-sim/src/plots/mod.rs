@@ -10,6 +10,7 @@
 //! | `open-combustion` | `fig6a_combustion_pc`, `fig6b_heat_release` | figure 6 a, b |
 //! | `closed-loop` | `fig8_closed_loop` (six panels) and `fig8a_pc`, `fig8b_pe`, `fig8c_pp`, `fig8d_ve`, `fig8e_xv`, `fig8f_injection` | figure 8 a-f |
 //! | anything else | `pc` (combustion chamber pressure) | - |
+//! | with a finite reservoir, also | `supply_pressure` (P_r with the set point, band and ±5 %), `supply_flow` (demand, delivered to the loads, 0.5 s running means of the delivery and the pump), `supply_cycle_mass` (charge and air per cycle), `supply_cycle_energy` (stacked bars: where each cycle's `E_c` went) | issue 9 |
 //!
 //! Plotting never fails because of the data: a column a figure needs but the run did not record
 //! is drawn as an empty panel that says so. Only file and drawing errors are reported.
@@ -24,6 +25,7 @@
 mod decimate;
 mod figure;
 mod paper;
+mod supply;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -34,6 +36,7 @@ use plotters::style::{register_font, FontStyle};
 
 pub use decimate::min_max_decimate;
 pub use figure::{Figure, Line, Markers, Panel, Reference, Shape};
+pub use supply::{energy_parts, STEMS as SUPPLY_FIGURES};
 
 /// The embedded font (DejaVu Sans Book; licence in `assets/fonts/LICENSE-DejaVu.txt`).
 static FONT_REGULAR: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -81,6 +84,19 @@ pub struct CyclePoint {
     /// Whether the cycle pumped air into the reservoir; `None` while not yet known (a cycle
     /// still running at the end of the run).
     pub pumped: Option<bool>,
+    /// The cycle's energy breakdown (summary.json's per-cycle terms), for the air-supply
+    /// figures; `None` where not known.
+    pub energy: Option<crate::summary::CycleEnergy>,
+}
+
+/// The controller's band on the reservoir pressure, for the air-supply figures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SupplyBand {
+    /// Set point \[Pa\].
+    pub set_point_pa: f64,
+    /// Width of the band around it \[Pa\] (pause above `set point + band/2`, resume below
+    /// `set point - band/2`).
+    pub band_pa: f64,
 }
 
 /// Everything [`write_plots`] needs from a finished (or failed) run.
@@ -99,6 +115,8 @@ pub struct PlotInput<'a> {
     pub supply_pressure_pa: f64,
     /// Atmospheric pressure P_atm \[Pa\].
     pub atmosphere_pressure_pa: f64,
+    /// With a finite reservoir: its band, and the four air-supply figures are drawn too.
+    pub supply: Option<SupplyBand>,
     /// `false` when the run stopped part-way: every figure's title then says
     /// `INCOMPLETE RUN (stopped at t = ... s)`.
     pub complete: bool,

@@ -521,12 +521,16 @@ fn capitalise(s: &str) -> String {
 /// The figures for `input.kind` (see the module table in `plots`).
 pub fn figures_for(input: &PlotInput) -> Vec<Figure> {
     let ctx = Context::new(input);
-    match input.kind {
+    let mut figures = match input.kind {
         "injection" => vec![ctx.fig5()],
         "open-combustion" => ctx.fig6(),
         "closed-loop" => ctx.fig8(),
         _ => vec![ctx.generic()],
+    };
+    if let Some(band) = &input.supply {
+        figures.extend(super::supply::figures(input, band, ctx.warning.clone()));
     }
+    figures
 }
 
 #[cfg(test)]
