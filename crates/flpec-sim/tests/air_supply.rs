@@ -80,3 +80,28 @@ fn bad_supply_inputs_name_key_value_and_allowed() {
         "{e}"
     );
 }
+
+#[test]
+fn the_built_in_air_supply_holds_a_load_of_a_few_tenths_of_a_gram_per_second() {
+    // The must-show on the full 10 s scenario, and the paper's law beside it.
+    let s = load("air-supply", &[]);
+    let summary = run(&s, &mut []).expect("runs");
+    assert!(summary.complete);
+    let sup = summary.supply.expect("a supply block");
+    let load_kg_per_s = sup.delivered_to_loads_kg / summary.t_reached_s;
+    assert!(load_kg_per_s >= 2e-4, "load {load_kg_per_s} kg/s");
+    assert!(
+        sup.fraction_within_5_percent >= 0.95,
+        "{}",
+        sup.fraction_within_5_percent
+    );
+    assert!(sup.unmet_kg <= 0.01 * sup.demanded_kg);
+    assert!(sup.net_air_made_kg > 0.0, "net {}", sup.net_air_made_kg);
+    assert!(summary.mass_balance.fuel_in_kg > 0.0); // the injector draws from the reservoir
+    assert!(summary.mass_balance.relative < 1e-12);
+    assert!(summary.energy_balance.relative < 1e-5);
+    let paper = run(&load("air-supply", &["controller.type=iterative"]), &mut []).unwrap();
+    let p = paper.supply.unwrap();
+    assert!(p.fraction_within_5_percent < 0.5 * sup.fraction_within_5_percent);
+    assert!(p.net_air_made_kg < sup.net_air_made_kg);
+}
