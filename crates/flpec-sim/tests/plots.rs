@@ -349,3 +349,24 @@ fn no_supply_figures_without_a_finite_reservoir() {
         .to_string_lossy()
         .starts_with("supply_")));
 }
+
+#[test]
+fn supply_flow_draws_a_profile_loads_demand() {
+    let dir = temp_dir("profile-demand");
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("demand.csv");
+    std::fs::write(&csv, "t_s,mdot_kg_per_s\n0,1e-4\n0.3,4e-4\n").unwrap();
+    let sets = [
+        "simulation.t_end_s=0.6".to_string(),
+        format!(
+            "loads=[{{kind = \"profile\", profile_csv = \"{}\", regulator_pa = 400000}}]",
+            csv.display()
+        ),
+    ];
+    let scenario = flpec_sim::Scenario::load("air-supply", &sets).unwrap();
+    let files = flpec_sim::output::run_to_dir(&scenario, &dir.join("run"), true, &mut []).unwrap();
+    assert!(files.summary.supply.unwrap().demanded_kg > 0.0);
+    let svg = std::fs::read_to_string(dir.join("run/plots/supply_flow.svg")).unwrap();
+    assert!(svg.contains("demanded (profile loads)"));
+    assert!(!svg.contains("no separate demand"));
+}

@@ -149,8 +149,19 @@ fn flow(input: &PlotInput) -> Panel {
     } else {
         "delivered to the loads (orifice loads: each draws what P_r drives through it, no separate demand)"
     };
+    // The demand first and wide, so the delivery drawn over it shows where they coincide.
+    if let Some(s) = demand {
+        panel
+            .lines
+            .push(line("demanded (profile loads)", s, C_ORANGE, 6));
+    }
     match series(input, "mdot_load_kg_per_s", g_per_s) {
         Ok(s) => {
+            let delivered_label = if s.1.iter().all(|v| *v == 0.0) {
+                "delivered to the loads (none drew air in this run)"
+            } else {
+                delivered_label
+            };
             panel
                 .lines
                 .push(line(delivered_label, s.clone(), C_BLUE, 2));
@@ -162,11 +173,6 @@ fn flow(input: &PlotInput) -> Panel {
             ));
         }
         Err(n) => missing.push(n),
-    }
-    if let Some(s) = demand {
-        panel
-            .lines
-            .push(line("demanded (profile loads)", s, C_ORANGE, 2));
     }
     // The pump's delivery from the cycles' exact masses (the trace's 1 ms rows undersample its
     // 1-2 ms pulses): each cycle's air spread over its window, then the same running mean.
