@@ -9,7 +9,7 @@ use crate::run::{Observer, RunEvent};
 use crate::summary::Summary;
 
 /// Writes `trace.csv`: `t_s` then one column per quantity, units in the headers. Numbers are
-/// written with the shortest representation that round-trips (ryu), so equal runs give
+/// written with the shortest representation that round-trips (zmij), so equal runs give
 /// byte-identical files. A sensor sample that is missing (`pp_sensor_pa` during a
 /// `[faults]` dropout) is an empty field; no other value can be missing.
 ///
@@ -75,7 +75,7 @@ fn write_trace(
     width: usize,
     receiver: std::sync::mpsc::Receiver<Vec<f64>>,
 ) -> io::Result<()> {
-    let mut number = ryu::Buffer::new();
+    let mut number = zmij::Buffer::new();
     let mut line = String::with_capacity(1 << 12);
     for batch in receiver {
         for row in batch.chunks(width.max(1)) {
