@@ -5,7 +5,7 @@
 //! the key (`KEY.probability` and `KEY` for a drawn list, the list as space-separated
 //! indices), `status` (`ok`, `incomplete`, `failed`), `warnings` (`;`-separated tags), the
 //! metrics, `wall_time_s`, and `message`. Numbers are written in the shortest form that reads
-//! back to the same `f64` (ryu), so the file is byte-identical on any number of threads apart
+//! back to the same `f64` (zmij), so the file is byte-identical on any number of threads apart
 //! from the `wall_time_s` column.
 
 use std::path::Path;
