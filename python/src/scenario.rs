@@ -4,9 +4,7 @@
 //! override is applied exactly as the CLI's `--set` is, on the base file, and a scenario pickles
 //! as its text and overrides, so it can be sent to a Dask worker that has no access to the file.
 
-use std::path::Path;
-
-use flpec_sim::scenario::BUILT_IN;
+use flpec_sim::scenario::{ScenarioText, BUILT_IN};
 use flpec_sim::{Scenario, ScenarioError};
 use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
@@ -36,34 +34,16 @@ impl PartialEq for PyScenario {
     }
 }
 
-/// The built-in text, or the file's, with its origin for messages. A built-in name is taken as
-/// the built-in unless a *file* of that name exists (a folder named `closed-loop`, such as the
-/// CLI's output folder, does not hide the built-in, as it does for `Scenario::load`).
+/// The built-in text, or the file's, with its origin for messages: the library's rule
+/// ([`ScenarioText::read`]: a folder named like a built-in, such as the CLI's output folder,
+/// does not hide it).
 fn read_source(source: &str) -> Result<(String, String), ScenarioError> {
-    match BUILT_IN.iter().find(|(n, _)| *n == source) {
-        Some((name, text)) if !Path::new(source).is_file() => {
-            Ok((format!("built-in scenario {name}"), text.to_string()))
-        }
-        _ => read_file(source),
-    }
+    ScenarioText::read(source).map(|s| (s.origin, s.text))
 }
 
-fn read_file(source: &str) -> Result<(String, String), ScenarioError> {
-    std::fs::read_to_string(source)
-        .map(|text| (source.to_string(), text))
-        .map_err(|e| ScenarioError::Read {
-            path: source.to_string(),
-            reason: e.to_string(),
-        })
-}
-
-/// The text the library itself reads for `source` (`Scenario::load`'s rule: a built-in name
-/// unless a path of that name exists).
+/// The text the library itself reads for `source`.
 fn library_text(source: &str) -> Option<String> {
-    match BUILT_IN.iter().find(|(n, _)| *n == source) {
-        Some((_, text)) if !Path::new(source).exists() => Some(text.to_string()),
-        _ => read_file(source).ok().map(|(_, text)| text),
-    }
+    ScenarioText::read(source).ok().map(|s| s.text)
 }
 
 impl PyScenario {

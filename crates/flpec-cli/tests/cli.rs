@@ -240,7 +240,7 @@ fn a_run_that_cannot_complete_exits_1_and_marks_its_outputs() {
     assert!(!stderr.contains("panicked"));
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("\"complete\": false"), "{summary}");
-    assert!(summary.contains("step size underflow"));
+    assert!(summary.contains("the step size shrank"), "{summary}");
     let events = std::fs::read_to_string(out.join("events.csv")).unwrap();
     assert!(events.lines().last().unwrap().contains("run_incomplete"));
     let svg = std::fs::read_to_string(out.join("plots").join("fig8_closed_loop.svg")).unwrap();

@@ -133,6 +133,108 @@ fn a_failed_run_replaces_an_earlier_complete_one_and_says_it_is_incomplete() {
     assert!(events.contains("run_incomplete"));
 }
 
+/// A complete 50 ms closed-loop run into `dir`; the lines of its trace.
+fn complete_run_into(dir: &Path) -> usize {
+    let ok = flpec(&[
+        "run",
+        "closed-loop",
+        "--out",
+        dir.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+        "--set",
+        "simulation.t_end_s=0.05",
+    ]);
+    assert_eq!(ok.status.code(), Some(0), "{}", stderr(&ok));
+    assert_eq!(summary(dir)["complete"], true);
+    std::fs::read_to_string(dir.join("trace.csv"))
+        .unwrap()
+        .lines()
+        .count()
+}
+
+#[test]
+fn an_interrupted_run_replaces_an_earlier_complete_one_and_says_it_is_incomplete() {
+    let d = temp_dir("sigint");
+    complete_run_into(&d);
+    let child = Command::new(env!("CARGO_BIN_EXE_flpec"))
+        .args([
+            "run",
+            "closed-loop",
+            "--out",
+            d.to_str().unwrap(),
+            "--quiet",
+            "--no-plots",
+            "--set",
+            "simulation.t_end_s=1000",
+        ])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until it is running and has written part of its trace.
+    let start = std::time::Instant::now();
+    loop {
+        let rows = std::fs::read_to_string(d.join("trace.csv"))
+            .map(|t| t.lines().count())
+            .unwrap_or(0);
+        if rows > 2000 && summary(&d)["status"] == "running" {
+            break;
+        }
+        assert!(start.elapsed().as_secs() < 60, "the run never got going");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    no_panic(&o);
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(stderr(&o).contains("marked incomplete"), "{}", stderr(&o));
+    let s = summary(&d);
+    assert_eq!(s["complete"], false, "{s}");
+    assert!(
+        s["failure"].as_str().unwrap().contains("interrupted"),
+        "{s}"
+    );
+    assert!(s["t_reached_s"].as_f64().unwrap() < 1000.0);
+    let events = std::fs::read_to_string(d.join("events.csv")).unwrap();
+    assert!(events.lines().last().unwrap().contains("run_incomplete"));
+}
+
+#[test]
+fn a_disk_that_fills_during_the_trace_is_exit_1_naming_the_file() {
+    // A file-size limit stands in for a full disk: the trace's writes fail with EFBIG (the
+    // signal that would kill the process is ignored, as the shell's `trap` passes on).
+    let d = temp_dir("fsize");
+    let rows = complete_run_into(&d);
+    let o = Command::new("sh")
+        .args([
+            "-c",
+            "trap '' XFSZ; ulimit -f 64 && exec \"$0\" run closed-loop --out \"$1\" --quiet --no-plots",
+            env!("CARGO_BIN_EXE_flpec"),
+            d.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    no_panic(&o);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("trace.csv") && e.contains("marked incomplete"),
+        "{e}"
+    );
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    let s = summary(&d);
+    assert_eq!(s["complete"], false);
+    assert!(s["failure"].as_str().unwrap().contains("trace.csv"), "{s}");
+    assert!(s["t_reached_s"].as_f64().unwrap() < 1.0, "{s}");
+    // The earlier run's trace is gone: what is there is the new run's part.
+    let now = std::fs::read_to_string(d.join("trace.csv")).unwrap();
+    assert!(now.len() <= 64 * 1024 && now.lines().count() != rows);
+}
+
 // 4. The time reached never passes the end time.
 
 #[test]
@@ -237,6 +339,86 @@ fn absurd_values_are_refused_naming_the_key_set_in_compact_notation() {
     assert_eq!(stderr(&r).trim_end().lines().count(), 1, "{}", stderr(&r));
 }
 
+/// Run closed-loop with `sets` (and `--no-plots --quiet`) into a fresh folder.
+fn run_with(name: &str, sets: &[&str]) -> (Output, PathBuf) {
+    let d = temp_dir(name);
+    let mut args = vec![
+        "run",
+        "closed-loop",
+        "--no-plots",
+        "--quiet",
+        "--out",
+        d.to_str().unwrap(),
+    ];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let r = flpec(&args);
+    no_panic(&r);
+    (r, d)
+}
+
+#[test]
+fn a_run_that_fails_part_way_names_the_quantity_and_its_part_in_words() {
+    // Within every validation range, yet the combustion chamber's gas empties of energy in a
+    // stiff transient at 0.176 s (today: "step size underflow at t = 1.761340631653e-1 s ...
+    // non-physical trial state: combustion chamber mass, energy <= 0").
+    let (r, d) = run_with(
+        "plain-energy",
+        &[
+            "combustion.k_per_s=3664.769",
+            "injector.cd_area_m2=6.336573e-05",
+            "simulation.t_end_s=0.2",
+        ],
+    );
+    let e = stderr(&r);
+    assert_eq!(r.status.code(), Some(1), "{e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    assert!(e.contains("at t = 0.176"), "{e}");
+    assert!(e.contains("the solver could not proceed"), "{e}");
+    assert!(
+        e.contains("the combustion chamber's gas internal energy (U_c) fell to zero or below"),
+        "{e}"
+    );
+    assert!(
+        e.contains("is governed by [combustion_chamber], [injector]"),
+        "{e}"
+    );
+    assert!(
+        e.contains("(state uc_j;"),
+        "the internal name for experts: {e}"
+    );
+    let s = summary(&d);
+    assert_eq!(s["complete"], false);
+    let f = s["failure"].as_str().unwrap();
+    assert!(
+        f.contains("the combustion chamber's gas internal energy"),
+        "{f}"
+    );
+
+    // A valve that chatters on its seat (today: "chattering: event 0 (combustion_valve_lower)
+    // fired 21 times").
+    let (r, _) = run_with(
+        "plain-chatter",
+        &[
+            "combustion_valve.head_radius_m=0.2833553",
+            "piston.max_volume_m3=0.01094451",
+            "combustion.heating_value_j_per_kg=2.641769e9",
+            "simulation.t_end_s=0.2",
+        ],
+    );
+    let e = stderr(&r);
+    assert_eq!(r.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("the combustion valve chattered: it met its seat (x_v = 0) 21 times"),
+        "{e}"
+    );
+    assert!(
+        e.contains("governed by [combustion_valve] (event combustion_valve_lower)"),
+        "{e}"
+    );
+}
+
 // 7. No NaN in any output.
 
 #[test]
@@ -323,20 +505,15 @@ fn scenario_names_cannot_write_outside_out_and_a_bad_out_is_a_usage_error() {
 // 9. Designs that do not work, and runs that should not be trusted, say so.
 
 fn warnings_of(sets: &[&str]) -> Vec<String> {
-    let d = temp_dir(&format!("warn-{}", sets.join("-").replace(['/', '='], "_")));
-    let mut args = vec![
-        "run",
-        "closed-loop",
-        "--no-plots",
-        "--quiet",
-        "--out",
-        d.to_str().unwrap(),
-    ];
-    for s in sets {
-        args.extend(["--set", s]);
-    }
-    let r = flpec(&args);
-    no_panic(&r);
+    warnings_and_stderr(sets).0
+}
+
+/// The warnings of a closed-loop run with `sets`, each checked to be printed on stderr too.
+fn warnings_and_stderr(sets: &[&str]) -> (Vec<String>, String) {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    sets.hash(&mut h);
+    let (r, d) = run_with(&format!("warn-{:016x}", h.finish()), sets);
     let s = summary(&d);
     let w: Vec<String> = s["warnings"]
         .as_array()
@@ -345,16 +522,75 @@ fn warnings_of(sets: &[&str]) -> Vec<String> {
         .map(|v| v.as_str().unwrap().to_string())
         .collect();
     for x in &w {
-        assert!(stderr(&r).contains(x.as_str()), "printed too: {x}");
+        assert!(
+            stderr(&r).contains(&format!("flpec: warning: {x}")),
+            "printed too: {x}"
+        );
     }
-    w
+    (w, stderr(&r))
 }
 
 #[test]
-fn a_valve_that_never_lifts_and_cycles_that_all_time_out_are_reported() {
+fn a_valve_that_never_lifts_is_reported() {
     let w = warnings_of(&["combustion.a_k=4400", "simulation.t_end_s=0.5"]);
     assert!(w.iter().any(|x| x.contains("never lifted")), "{w:?}");
-    assert!(w.iter().any(|x| x.contains("controller timeout")), "{w:?}");
+}
+
+#[test]
+fn cycles_that_all_end_on_a_timeout_are_reported() {
+    // A design of the random-design space (issue 11) whose valve lifts and whose engine
+    // strokes, yet every cycle ends on the controller's timeout.
+    let w = warnings_of(&[
+        "supply.pressure_pa=5.205564114044111e5",
+        "combustion_chamber.volume_m3=1.540756861081767e-5",
+        "injector.cd_area_m2=1.1353184364515993e-6",
+        "combustion.k_per_s=3.037935508663946e4",
+        "combustion.a_k=1.7030447383091341e3",
+        "combustion_valve.mass_kg=1.782090381442431e-2",
+        "combustion_valve.latch_force_n=1.0975830065234166e2",
+        "combustion_valve.latch_decay_m=3.098954743179928e-4",
+        "combustion_valve.head_radius_m=1.563427680686172e-2",
+        "exhaust_valve.head_radius_m=1.4858174939655147e-2",
+        "piston.mass_kg=1.512460427231128e-1",
+        "piston.stiffness_n_per_m=6.756782737840792e3",
+        "piston.damping_ratio=1.135836878345903e-1",
+        "pump.dead_volume_m3=8.969364616401587e-6",
+        "simulation.t_end_s=0.4",
+    ]);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("completed cycles ended on a controller timeout"),
+        "{w:?}"
+    );
+}
+
+#[test]
+fn a_stalled_piston_is_reported() {
+    // A design of the random-design space (issue 11) that parks the piston at V_e,max after
+    // a few strokes: the hot gas stays in chamber e and no combustion follows.
+    let (w, e) = warnings_and_stderr(&[
+        "supply.pressure_pa=1.3703227998487e6",
+        "combustion_chamber.volume_m3=1.1716119513337279e-5",
+        "injector.cd_area_m2=1.3865397367375558e-6",
+        "combustion.k_per_s=1.7518294216685397e4",
+        "combustion_valve.mass_kg=4.2046788684851025e-2",
+        "combustion_valve.latch_force_n=2.0999526977793747e2",
+        "combustion_valve.latch_decay_m=2.1635703654310034e-4",
+        "combustion_valve.head_radius_m=7.950795959127541e-3",
+        "piston.mass_kg=9.45527548603669e-1",
+        "piston.stiffness_n_per_m=2.430857698668461e3",
+        "piston.damping_ratio=3.117529882982838e-1",
+        "pump.dead_volume_m3=7.337595638131661e-6",
+        "pump.outlet_cd_area_m2=2.0502049736301592e-5",
+        "simulation.t_end_s=0.4",
+    ]);
+    let stalled: Vec<&String> = w.iter().filter(|x| x.contains("piston stalled")).collect();
+    assert_eq!(stalled.len(), 1, "{w:?}");
+    assert!(
+        stalled[0].contains("parked at V_e,max from t = 0.2"),
+        "{w:?}"
+    );
+    assert!(e.contains("flpec: warning: the piston stalled"), "{e}");
 }
 
 #[test]
@@ -376,7 +612,12 @@ fn a_balance_above_its_bar_is_reported() {
 
 #[test]
 fn the_default_runs_have_nothing_to_say() {
-    assert!(warnings_of(&["simulation.t_end_s=0.3"]).is_empty());
+    let (w, e) = warnings_and_stderr(&["simulation.t_end_s=0.3"]);
+    assert!(w.is_empty(), "{w:?}");
+    assert!(!e.contains("warning"), "{e}");
+    // The whole second of the closed loop strokes to the end: no stall.
+    let (w, _) = warnings_and_stderr(&[]);
+    assert!(w.iter().all(|x| !x.contains("stalled")), "{w:?}");
 }
 
 #[test]
@@ -405,4 +646,55 @@ fn an_ignored_section_is_reported() {
             .any(|x| x.as_str().unwrap().contains("[schedule] is ignored")),
         "{w:?}"
     );
+}
+
+// A folder named like a built-in scenario (an earlier run's `--out closed-loop`) does not hide
+// it; a regular file of that name is read as the file.
+
+#[test]
+fn a_folder_named_like_a_built_in_does_not_hide_it_and_a_file_does() {
+    let d = temp_dir("shadow");
+    std::fs::create_dir_all(d.join("closed-loop")).unwrap();
+    std::fs::write(d.join("closed-loop").join("summary.json"), "{}").unwrap();
+    let run_in = |dir: &Path, args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_flpec"))
+            .args(args)
+            .current_dir(dir)
+            .output()
+            .unwrap();
+        no_panic(&o);
+        o
+    };
+    let r = run_in(
+        &d,
+        &[
+            "run",
+            "closed-loop",
+            "--no-plots",
+            "--quiet",
+            "--set",
+            "simulation.t_end_s=0.05",
+        ],
+    );
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    let s = summary(&d.join("out").join("closed-loop"));
+    assert_eq!(s["scenario"], "closed-loop");
+    assert_eq!(s["complete"], true);
+    let r = run_in(&d, &["check", "closed-loop"]);
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    // A regular file of that name is the user's own scenario.
+    let f = temp_dir("shadow-file");
+    std::fs::write(
+        f.join("closed-loop"),
+        "name = \"mine\"\nkind = \"injection\"\n[simulation]\nt_end_s = 0.002\n",
+    )
+    .unwrap();
+    let r = run_in(&f, &["run", "closed-loop", "--no-plots", "--quiet"]);
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    assert_eq!(summary(&f.join("out").join("mine"))["kind"], "injection");
+    // A folder that names no built-in is still an unreadable scenario, a usage error.
+    std::fs::create_dir_all(d.join("mine")).unwrap();
+    let r = run_in(&d, &["check", "mine"]);
+    assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+    assert!(stderr(&r).contains("mine"), "{}", stderr(&r));
 }

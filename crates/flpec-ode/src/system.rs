@@ -16,10 +16,14 @@ pub enum Direction {
 /// step and retries with a smaller one, as CVODE does with a recoverable RHS error.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NonPhysical {
-    /// What was wrong, e.g. `"combustion chamber mass <= 0"`.
+    /// What was wrong, in words for the system's user, e.g. `"the combustion chamber's gas
+    /// mass fell to zero or below"`.
     pub what: &'static str,
     /// The offending value.
     pub value: f64,
+    /// The index of the state at fault, where one is (for the system to name it in a
+    /// message; see [`System::state_name`]).
+    pub state: Option<usize>,
 }
 
 impl core::fmt::Display for NonPhysical {

@@ -530,6 +530,7 @@ impl System for PositiveDecay {
         if y[0] < 0.0 {
             return Err(NonPhysical {
                 what: "mass < 0",
+                state: Some(0),
                 value: y[0],
             });
         }

@@ -150,7 +150,9 @@ fn random_designs_hold_their_stops_end_in_time_and_close_their_balances() {
         }
     }
     println!("{ran} designs run ({refused} refused at validation): {complete} complete, {warned} with warnings");
-    assert!(complete >= 140, "{complete} of {ran} complete");
+    // Every one: the one failure of this seed was the plant's own (a stop met after the
+    // sample time being advanced to, see the test below).
+    assert_eq!(complete, ran, "{complete} of {ran} complete");
 }
 
 #[test]
@@ -172,5 +174,37 @@ fn the_exhaust_valve_findings_hold_their_stop_and_close_the_balance() {
             summary.solver.missed_stops_caught > 0,
             "{sets:?}: the catch is what holds it"
         );
+    }
+}
+
+#[test]
+fn a_stop_met_just_after_a_sample_time_does_not_end_the_run() {
+    // The integrator's step carried the piston (here, and the valves in designs of the random
+    // space) past a stop after the sample time the plant was being advanced to; the catch
+    // restarted the integrator at the stop and lost the dense output before it. Found as
+    // "integrator: t = 9.64e-2 s is outside the last step [9.6507e-2, 9.6507e-2] s", exit 1.
+    for sets in [
+        &["piston.damping_ratio=2.157157e-4", "simulation.t_end_s=0.3"][..],
+        &[
+            "exhaust_valve.max_lift_m=3.177977e-3",
+            "flow.regularisation_band=1.67606e-5",
+            "combustion_valve.latch_decay_m=1.248002e-5",
+            "simulation.t_end_s=0.2",
+        ],
+    ] {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let s = Scenario::load("closed-loop", &sets).unwrap();
+        let mut x = Extremes {
+            ve_min: f64::INFINITY,
+            xev_min: f64::INFINITY,
+            ..Extremes::default()
+        };
+        let summary = run(&s, &mut [&mut x]).unwrap();
+        assert!(summary.complete, "{sets:?}: {:?}", summary.failure);
+        assert_eq!(summary.t_reached_s, summary.t_end_s);
+        let (lo, hi) = (s.piston.min_volume_m3, s.piston.max_volume_m3);
+        assert!(x.ve_min >= lo - (hi - lo) * 1e-6 && x.ve_max <= hi + (hi - lo) * 1e-6);
+        assert!(x.xev_max <= s.exhaust_valve.max_lift_m * (1.0 + 1e-6));
+        assert!(summary.energy_balance.relative < 1e-5, "{sets:?}");
     }
 }

@@ -35,20 +35,9 @@ pub struct BaseScenario {
 impl BaseScenario {
     /// Read a built-in scenario by name, or a file.
     pub fn load(source: &str) -> Result<BaseScenario, ScenarioError> {
-        use flpec_sim::scenario::BUILT_IN;
-        match BUILT_IN.iter().find(|(n, _)| *n == source) {
-            Some((name, text)) if !std::path::Path::new(source).exists() => Ok(BaseScenario {
-                origin: format!("built-in scenario {name}"),
-                text: text.to_string(),
-            }),
-            _ => Ok(BaseScenario {
-                origin: source.to_string(),
-                text: std::fs::read_to_string(source).map_err(|e| ScenarioError::Read {
-                    path: source.to_string(),
-                    reason: e.to_string(),
-                })?,
-            }),
-        }
+        let flpec_sim::scenario::ScenarioText { origin, text } =
+            flpec_sim::scenario::ScenarioText::read(source)?;
+        Ok(BaseScenario { origin, text })
     }
 }
 

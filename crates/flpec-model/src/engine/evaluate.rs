@@ -150,14 +150,27 @@ impl Engine {
     /// energy or volume is not positive).
     fn gas_states<S: Scalar>(&self, y: &[S], ev: &mut Evaluation<S>) -> Result<(), NonPhysical> {
         let l = &self.layout;
-        let gas_state = |cv: &ControlVolume, i: usize, v: S, what: &'static str| {
+        // `what`: the mass, the energy and the volume falling to zero, in words; `volume`: the
+        // state that sets the volume (the piston's), if one does.
+        let gas_state = |cv: &ControlVolume,
+                         i: usize,
+                         v: S,
+                         volume: Option<usize>,
+                         what: &[&'static str; 3]| {
             let (m, u) = (y[i], y[i + 1]);
             let (mv, uv, vv) = (m.value(), u.value(), v.value());
-            if !(mv > 0.0 && uv > 0.0 && vv > 0.0) {
-                return Err(NonPhysical {
-                    what,
-                    value: mv.min(uv).min(vv),
-                });
+            let positive = |x: f64| x > 0.0; // false for NaN too
+            let fault = if !positive(mv) {
+                Some((what[0], mv, Some(i)))
+            } else if !positive(uv) {
+                Some((what[1], uv, Some(i + 1)))
+            } else if !positive(vv) {
+                Some((what[2], vv, volume))
+            } else {
+                None
+            };
+            if let Some((what, value, state)) = fault {
+                return Err(NonPhysical { what, value, state });
             }
             Ok((cv.pressure_pa(u, v), cv.temperature_k(m, u)))
         };
@@ -165,7 +178,12 @@ impl Engine {
             &self.gas_c,
             l.c,
             S::constant(self.params.combustion_chamber.volume_m3),
-            "combustion chamber mass, energy <= 0",
+            None,
+            &[
+                "the combustion chamber's gas mass (m_c) fell to zero or below",
+                "the combustion chamber's gas internal energy (U_c) fell to zero or below",
+                "the combustion chamber's volume is not positive",
+            ],
         )?;
         if let Some(i) = l.piston {
             ev.ve_m3 = y[i];
@@ -177,7 +195,12 @@ impl Engine {
                 &self.gas_e,
                 i,
                 ev.ve_m3,
-                "expansion chamber mass, energy, volume <= 0",
+                l.piston,
+                &[
+                    "the expansion chamber's gas mass (m_e) fell to zero or below",
+                    "the expansion chamber's gas internal energy (U_e) fell to zero or below",
+                    "the expansion chamber's volume (V_e, set by the liquid piston) fell to zero or below",
+                ],
             )?;
         }
         if let Some(i) = l.p {
@@ -185,7 +208,12 @@ impl Engine {
                 &self.gas_p,
                 i,
                 ev.vp_m3,
-                "pump chamber mass, energy, volume <= 0",
+                l.piston,
+                &[
+                    "the pump chamber's gas mass (m_p) fell to zero or below",
+                    "the pump chamber's gas internal energy (U_p) fell to zero or below",
+                    "the pump chamber's volume (V_p, set by the liquid piston) fell to zero or below",
+                ],
             )?;
         }
         if let Some(i) = l.reservoir {
@@ -193,7 +221,12 @@ impl Engine {
                 &self.gas_r,
                 i,
                 S::constant(self.params.reservoir.volume_m3),
-                "reservoir mass, energy <= 0",
+                None,
+                &[
+                    "the reservoir's air mass (m_r) fell to zero or below",
+                    "the reservoir's air internal energy (U_r) fell to zero or below",
+                    "the reservoir's volume is not positive",
+                ],
             )?;
         }
         Ok(())

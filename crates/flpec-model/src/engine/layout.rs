@@ -1,10 +1,13 @@
 //! Where each quantity sits in the state vector of each configuration.
 
+use super::words::{component as part, Quantity};
 use super::Configuration;
 
 /// Offsets of the bookkeeping integrals after [`Layout::accumulators`]. Each is the integral
 /// since `t = 0` of the rate named, in SI units.
 pub mod acc {
+    use crate::engine::words::{component, Quantity};
+
     /// Mass in from the supply through the injector \[kg\].
     pub const SUPPLY_MASS: usize = 0;
     /// Enthalpy in from the supply \[J\].
@@ -38,6 +41,26 @@ pub mod acc {
     pub const SCALES: [f64; COUNT] = [
         1e-4, 100.0, 1e-4, 100.0, 1e-4, 100.0, 100.0, 10.0, 1.0, 1.0, 1.0, 10.0,
     ];
+    /// Each in plain words.
+    pub const QUANTITIES: [Quantity; COUNT] = {
+        const fn q(what: &'static str) -> Quantity {
+            Quantity::of(component::BALANCES, what)
+        }
+        [
+            q("mass in from the supply (integral of mdot_inj, kg)"),
+            q("enthalpy in from the supply (J)"),
+            q("net mass in from the atmosphere (kg)"),
+            q("net enthalpy in from the atmosphere (J)"),
+            q("mass delivered to the reservoir (integral of mdot_5, kg)"),
+            q("enthalpy delivered to the reservoir (J)"),
+            q("heat released by combustion (integral of Qdot_c, J)"),
+            q("energy dissipated by the piston's damping (J)"),
+            q("energy dissipated by the exhaust valve's friction (J)"),
+            q("work of the gas pressures on the valves (J)"),
+            q("work of the solenoid and the electromagnet (J)"),
+            q("kinetic energy lost in impacts (J)"),
+        ]
+    };
     /// Their state names.
     pub const NAMES: [&str; COUNT] = [
         "supply_mass_in_kg",
@@ -58,6 +81,8 @@ pub mod acc {
 /// Offsets of the supply bookkeeping integrals after [`Layout::supply_accumulators`], present
 /// only with a finite reservoir. Each is the integral since `t = 0` of the rate named.
 pub mod supply_acc {
+    use crate::engine::words::{component, Quantity};
+
     /// Mass out of the reservoir to the loads \[kg\].
     pub const LOAD_MASS: usize = 0;
     /// Enthalpy out to the loads \[J\].
@@ -78,6 +103,22 @@ pub mod supply_acc {
     pub const COUNT: usize = 8;
     /// Their nominal magnitudes.
     pub const SCALES: [f64; COUNT] = [1e-4, 100.0, 100.0, 1e-4, 100.0, 1e-4, 1e-4, 1e-4];
+    /// Each in plain words.
+    pub const QUANTITIES: [Quantity; COUNT] = {
+        const fn q(what: &'static str) -> Quantity {
+            Quantity::of(component::RESERVOIR, what)
+        }
+        [
+            q("mass out to the loads (kg)"),
+            q("enthalpy out to the loads (J)"),
+            q("heat out through its wall (J)"),
+            q("fuel mass in from the fuel bottle (kg)"),
+            q("enthalpy in with the fuel (J)"),
+            q("air drawn by the injector (kg)"),
+            q("mass the profile loads demanded (kg)"),
+            q("mass the profile loads demanded and did not get (kg)"),
+        ]
+    };
     /// Their state names.
     pub const NAMES: [&str; COUNT] = [
         "load_mass_out_kg",
@@ -118,6 +159,9 @@ pub struct Layout {
     pub supply_accumulators: Option<usize>,
     /// State names with units.
     pub names: Vec<&'static str>,
+    /// Each state in plain words: its component, what it is, its symbol and unit (for
+    /// messages; see [`super::words`]).
+    pub quantities: Vec<Quantity>,
     /// Nominal magnitude of each state in its unit (the integrator's absolute tolerance is
     /// `atol` times this): 1e-5 kg for a chamber's mass, 1e-4 m^3 for `V_e`, ...
     pub scales: Vec<f64>,
@@ -131,26 +175,95 @@ impl Layout {
 
     /// The layout of a configuration, with a finite reservoir's state (whole device only).
     pub fn with_reservoir(configuration: Configuration, reservoir: bool) -> Self {
+        use part::*;
         let mut names: Vec<&'static str> = vec!["mc_kg", "uc_j", "q_j", "q_dot_w"];
         let mut scales: Vec<f64> = vec![1e-5, 1.0, 100.0, 1e4];
-        let mut take = |n: &[&'static str], s: &[f64]| {
+        let mut quantities: Vec<Quantity> = vec![
+            Quantity::of(COMBUSTION_CHAMBER, "gas mass (m_c, kg)"),
+            Quantity::of(COMBUSTION_CHAMBER, "gas internal energy (U_c, J)"),
+            Quantity::of(COMBUSTION, "heat-release potential (q, J)"),
+            Quantity::of(COMBUSTION, "heat-release potential rate (q', W)"),
+        ];
+        let mut take = |n: &[&'static str], s: &[f64], q: &[Quantity]| {
             let i = names.len();
             names.extend_from_slice(n);
             scales.extend_from_slice(s);
+            quantities.extend_from_slice(q);
             i
         };
         let has_valve = configuration != Configuration::Chamber;
         let device = configuration == Configuration::Device;
-        let combustion_valve = has_valve.then(|| take(&["xv_m", "xv_dot_m_per_s"], &[1e-3, 1.0]));
-        let e = device.then(|| take(&["me_kg", "ue_j"], &[1e-5, 1.0]));
-        let p = device.then(|| take(&["mp_kg", "up_j"], &[1e-4, 10.0]));
-        let piston = device.then(|| take(&["ve_m3", "ve_dot_m3_per_s"], &[1e-4, 1e-2]));
-        let exhaust_valve = device.then(|| take(&["xev_m", "xev_dot_m_per_s"], &[1e-3, 1.0]));
-        let reservoir = (device && reservoir).then(|| take(&["mr_kg", "ur_j"], &[1e-3, 100.0]));
-        let accumulators = take(&acc::NAMES, &acc::SCALES);
-        let supply_accumulators = reservoir
-            .is_some()
-            .then(|| take(&supply_acc::NAMES, &supply_acc::SCALES));
+        let combustion_valve = has_valve.then(|| {
+            take(
+                &["xv_m", "xv_dot_m_per_s"],
+                &[1e-3, 1.0],
+                &[
+                    Quantity::of(COMBUSTION_VALVE, "lift (x_v, m)"),
+                    Quantity::of(COMBUSTION_VALVE, "velocity (x_v', m/s)"),
+                ],
+            )
+        });
+        let e = device.then(|| {
+            take(
+                &["me_kg", "ue_j"],
+                &[1e-5, 1.0],
+                &[
+                    Quantity::of(EXPANSION_CHAMBER, "gas mass (m_e, kg)"),
+                    Quantity::of(EXPANSION_CHAMBER, "gas internal energy (U_e, J)"),
+                ],
+            )
+        });
+        let p = device.then(|| {
+            take(
+                &["mp_kg", "up_j"],
+                &[1e-4, 10.0],
+                &[
+                    Quantity::of(PUMP_CHAMBER, "gas mass (m_p, kg)"),
+                    Quantity::of(PUMP_CHAMBER, "gas internal energy (U_p, J)"),
+                ],
+            )
+        });
+        let piston = device.then(|| {
+            take(
+                &["ve_m3", "ve_dot_m3_per_s"],
+                &[1e-4, 1e-2],
+                &[
+                    Quantity::of(PISTON, "position (expansion chamber volume V_e, m^3)"),
+                    Quantity::of(
+                        PISTON,
+                        "volume rate (expansion chamber volume rate V_e', m^3/s)",
+                    ),
+                ],
+            )
+        });
+        let exhaust_valve = device.then(|| {
+            take(
+                &["xev_m", "xev_dot_m_per_s"],
+                &[1e-3, 1.0],
+                &[
+                    Quantity::of(EXHAUST_VALVE, "lift (x_ev, m)"),
+                    Quantity::of(EXHAUST_VALVE, "velocity (x_ev', m/s)"),
+                ],
+            )
+        });
+        let reservoir = (device && reservoir).then(|| {
+            take(
+                &["mr_kg", "ur_j"],
+                &[1e-3, 100.0],
+                &[
+                    Quantity::of(RESERVOIR, "air mass (m_r, kg)"),
+                    Quantity::of(RESERVOIR, "air internal energy (U_r, J)"),
+                ],
+            )
+        });
+        let accumulators = take(&acc::NAMES, &acc::SCALES, &acc::QUANTITIES);
+        let supply_accumulators = reservoir.is_some().then(|| {
+            take(
+                &supply_acc::NAMES,
+                &supply_acc::SCALES,
+                &supply_acc::QUANTITIES,
+            )
+        });
         Layout {
             dimension: names.len(),
             c: 0,
@@ -164,6 +277,7 @@ impl Layout {
             accumulators,
             supply_accumulators,
             names,
+            quantities,
             scales,
         }
     }

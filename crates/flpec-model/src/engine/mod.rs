@@ -22,7 +22,8 @@
 //! parts), `evaluate.rs` ([`Evaluation`]) and `rates.rs` (the right-hand side), both generic
 //! over [`crate::scalar::Scalar`], `jacobian.rs` (the same code on dual numbers), `reset.rs`
 //! (spark and settle), `outputs.rs` ([`OutputId`]), `system.rs` (the integrator's trait),
-//! `layout.rs` ([`Layout`]), `balance.rs` ([`Balance`]).
+//! `layout.rs` ([`Layout`]), `balance.rs` ([`Balance`]), `words.rs` (every quantity in plain
+//! words, for messages: [`Quantity`]).
 //!
 //! # Flow directions
 //! `mdot_inj` supply -> c, `mdot_1` atmosphere -> c, `mdot_2` c -> e (or c -> atmosphere in the
@@ -39,6 +40,7 @@ mod rates;
 mod reset;
 mod system;
 mod types;
+pub mod words;
 
 pub use balance::{Balance, EnergyBalance, MassBalance};
 pub use evaluate::Evaluation;
@@ -46,6 +48,7 @@ pub use layout::Layout;
 pub use outputs::OutputId;
 pub use reset::Overshoot;
 pub use types::{Configuration, Inputs, Part, Spark, Transition, TransitionKind};
+pub use words::{Component, Quantity};
 
 use crate::combustion::HeatRelease;
 use crate::flow::FlowLaw;
@@ -176,6 +179,24 @@ impl Engine {
     /// The state layout.
     pub fn layout(&self) -> &Layout {
         &self.layout
+    }
+    /// Event function `i` in plain words: the stop of the part it locates (`None` past the
+    /// last; names: [`flpec_ode::System::event_name`]).
+    pub fn event_quantity(&self, i: usize) -> Option<Quantity> {
+        use words::component::*;
+        let (p, upper) = self.parts.event(i)?;
+        Some(match (p.part, upper) {
+            (Part::CombustionValve, false) => Quantity::of(COMBUSTION_VALVE, "seat (x_v = 0)"),
+            (Part::CombustionValve, true) => {
+                Quantity::of(COMBUSTION_VALVE, "lift stop (x_v = max_lift_m)")
+            }
+            (Part::Piston, false) => Quantity::of(PISTON, "lower stop (V_e = min_volume_m3)"),
+            (Part::Piston, true) => Quantity::of(PISTON, "upper stop (V_e = max_volume_m3)"),
+            (Part::ExhaustValve, false) => Quantity::of(EXHAUST_VALVE, "seat (x_ev = 0)"),
+            (Part::ExhaustValve, true) => {
+                Quantity::of(EXHAUST_VALVE, "lift stop (x_ev = max_lift_m)")
+            }
+        })
     }
     /// The actuator inputs now held.
     pub fn inputs(&self) -> Inputs {

@@ -6,6 +6,7 @@ use flpec_ode::NonPhysical;
 use super::evaluate::Evaluation;
 use super::layout::acc;
 use super::types::Configuration;
+use super::words::Quantity;
 use super::Engine;
 
 /// One quantity of the trace. [`OutputId::ALL`] is the trace's column order; each
@@ -118,6 +119,40 @@ impl OutputId {
             OutputId::ReservoirTemperature => "t_reservoir_k",
             OutputId::LoadFlow => "mdot_load_kg_per_s",
             OutputId::DemandFlow => "mdot_demand_kg_per_s",
+        }
+    }
+
+    /// It in plain words (for messages).
+    pub fn quantity(self) -> Quantity {
+        use super::words::component::*;
+        let q = Quantity::of;
+        match self {
+            OutputId::ChamberPressure => q(COMBUSTION_CHAMBER, "gas pressure (P_c, Pa)"),
+            OutputId::ChamberTemperature => q(COMBUSTION_CHAMBER, "gas temperature (T_c, K)"),
+            OutputId::ExpansionPressure => q(EXPANSION_CHAMBER, "gas pressure (P_e, Pa)"),
+            OutputId::ExpansionTemperature => q(EXPANSION_CHAMBER, "gas temperature (T_e, K)"),
+            OutputId::PumpPressure => q(PUMP_CHAMBER, "gas pressure (P_p, Pa)"),
+            OutputId::PumpTemperature => q(PUMP_CHAMBER, "gas temperature (T_p, K)"),
+            OutputId::ExpansionVolume => q(PISTON, "position (expansion chamber volume V_e, m^3)"),
+            OutputId::ExpansionVolumeRate => q(
+                PISTON,
+                "volume rate (expansion chamber volume rate V_e', m^3/s)",
+            ),
+            OutputId::CombustionValveLift => q(COMBUSTION_VALVE, "lift (x_v, m)"),
+            OutputId::ExhaustValveLift => q(EXHAUST_VALVE, "lift (x_ev, m)"),
+            OutputId::HeatPotential => q(COMBUSTION, "heat-release potential (q, J)"),
+            OutputId::HeatReleaseRate => q(COMBUSTION, "heat-release rate (Qdot_c, W)"),
+            OutputId::HeatReleased => q(COMBUSTION, "heat released so far (J)"),
+            OutputId::InjectorFlow => q(FLOWS, "injector flow (mdot_inj, kg/s)"),
+            OutputId::BreatheInFlow => q(FLOWS, "breathe-in flow (mdot_1, kg/s)"),
+            OutputId::CombustionValveFlow => q(COMBUSTION_VALVE, "flow (mdot_2, kg/s)"),
+            OutputId::ExhaustValveFlow => q(EXHAUST_VALVE, "flow (mdot_3, kg/s)"),
+            OutputId::PumpInletFlow => q(PUMP_CHAMBER, "inlet flow (mdot_4, kg/s)"),
+            OutputId::PumpOutletFlow => q(PUMP_CHAMBER, "outlet flow (mdot_5, kg/s)"),
+            OutputId::ReservoirPressure => q(RESERVOIR, "air pressure (P_r, Pa)"),
+            OutputId::ReservoirTemperature => q(RESERVOIR, "air temperature (T_r, K)"),
+            OutputId::LoadFlow => q(RESERVOIR, "flow to the loads (kg/s)"),
+            OutputId::DemandFlow => q(RESERVOIR, "flow the profile loads demand (kg/s)"),
         }
     }
 

@@ -228,17 +228,21 @@ impl Plant {
         self.started = std::time::Instant::now();
     }
 
-    /// One integrator step, within the budget.
-    fn take_step(&mut self, stop_s: f64) -> Result<(), PlantError> {
+    /// One integrator step, within the budget. `keep_s` is the time the caller will read the
+    /// state at next (see [`Self::catch_missed_stop`]).
+    fn take_step(&mut self, stop_s: f64, keep_s: f64) -> Result<(), PlantError> {
         if stop_s.is_finite() {
             self.solver
                 .set_stop_time(stop_s)
-                .map_err(PlantError::Solver)?;
+                .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
         }
-        let outcome = self.solver.step(&self.engine).map_err(PlantError::Solver)?;
+        let outcome = self
+            .solver
+            .step(&self.engine)
+            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
         self.step_reported = false;
         self.event_pending = outcome == StepOutcome::Event;
-        self.check_stops()?;
+        self.check_stops(keep_s)?;
         let steps = self.solver.stats().steps;
         if steps > self.budget.max_steps {
             return Err(PlantError::Budget {
@@ -270,13 +274,13 @@ impl Plant {
     /// After a step: a free part beyond a stop at the step's end, or (when a free part is
     /// near a stop, where the step may carry it past and back) at one of
     /// [`Self::STOP_PROBES`] points inside the step, is caught there.
-    fn check_stops(&mut self) -> Result<(), PlantError> {
+    fn check_stops(&mut self, keep_s: f64) -> Result<(), PlantError> {
         let (t0, t1) = (self.solver.last_step_start(), self.solver.t());
         let mut near = self.engine.near_a_stop(self.solver.y(), 0.05);
         if !near {
             self.solver
                 .interpolate(t0, &mut self.scratch)
-                .map_err(PlantError::Solver)?;
+                .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
             near = self.engine.near_a_stop(&self.scratch, 0.05);
         }
         if near {
@@ -285,15 +289,15 @@ impl Plant {
                 let t = t0 + (t1 - t0) * f64::from(k) / f64::from(Self::STOP_PROBES);
                 self.solver
                     .interpolate(t, &mut self.scratch)
-                    .map_err(PlantError::Solver)?;
+                    .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
                 if let Some(over) = self.engine.stop_overshoot(&self.scratch) {
-                    return self.catch_missed_stop(over, (a, t));
+                    return self.catch_missed_stop(over, (a, t), keep_s);
                 }
                 a = t;
             }
         }
         if let Some(over) = self.engine.stop_overshoot(self.solver.y()) {
-            self.catch_missed_stop(over, (t0, t1))?;
+            self.catch_missed_stop(over, (t0, t1), keep_s)?;
         }
         Ok(())
     }
@@ -302,10 +306,16 @@ impl Plant {
     /// [`crate::engine::Overshoot`]): locate where it reached the stop by bisection on the
     /// dense output, roll the integrator back there, report the step end there and settle
     /// with that stop's crossing, so that a stop holds in every mode.
+    ///
+    /// If it reached the stop after `keep_s` (the time the plant is being advanced to, inside
+    /// this step), the restart there would drop the dense output the plant still reads at
+    /// `keep_s`: the integration is rolled back to `keep_s` instead (the part has not reached
+    /// its stop yet), and the next step meets the stop again.
     fn catch_missed_stop(
         &mut self,
         over: crate::engine::Overshoot,
         (mut a, mut b): (f64, f64),
+        keep_s: f64,
     ) -> Result<(), PlantError> {
         let past = |x: f64| {
             if over.upper {
@@ -317,7 +327,7 @@ impl Plant {
 
         self.solver
             .interpolate(a, &mut self.scratch)
-            .map_err(PlantError::Solver)?;
+            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
         if past(self.scratch[over.state]) {
             b = a;
         }
@@ -328,29 +338,36 @@ impl Plant {
             }
             self.solver
                 .interpolate(mid, &mut self.scratch)
-                .map_err(PlantError::Solver)?;
+                .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
             if past(self.scratch[over.state]) {
                 b = mid;
             } else {
                 a = mid;
             }
         }
+        let reached = b <= keep_s;
+        let b = b.min(keep_s);
         self.scan_check_valves(b)?;
         self.solver
             .interpolate(b, &mut self.y)
-            .map_err(PlantError::Solver)?;
+            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
         let evaluation = self
             .engine
             .evaluate(&self.y)
-            .map_err(|e| PlantError::non_physical(b, e))?;
+            .map_err(|e| PlantError::non_physical(&self.engine, b, e))?;
         self.events.push(PlantEvent::StepEnd { t_s: b, evaluation });
         self.solver
             .reset(&self.engine, b, &self.y)
-            .map_err(PlantError::Solver)?;
+            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
+        if !reached {
+            self.step_reported = true;
+            self.event_pending = false;
+            return Ok(());
+        }
         self.settle(b, &[over.event])?;
         self.solver
             .reset(&self.engine, b, &self.y)
-            .map_err(PlantError::Solver)?;
+            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
         self.step_reported = true;
         self.event_pending = false;
         self.stop_catches += 1;
@@ -389,17 +406,17 @@ impl Plant {
             } else {
                 self.horizon_s
             };
-            self.take_step(stop)?;
+            self.take_step(stop, t_s)?;
         }
         self.scan_check_valves(t_s)?;
         self.t_s = t_s;
         self.solver
             .interpolate(t_s, &mut self.y)
-            .map_err(PlantError::Solver)?;
+            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
         self.ev = self
             .engine
             .evaluate(&self.y)
-            .map_err(|e| PlantError::non_physical(t_s, e))?;
+            .map_err(|e| PlantError::non_physical(&self.engine, t_s, e))?;
         Ok(())
     }
 
@@ -421,7 +438,7 @@ impl Plant {
             } else {
                 self.horizon_s
             };
-            self.take_step(stop)?;
+            self.take_step(stop, t_max_s.min(self.horizon_s))?;
         }
         let t = self.solver.t().min(t_max_s);
         self.advance_to(t)?;
@@ -436,7 +453,7 @@ impl Plant {
         let evaluation = self
             .engine
             .evaluate(self.solver.y())
-            .map_err(|e| PlantError::non_physical(t, e))?;
+            .map_err(|e| PlantError::non_physical(&self.engine, t, e))?;
         self.events.push(PlantEvent::StepEnd { t_s: t, evaluation });
         self.step_reported = true;
         if self.event_pending {
@@ -451,7 +468,7 @@ impl Plant {
             settled?;
             self.solver
                 .reset(&self.engine, t, &self.y)
-                .map_err(PlantError::Solver)?;
+                .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
         }
         Ok(())
     }
@@ -462,7 +479,7 @@ impl Plant {
         let transitions = self
             .engine
             .settle_after_events(&mut self.y, fired)
-            .map_err(|e| PlantError::non_physical(t, e))?;
+            .map_err(|e| PlantError::non_physical(&self.engine, t, e))?;
         self.events
             .extend(transitions.iter().map(|tr| PlantEvent::transition(t, tr)));
         Ok(())
@@ -478,11 +495,11 @@ impl Plant {
             plant
                 .solver
                 .interpolate(t, &mut plant.scratch)
-                .map_err(PlantError::Solver)?;
+                .map_err(|e| PlantError::solver(&plant.engine, t, e))?;
             let ev = plant
                 .engine
                 .evaluate(&plant.scratch)
-                .map_err(|e| PlantError::non_physical(t, e))?;
+                .map_err(|e| PlantError::non_physical(&plant.engine, t, e))?;
             Ok(CheckValve::ALL.map(|v| v.is_open(&ev)))
         };
         let end = open_at(self, to_s)?;
@@ -562,14 +579,14 @@ impl Plant {
         self.settle(t, &[])?;
         self.solver
             .reset(&self.engine, t, &self.y)
-            .map_err(PlantError::Solver)?;
+            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
         self.command_restarts += 1;
         self.step_reported = true;
         self.event_pending = false;
         self.ev = self
             .engine
             .evaluate(&self.y)
-            .map_err(|e| PlantError::non_physical(t, e))?;
+            .map_err(|e| PlantError::non_physical(&self.engine, t, e))?;
         self.scan_open = CheckValve::ALL.map(|v| v.is_open(&self.ev));
         self.scan_t_s = t;
         Ok(())
@@ -609,7 +626,7 @@ impl Plant {
     pub fn outputs(&self, out: &mut Vec<f64>) -> Result<(), PlantError> {
         self.engine
             .outputs(&self.y, out)
-            .map_err(|e| PlantError::non_physical(self.t_s, e))
+            .map_err(|e| PlantError::non_physical(&self.engine, self.t_s, e))
     }
     /// The assembled engine (parameters, layout, modes, output names).
     pub fn engine(&self) -> &Engine {

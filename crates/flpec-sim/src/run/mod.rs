@@ -495,10 +495,15 @@ impl RunLoop<'_, '_, '_> {
     fn output_row(&mut self, t: f64, probe: bool) -> Result<(), Failure> {
         self.plant.outputs(&mut self.outputs)?;
         if let Some(i) = self.outputs.iter().position(|v| !v.is_finite()) {
-            let name = self.plant.engine().output_names()[i];
+            let engine = self.plant.engine();
+            let (name, id) = (engine.output_names()[i], engine.output_ids()[i]);
+            let q = id.quantity();
             return Err(Failure::Plant(flpec_model::PlantError::NonPhysical {
                 t_s: t,
-                what: format!("{name} = {} (not finite)", self.outputs[i]),
+                what: format!(
+                    "{q} became non-finite; {} is governed by {} (output {name} = {})",
+                    q.component.name, q.component.sections, self.outputs[i]
+                ),
             }));
         }
         self.row.clear();

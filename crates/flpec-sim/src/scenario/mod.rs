@@ -60,6 +60,44 @@ pub const BUILT_IN: [(&str, &str); 7] = [
     ),
 ];
 
+/// A scenario's text and where it came from: the one place that decides whether a source
+/// names a built-in scenario or a file (the CLI, the studies and the Python package all read
+/// through it).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ScenarioText {
+    /// `built-in scenario NAME`, or the path (for messages).
+    pub origin: String,
+    /// The TOML text.
+    pub text: String,
+}
+
+impl ScenarioText {
+    /// The built-in scenario named `source`, unless a regular *file* of that name exists;
+    /// otherwise the file at `source`. A folder never hides a built-in: `flpec run
+    /// closed-loop` writes `out/closed-loop/`, and a folder `closed-loop/` in the working
+    /// directory (an `--out closed-loop`, say) must not turn the next `flpec run closed-loop`
+    /// into "cannot read scenario file closed-loop: Is a directory". A path (anything with a
+    /// separator or ending in `.toml`) is never a built-in name, so `./closed-loop` reads the
+    /// file.
+    pub fn read(source: &str) -> Result<ScenarioText, ScenarioError> {
+        match BUILT_IN.iter().find(|(n, _)| *n == source) {
+            Some((name, text)) if !Path::new(source).is_file() => Ok(ScenarioText {
+                origin: format!("built-in scenario {name}"),
+                text: text.to_string(),
+            }),
+            _ => std::fs::read_to_string(source)
+                .map(|text| ScenarioText {
+                    origin: source.to_string(),
+                    text,
+                })
+                .map_err(|e| ScenarioError::Read {
+                    path: source.to_string(),
+                    reason: e.to_string(),
+                }),
+        }
+    }
+}
+
 /// A whole scenario file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -139,20 +177,10 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// Load a scenario by built-in name or path, apply `--set` overrides in order, validate.
+    /// Load a scenario by built-in name or path ([`ScenarioText::read`]), apply `--set`
+    /// overrides in order, validate.
     pub fn load(source: &str, sets: &[String]) -> Result<Scenario, ScenarioError> {
-        let (origin, text) = match BUILT_IN.iter().find(|(n, _)| *n == source) {
-            Some((name, text)) if !Path::new(source).exists() => {
-                (format!("built-in scenario {name}"), text.to_string())
-            }
-            _ => {
-                let text = std::fs::read_to_string(source).map_err(|e| ScenarioError::Read {
-                    path: source.to_string(),
-                    reason: e.to_string(),
-                })?;
-                (source.to_string(), text)
-            }
-        };
+        let ScenarioText { origin, text } = ScenarioText::read(source)?;
         Self::from_toml(&origin, &text, sets)
     }
 
