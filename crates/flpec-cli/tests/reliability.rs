@@ -31,10 +31,13 @@ fn summary(dir: &Path) -> serde_json::Value {
 
 #[test]
 fn a_closed_stdout_ends_quietly_and_a_full_one_is_an_error_naming_stdout() {
+    let d = temp_dir("pipe");
+    let out = d.to_str().unwrap();
     for args in [
         &["list"][..],
         &["params", "closed-loop"],
         &["check", "closed-loop"],
+        &["run", "closed-loop", "--no-plots", "--out", out],
     ] {
         let mut child = Command::new(env!("CARGO_BIN_EXE_flpec"))
             .args(args)
@@ -59,6 +62,11 @@ fn a_closed_stdout_ends_quietly_and_a_full_one_is_an_error_naming_stdout() {
                 stderr(&o)
             );
         }
+        if args[0] == "run" {
+            // Its report comes after the run, long after the pipe closed; the run is whole.
+            assert_eq!(o.status.code(), Some(141), "{}", stderr(&o));
+            assert_eq!(summary(&d)["complete"], true);
+        }
     }
     if Path::new("/dev/full").exists() {
         let full = std::fs::OpenOptions::new()
@@ -73,6 +81,19 @@ fn a_closed_stdout_ends_quietly_and_a_full_one_is_an_error_naming_stdout() {
         no_panic(&o);
         assert_eq!(o.status.code(), Some(1));
         assert!(stderr(&o).contains("stdout"), "{}", stderr(&o));
+        // The same for a run's report.
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let r = Command::new(env!("CARGO_BIN_EXE_flpec"))
+            .args(["run", "injection", "--no-plots", "--out", out])
+            .stdout(full)
+            .output()
+            .unwrap();
+        no_panic(&r);
+        assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
+        assert!(stderr(&r).contains("writing to stdout"), "{}", stderr(&r));
         // stderr full on a usage error: still exit 2, no panic.
         let full = std::fs::OpenOptions::new()
             .write(true)
@@ -646,6 +667,25 @@ fn an_ignored_section_is_reported() {
             .any(|x| x.as_str().unwrap().contains("[schedule] is ignored")),
         "{w:?}"
     );
+    // [faults] where there is no engine to misfire: the chamber alone.
+    let r = flpec(&[
+        "run",
+        "injection",
+        "--out",
+        o.to_str().unwrap(),
+        "--no-plots",
+        "--quiet",
+        "--set",
+        "faults.misfire_sparks=[1]",
+    ]);
+    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    let w = summary(&o)["warnings"].as_array().unwrap().clone();
+    assert!(
+        w.iter()
+            .any(|x| x.as_str().unwrap().contains("[faults] is ignored")),
+        "{w:?}"
+    );
+    assert!(stderr(&r).contains("[faults] is ignored"), "{}", stderr(&r));
 }
 
 // A folder named like a built-in scenario (an earlier run's `--out closed-loop`) does not hide
