@@ -423,4 +423,38 @@ mod tests {
             "{m}"
         );
     }
+
+    #[test]
+    fn a_plant_that_cannot_start_says_why_in_the_same_words() {
+        use crate::plant::Plant;
+        let make = || Engine::new(PlantParams::default(), Configuration::Device).unwrap();
+        let mut engine = make();
+        let l = engine.layout().clone();
+        let mut y = engine.initial_state();
+        y[l.e.unwrap()] = 0.0;
+        let m = Plant::from_state(engine, y, flpec_ode::Options::default())
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            m.starts_with("at t = 0.000000 s the state became non-physical"),
+            "{m}"
+        );
+        assert!(
+            m.contains("the expansion chamber's gas mass (m_e) fell to zero or below"),
+            "{m}"
+        );
+        assert!(m.ends_with("(state me_kg)"), "{m}");
+        let mut engine = make();
+        let mut y = engine.initial_state();
+        y[l.piston.unwrap() + 1] = f64::INFINITY;
+        let m = Plant::from_state(engine, y, flpec_ode::Options::default())
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            m.contains("the liquid piston's volume rate (expansion chamber volume rate V_e', m^3/s) became non-finite; the liquid piston is governed by [piston] (state ve_dot_m3_per_s)"),
+            "{m}"
+        );
+    }
 }

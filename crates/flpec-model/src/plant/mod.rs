@@ -166,18 +166,20 @@ impl Plant {
     ) -> Result<Plant, PlantError> {
         engine.set_inputs(Inputs::default());
         // The initial state is at rest on every stop: settling changes nothing, but a state
-        // that cannot be evaluated is refused here.
-        let start = |cause| {
-            PlantError::Start(OdeError::NonPhysical {
-                t: 0.0,
-                h: 0.0,
-                during: "initial state",
-                cause,
-            })
-        };
-        engine.settle(&mut y).map_err(start)?;
-        let ev = engine.evaluate(&y).map_err(start)?;
-        let solver = Solver::new(&engine, options, 0.0, &y).map_err(PlantError::Start)?;
+        // that cannot be evaluated is refused here, in words, as one reached later would be.
+        engine
+            .settle(&mut y)
+            .map_err(|e| PlantError::non_physical(&engine, 0.0, e))?;
+        let ev = engine
+            .evaluate(&y)
+            .map_err(|e| PlantError::non_physical(&engine, 0.0, e))?;
+        let solver = Solver::new(&engine, options, 0.0, &y).map_err(|e| match e {
+            // A state or derivative the integrator refuses: named as during the run.
+            OdeError::NonFinite { .. } | OdeError::NonPhysical { .. } => {
+                PlantError::solver(&engine, 0.0, e)
+            }
+            e => PlantError::Start(e),
+        })?;
         let n = y.len();
         Ok(Plant {
             scan_open: CheckValve::ALL.map(|v| v.is_open(&ev)),
