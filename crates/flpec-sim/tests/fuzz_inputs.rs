@@ -1,7 +1,8 @@
 //! A bounded fuzz of the inputs a user controls (issue 11): scenario text mutated byte by
 //! byte, and `--set` overrides of every key with hostile values. Loading never panics; what
-//! loads runs (briefly) without panic, and a complete run reports finite balances. Runs in CI
-//! with a fixed seed (proptest's `PROPTEST_CASES` raises the count for a longer session).
+//! loads runs (briefly) without panic, a run that stops never blames the plant's own stepping,
+//! and a complete run reports finite balances. Runs in CI with a fixed seed (proptest's
+//! `PROPTEST_CASES` raises the count for a longer session).
 
 use proptest::prelude::*;
 
@@ -73,6 +74,10 @@ fn exercise(source: &str, sets: &[String]) {
         return;
     };
     if let Ok(summary) = run(&s, &mut []) {
+        // A run that stops says why in words, never as the plant's own fault.
+        if let Some(f) = &summary.failure {
+            assert!(!f.contains("internal error"), "{sets:?}: {f}");
+        }
         if summary.complete {
             assert!(summary.mass_balance.relative.is_finite(), "{sets:?}");
             assert!(summary.energy_balance.relative.is_finite(), "{sets:?}");
