@@ -225,7 +225,7 @@ fn an_interrupted_run_replaces_an_earlier_complete_one_and_says_it_is_incomplete
 }
 
 #[test]
-fn a_disk_that_fills_during_the_trace_is_exit_1_naming_the_file() {
+fn a_disk_that_fills_during_the_trace_or_the_plots_is_exit_1_naming_the_file() {
     // A file-size limit stands in for a full disk: the trace's writes fail with EFBIG (the
     // signal that would kill the process is ignored, as the shell's `trap` passes on).
     let d = temp_dir("fsize");
@@ -254,6 +254,32 @@ fn a_disk_that_fills_during_the_trace_is_exit_1_naming_the_file() {
     // The earlier run's trace is gone: what is there is the new run's part.
     let now = std::fs::read_to_string(d.join("trace.csv")).unwrap();
     assert!(now.len() <= 64 * 1024 && now.lines().count() != rows);
+
+    // During the plots: the injection test's 41 kB trace fits under 100 kB, its 160 kB PNG
+    // does not. The summary said complete before (finding 2); it says why not now.
+    let p = temp_dir("fsize-plots");
+    let o = Command::new("sh")
+        .args([
+            "-c",
+            "trap '' XFSZ; ulimit -f 200 && exec \"$0\" run injection --out \"$1\" --quiet",
+            env!("CARGO_BIN_EXE_flpec"),
+            p.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    no_panic(&o);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("fig5_injection_pc.png"),
+        "{}",
+        stderr(&o)
+    );
+    let s = summary(&p);
+    assert_eq!(s["complete"], false, "{s}");
+    assert!(
+        s["failure"].as_str().unwrap().contains("writing plots"),
+        "{s}"
+    );
 }
 
 // 4. The time reached never passes the end time.
