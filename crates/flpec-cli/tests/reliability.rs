@@ -515,7 +515,11 @@ fn scenario_names_cannot_write_outside_out_and_a_bad_out_is_a_usage_error() {
     let d = temp_dir("paths");
     let file = d.join("a-file");
     std::fs::write(&file, "x").unwrap();
-    for out in [file.clone(), file.join("below")] {
+    for out in [
+        file.clone(),
+        file.join("below"),
+        PathBuf::from("/proc/flpec-cannot-be-here"),
+    ] {
         let r = flpec(&[
             "run",
             "injection",
