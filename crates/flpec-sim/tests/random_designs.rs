@@ -76,6 +76,7 @@ fn random_designs_hold_their_stops_end_in_time_and_close_their_balances() {
         toml::from_str(&Scenario::load("closed-loop", &[]).unwrap().to_toml()).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(150);
     let (mut ran, mut refused, mut complete, mut warned) = (0, 0, 0, 0);
+    let mut failed: Vec<String> = Vec::new();
     while ran < 150 {
         let mut sets: Vec<String> = KEYS
             .iter()
@@ -144,6 +145,8 @@ fn random_designs_hold_their_stops_end_in_time_and_close_their_balances() {
             );
             assert!(e < 1e-5, "{tag}: first-law residual {e:e}");
             assert!(summary.mass_balance.relative < 1e-9, "{tag}");
+        } else {
+            failed.push(format!("{tag}: {:?}", summary.failure));
         }
         if !summary.warnings.is_empty() {
             warned += 1;
@@ -152,7 +155,7 @@ fn random_designs_hold_their_stops_end_in_time_and_close_their_balances() {
     println!("{ran} designs run ({refused} refused at validation): {complete} complete, {warned} with warnings");
     // Every one: the one failure of this seed was the plant's own (a stop met after the
     // sample time being advanced to, see the test below).
-    assert_eq!(complete, ran, "{complete} of {ran} complete");
+    assert_eq!(complete, ran, "{complete} of {ran} complete: {failed:#?}");
 }
 
 #[test]
@@ -207,4 +210,52 @@ fn a_stop_met_just_after_a_sample_time_does_not_end_the_run() {
         assert!(x.xev_max <= s.exhaust_valve.max_lift_m * (1.0 + 1e-6));
         assert!(summary.energy_balance.relative < 1e-5, "{sets:?}");
     }
+}
+
+#[test]
+fn a_part_caught_at_the_start_of_a_long_step_does_not_stall_the_run() {
+    // The combustion valve, released from its upper stop at rest, was found past the stop at
+    // the very start of the next 0.6 ms step (the interpolant there off by more than the
+    // stop's 1e-9 slack): caught, restarted with the same step, caught again, about 2e5
+    // times with time advancing by 1e-12 s, until the step budget stopped the run at
+    // t = 8.7 ms. Design 11 of the random designs at the default rtol 3e-6.
+    let mut sets: Vec<String> = [
+        "supply.pressure_pa=902991.9",
+        "combustion_chamber.volume_m3=7.166633e-06",
+        "injector.cd_area_m2=1.276555e-06",
+        "breathe_in.cd_area_m2=5.750086e-06",
+        "combustion.k_per_s=49974.27",
+        "combustion.a_k=6580.267",
+        "combustion_valve.mass_kg=0.01439951",
+        "combustion_valve.latch_force_n=45.41161",
+        "combustion_valve.latch_decay_m=0.0001685669",
+        "combustion_valve.head_radius_m=0.01871899",
+        "exhaust_valve.mass_kg=0.0178582",
+        "exhaust_valve.spring_n_per_m=4345.108",
+        "exhaust_valve.damping_n_s_per_m=1.614302",
+        "exhaust_valve.solenoid_force_n=51.02969",
+        "exhaust_valve.head_radius_m=0.009597207",
+        "piston.mass_kg=0.387178",
+        "piston.stiffness_n_per_m=11845.45",
+        "piston.damping_ratio=0.1127502",
+        "pump.dead_volume_m3=1.158357e-05",
+        "pump.inlet_cd_area_m2=8.758249e-05",
+        "pump.outlet_cd_area_m2=3.3581e-05",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    sets.push("simulation.t_end_s=0.4".into());
+    sets.push("simulation.max_steps=20000".into());
+    let s = Scenario::load("closed-loop", &sets).unwrap();
+    let mut x = Extremes::default();
+    let summary = run(&s, &mut [&mut x]).unwrap();
+    assert!(summary.complete, "{:?}", summary.failure);
+    assert!(
+        summary.solver.steps < 5_000,
+        "{} steps",
+        summary.solver.steps
+    );
+    assert!(x.xv_max <= s.combustion_valve.max_lift_m * (1.0 + 1e-6));
+    assert!(summary.energy_balance.relative < 1e-5);
 }

@@ -277,6 +277,16 @@ impl Solver {
             .unwrap_or(self.h_next.min(self.opts.max_step_s))
     }
 
+    /// Bound the size the next step will try to at most `h_max` \[s\] (ignored unless
+    /// positive and finite). For a caller that handles a discontinuity the solver did not
+    /// locate itself (a stop found past by the caller after a step): as after a located
+    /// event, the next step should be short enough to resolve what follows it.
+    pub fn bound_next_step(&mut self, h_max: f64) {
+        if h_max > 0.0 && h_max.is_finite() {
+            self.h_next = self.h_next.min(h_max);
+        }
+    }
+
     /// The pending stop time, if any.
     pub fn stop_time(&self) -> Option<f64> {
         self.stop_time
