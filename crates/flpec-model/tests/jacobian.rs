@@ -194,6 +194,23 @@ fn analytic(engine: &Engine, y: &[f64]) -> Vec<f64> {
         jac.iter().all(|v| v.is_finite()),
         "every entry written and finite"
     );
+    // The column-major form the solver uses is the same matrix, entry for entry, on the
+    // columns it writes (the dynamic states'), and leaves the accumulators' columns alone.
+    let mut cm = vec![f64::NAN; n * n];
+    engine
+        .jacobian_column_major(0.0, y, &mut cm)
+        .expect("the engine has a column-major Jacobian")
+        .expect("physical state");
+    for j in 0..n {
+        for i in 0..n {
+            let v = cm[j * n + i];
+            if engine.is_quadrature(j) {
+                assert!(v.is_nan(), "column {j} (a quadrature) written");
+            } else {
+                assert_eq!(v.to_bits(), jac[i * n + j].to_bits(), "entry ({i}, {j})");
+            }
+        }
+    }
     jac
 }
 

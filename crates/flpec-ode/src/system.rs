@@ -158,6 +158,21 @@ pub trait System {
         None
     }
 
+    /// [`System::jacobian`] written column-major (`jac[j * n + i] = df_i/dy_j`), the layout the
+    /// Rosenbrock linear algebra uses, so the solver need not transpose it; only the columns
+    /// of the states that are not quadratures ([`System::is_quadrature`]) need be written (the
+    /// others are zero and are not read). `None` (the default): the solver calls
+    /// [`System::jacobian`] and transposes. A system that gives both must give the same
+    /// matrix.
+    fn jacobian_column_major(
+        &self,
+        _t: f64,
+        _y: &[f64],
+        _jac: &mut [f64],
+    ) -> Option<Result<(), NonPhysical>> {
+        None
+    }
+
     /// Scale of the absolute tolerance of state `i`: the error test uses
     /// `atol_i = Options::atol * absolute_tolerance_scale(i)` [unit of state `i`].
     ///

@@ -28,22 +28,41 @@ impl Engine {
         y: &[f64],
         jac: &mut [f64],
     ) -> Result<bool, NonPhysical> {
+        self.jacobian_into(y, jac, Layout::RowMajor)
+    }
+
+    /// [`Engine::jacobian_row_major`] column-major (`jac[j * n + i] = df_i/dy_j`), the
+    /// dynamic states' columns only (the accumulators' columns are left as they are: the
+    /// solver keeps them zero).
+    pub(super) fn jacobian_columns(&self, y: &[f64], jac: &mut [f64]) -> Result<bool, NonPhysical> {
+        self.jacobian_into(y, jac, Layout::ColumnMajor)
+    }
+
+    fn jacobian_into(
+        &self,
+        y: &[f64],
+        jac: &mut [f64],
+        layout: Layout,
+    ) -> Result<bool, NonPhysical> {
         // A gradient as wide as the dynamic block, and room for its rows and the accumulators'.
         match self.layout.accumulators {
-            0..=4 => self.jacobian_with::<4, { 4 + acc::COUNT }>(y, jac),
-            5..=6 => self.jacobian_with::<6, { 6 + acc::COUNT }>(y, jac),
-            7..=14 => self.jacobian_with::<14, { 14 + acc::COUNT }>(y, jac),
-            15..=24 => self.jacobian_with::<24, { 24 + acc::COUNT + supply_acc::COUNT }>(y, jac),
+            0..=4 => self.jacobian_with::<4, { 4 + acc::COUNT }>(y, jac, layout),
+            5..=6 => self.jacobian_with::<6, { 6 + acc::COUNT }>(y, jac, layout),
+            7..=14 => self.jacobian_with::<14, { 14 + acc::COUNT }>(y, jac, layout),
+            15..=24 => {
+                self.jacobian_with::<24, { 24 + acc::COUNT + supply_acc::COUNT }>(y, jac, layout)
+            }
             _ => Ok(false),
         }
     }
 
-    /// [`Engine::jacobian_row_major`] with a gradient of width `N` (at least the dynamic
+    /// [`Engine::jacobian_into`] with a gradient of width `N` (at least the dynamic
     /// states) and `M >= n` rows.
     fn jacobian_with<const N: usize, const M: usize>(
         &self,
         y: &[f64],
         jac: &mut [f64],
+        layout: Layout,
     ) -> Result<bool, NonPhysical> {
         let n = self.layout.dimension;
         let nd = self.layout.accumulators;
@@ -58,10 +77,28 @@ impl Engine {
         let ev = self.evaluate_on(&x[..nd])?;
         let mut f = [Dual::<N>::default(); M];
         self.rates(&ev, &mut f[..n]);
-        for (row, fi) in jac[..n * n].chunks_exact_mut(n).zip(&f) {
-            row[..nd].copy_from_slice(&fi.gradient[..nd]);
-            row[nd..].fill(0.0);
+        match layout {
+            Layout::RowMajor => {
+                for (row, fi) in jac[..n * n].chunks_exact_mut(n).zip(&f) {
+                    row[..nd].copy_from_slice(&fi.gradient[..nd]);
+                    row[nd..].fill(0.0);
+                }
+            }
+            Layout::ColumnMajor => {
+                for (j, col) in jac[..nd * n].chunks_exact_mut(n).enumerate() {
+                    for (x, fi) in col.iter_mut().zip(&f[..n]) {
+                        *x = fi.gradient[j];
+                    }
+                }
+            }
         }
         Ok(true)
     }
+}
+
+/// How [`Engine::jacobian_with`] writes the matrix.
+#[derive(Clone, Copy)]
+enum Layout {
+    RowMajor,
+    ColumnMajor,
 }

@@ -40,6 +40,19 @@ impl System for Engine {
         }
     }
 
+    fn jacobian_column_major(
+        &self,
+        _t: f64,
+        y: &[f64],
+        jac: &mut [f64],
+    ) -> Option<Result<(), NonPhysical>> {
+        match self.jacobian_columns(y, jac) {
+            Ok(true) => Some(Ok(())),
+            Ok(false) => None,
+            Err(e) => Some(Err(e)),
+        }
+    }
+
     fn event_count(&self) -> usize {
         self.parts.event_count()
     }

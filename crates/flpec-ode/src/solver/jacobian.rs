@@ -21,8 +21,16 @@ impl Solver {
         let n = self.n;
         let t = self.t;
         self.stats.jacobian_evaluations += 1;
-        match sys.jacobian(t, &self.y, &mut self.jac_row_major) {
-            Some(Ok(())) => {
+        let column_major = sys.jacobian_column_major(t, &self.y, &mut self.jac);
+        let given = match column_major {
+            Some(result) => Some(result.map(|()| true)),
+            None => sys
+                .jacobian(t, &self.y, &mut self.jac_row_major)
+                .map(|r| r.map(|()| false)),
+        };
+        match given {
+            Some(Ok(true)) => {}
+            Some(Ok(false)) => {
                 // Transposed, the dynamic columns only.
                 for &j in &self.blocks.dynamic {
                     for (i, x) in self.jac[j * n..(j + 1) * n].iter_mut().enumerate() {
