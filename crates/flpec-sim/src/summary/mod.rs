@@ -12,7 +12,7 @@ use flpec_model::engine::{EnergyBalance, MassBalance};
 /// Integrator statistics of the whole run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct SolverSummary {
-    /// `"rodas4"` or `"dopri5"`.
+    /// `"rodas4"`, `"rodas5"` or `"dopri5"`.
     pub method: String,
     /// Accepted steps.
     pub steps: u64,
