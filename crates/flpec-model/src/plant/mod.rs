@@ -141,6 +141,9 @@ pub struct Plant {
     events: Vec<PlantEvent>,
     fired: Vec<usize>,
     scratch: Vec<f64>,
+    /// The states before the accumulators: all that the stop checks and the check-valve
+    /// scan read (an evaluation reads no accumulator), so only these are interpolated there.
+    dynamic_states: usize,
 }
 
 impl Plant {
@@ -181,6 +184,7 @@ impl Plant {
             e => PlantError::Start(e),
         })?;
         let n = y.len();
+        let dynamic_states = engine.layout().accumulators;
         Ok(Plant {
             scan_open: CheckValve::ALL.map(|v| v.is_open(&ev)),
             scan_t_s: 0.0,
@@ -204,6 +208,7 @@ impl Plant {
             events: Vec::with_capacity(64),
             fired: Vec::new(),
             scratch: vec![0.0; n],
+            dynamic_states,
         })
     }
 
@@ -281,7 +286,7 @@ impl Plant {
         let mut near = self.engine.near_a_stop(self.solver.y(), 0.05);
         if !near {
             self.solver
-                .interpolate(t0, &mut self.scratch)
+                .interpolate_leading(t0, &mut self.scratch[..self.dynamic_states])
                 .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
             near = self.engine.near_a_stop(&self.scratch, 0.05);
         }
@@ -290,7 +295,7 @@ impl Plant {
             for k in 1..Self::STOP_PROBES {
                 let t = t0 + (t1 - t0) * f64::from(k) / f64::from(Self::STOP_PROBES);
                 self.solver
-                    .interpolate(t, &mut self.scratch)
+                    .interpolate_leading(t, &mut self.scratch[..self.dynamic_states])
                     .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
                 if let Some(over) = self.engine.stop_overshoot(&self.scratch) {
                     return self.catch_missed_stop(over, (a, t), keep_s);
@@ -329,7 +334,7 @@ impl Plant {
         };
 
         self.solver
-            .interpolate(a, &mut self.scratch)
+            .interpolate_leading(a, &mut self.scratch[..self.dynamic_states])
             .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
         if past(self.scratch[over.state]) {
             b = a;
@@ -340,7 +345,7 @@ impl Plant {
                 break;
             }
             self.solver
-                .interpolate(mid, &mut self.scratch)
+                .interpolate_leading(mid, &mut self.scratch[..self.dynamic_states])
                 .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
             if past(self.scratch[over.state]) {
                 b = mid;
@@ -513,7 +518,7 @@ impl Plant {
         let open_at = |plant: &mut Plant, t: f64| -> Result<[bool; 3], PlantError> {
             plant
                 .solver
-                .interpolate(t, &mut plant.scratch)
+                .interpolate_leading(t, &mut plant.scratch[..plant.dynamic_states])
                 .map_err(|e| PlantError::solver(&plant.engine, t, e))?;
             let ev = plant
                 .engine

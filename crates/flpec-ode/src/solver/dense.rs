@@ -171,9 +171,11 @@ impl DenseOutput {
     /// The extension at `t` into `out` (extrapolated outside `[t0, t0 + h]`).
     pub(super) fn eval(&self, t: f64, out: &mut [f64]) {
         let n = self.n;
+        // The first `out.len()` components (all of them, or a leading part).
+        let m = out.len();
         let c = &self.coefficients;
         match self.kind {
-            Kind::Constant => out.copy_from_slice(&c[..n]),
+            Kind::Constant => out.copy_from_slice(&c[..m]),
             Kind::Dopri => {
                 // Hairer, Norsett & Wanner I, II.6:
                 // y(t0 + s h) = r1 + s (r2 + (1-s) (r3 + s (r4 + (1-s) r5))).
@@ -183,7 +185,7 @@ impl DenseOutput {
                 let (r2, rest) = rest.split_at(n);
                 let (r3, rest) = rest.split_at(n);
                 let (r4, r5) = rest.split_at(n);
-                for i in 0..n {
+                for i in 0..m {
                     out[i] = r1[i] + s * (r2[i] + s1 * (r3[i] + s * (r4[i] + s1 * r5[i])));
                 }
             }
@@ -195,7 +197,7 @@ impl DenseOutput {
                 let (y1, rest) = rest.split_at(n);
                 let (q1, rest) = rest.split_at(n);
                 let q2 = &rest[..n];
-                for i in 0..n {
+                for i in 0..m {
                     out[i] = y0[i] * s1 + s * (y1[i] + s1 * (q1[i] + s * q2[i]));
                 }
             }
@@ -208,7 +210,7 @@ impl DenseOutput {
                 let (y1, rest) = rest.split_at(n);
                 let (q1, rest) = rest.split_at(n);
                 let (q2, q3) = rest.split_at(n);
-                for i in 0..n {
+                for i in 0..m {
                     out[i] = y0[i] * s1 + s * (y1[i] + s1 * (q1[i] + s * (q2[i] + s * q3[i])));
                 }
             }

@@ -354,6 +354,33 @@ impl Solver {
         Ok(())
     }
 
+    /// [`Solver::interpolate`] of the leading `out.len()` states only (`out.len() <= n`): the
+    /// same values, for a caller that needs only some (the dynamic states before the
+    /// quadratures, say), at that part of the cost.
+    pub fn interpolate_leading(&self, t: f64, out: &mut [f64]) -> Result<(), OdeError> {
+        if out.len() > self.n {
+            return Err(OdeError::DimensionMismatch {
+                what: "interpolate output",
+                expected: self.n,
+                got: out.len(),
+                t,
+            });
+        }
+        if !(t >= self.t_prev && t <= self.t) {
+            return Err(OdeError::OutsideLastStep {
+                t,
+                from: self.t_prev,
+                to: self.t,
+            });
+        }
+        if t == self.t {
+            out.copy_from_slice(&self.y[..out.len()]);
+        } else {
+            self.dense.eval(t, out);
+        }
+        Ok(())
+    }
+
     /// Restart at `(t, y)`, for a jump of the state at an event or a roll-back to an instant
     /// inside the last step.
     ///
