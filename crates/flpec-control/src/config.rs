@@ -217,6 +217,44 @@ impl Check {
     }
 }
 
+/// The injection-duration bounds both controllers share: `injection_min_s` in
+/// `[sample_period_s, 1]`, `injection_max_s` in `[injection_min_s, 1]`, `initial_injection_s`
+/// between them \[s\].
+pub(crate) fn check_injection_bounds(
+    sample_period_s: f64,
+    injection_min_s: f64,
+    injection_max_s: f64,
+    initial_injection_s: f64,
+) -> Result<(), ConfigError> {
+    closed(
+        "injection_min_s",
+        injection_min_s,
+        sample_period_s,
+        1.0,
+        "s",
+        "min is sample_period_s",
+    )
+    .run()?;
+    closed(
+        "injection_max_s",
+        injection_max_s,
+        injection_min_s,
+        1.0,
+        "s",
+        "min is injection_min_s",
+    )
+    .run()?;
+    closed(
+        "initial_injection_s",
+        initial_injection_s,
+        injection_min_s,
+        injection_max_s,
+        "s",
+        "range is injection_min_s..injection_max_s",
+    )
+    .run()
+}
+
 /// A check of a closed range `[min, max]`.
 pub(crate) fn closed(
     field: &'static str,
@@ -269,33 +307,12 @@ impl Config {
             bound_from: "min is atmosphere_pressure_pa",
         }
         .run()?;
-        closed(
-            "injection_min_s",
-            self.injection_min_s,
+        check_injection_bounds(
             self.sample_period_s,
-            1.0,
-            "s",
-            "min is sample_period_s",
-        )
-        .run()?;
-        closed(
-            "injection_max_s",
-            self.injection_max_s,
             self.injection_min_s,
-            1.0,
-            "s",
-            "min is injection_min_s",
-        )
-        .run()?;
-        closed(
-            "initial_injection_s",
+            self.injection_max_s,
             self.initial_injection_s,
-            self.injection_min_s,
-            self.injection_max_s,
-            "s",
-            "range is injection_min_s..injection_max_s",
-        )
-        .run()?;
+        )?;
         closed(
             "small_gain_s_per_pa",
             self.small_gain_s_per_pa,

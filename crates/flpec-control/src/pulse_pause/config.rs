@@ -1,7 +1,7 @@
 //! The pulse-pause controller's settings: one plain struct, every field with its unit, default,
 //! meaning and range, validated once by [`PulsePauseConfig::validate`].
 
-use crate::config::{closed, Check, ConfigError};
+use crate::config::{check_injection_bounds, closed, Check, ConfigError};
 
 /// The settings of the [`PulsePauseController`](crate::PulsePauseController). All pressures are
 /// absolute, in pascals; all times in seconds.
@@ -170,33 +170,12 @@ impl PulsePauseConfig {
             "min is sample_period_s",
         )
         .run()?;
-        closed(
-            "injection_min_s",
-            self.injection_min_s,
+        check_injection_bounds(
             dt,
-            1.0,
-            "s",
-            "min is sample_period_s",
-        )
-        .run()?;
-        closed(
-            "injection_max_s",
-            self.injection_max_s,
             self.injection_min_s,
-            1.0,
-            "s",
-            "min is injection_min_s",
-        )
-        .run()?;
-        closed(
-            "initial_injection_s",
+            self.injection_max_s,
             self.initial_injection_s,
-            self.injection_min_s,
-            self.injection_max_s,
-            "s",
-            "range is injection_min_s..injection_max_s",
-        )
-        .run()?;
+        )?;
         closed(
             "pumping_margin_pa",
             self.pumping_margin_pa,
