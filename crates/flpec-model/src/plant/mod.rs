@@ -376,13 +376,12 @@ impl Plant {
         self.solver
             .reset(&self.engine, b, &self.y)
             .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
-        // As after a located event (see `flpec_ode::Solver::step`), the next step at most ten
-        // times the part of the step before the stop: a part caught at the very start of a
-        // long step (its interpolant there off by more than the stop's slack) is then looked
-        // at over a step short enough to resolve it, instead of being caught there again and
-        // again without time advancing.
+        // Bounded as after a located event: a part caught at the very start of a long step
+        // (its interpolant there off by more than the stop's slack) is then looked at over a
+        // step short enough to resolve it, instead of being caught there again and again
+        // without time advancing.
         self.solver
-            .bound_next_step((10.0 * (b - step_start)).max(1e-3 * (step_end - step_start)));
+            .bound_next_step_after(b - step_start, step_end - step_start);
         self.step_reported = true;
         self.event_pending = false;
         self.stop_catches += 1;

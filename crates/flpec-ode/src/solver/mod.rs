@@ -126,6 +126,14 @@ pub struct Solver {
     stats: Stats,
 }
 
+/// The largest next step after a discontinuity `before` \[s\] into a step of size `h`: ten
+/// times `before`, at least a thousandth of `h`. The event functions' time scale is then known
+/// to be at most `before`: a step much longer would resolve the next crossing only to the
+/// round-off of a long interpolant (and could jump over a whole bounce of a Zeno cascade).
+fn next_step_bound(before: f64, h: f64) -> f64 {
+    (10.0 * before).max(1e-3 * h)
+}
+
 /// Check the initial time and state; the absolute tolerance of each state and its scale.
 fn initial_tolerances<S: System + ?Sized>(
     sys: &S,
@@ -277,11 +285,12 @@ impl Solver {
             .unwrap_or(self.h_next.min(self.opts.max_step_s))
     }
 
-    /// Bound the size the next step will try to at most `h_max` \[s\] (ignored unless
-    /// positive and finite). For a caller that handles a discontinuity the solver did not
-    /// locate itself (a stop found past by the caller after a step): as after a located
-    /// event, the next step should be short enough to resolve what follows it.
-    pub fn bound_next_step(&mut self, h_max: f64) {
+    /// Bound the next step as after a located event (see [`next_step_bound`]) for a
+    /// discontinuity the caller found itself at `before_s` \[s\] into a step of `step_s`
+    /// \[s\] (a stop found past after the step): the next step is then short enough to
+    /// resolve what follows it. Ignored unless the bound is positive and finite.
+    pub fn bound_next_step_after(&mut self, before_s: f64, step_s: f64) {
+        let h_max = next_step_bound(before_s, step_s);
         if h_max > 0.0 && h_max.is_finite() {
             self.h_next = self.h_next.min(h_max);
         }
@@ -339,19 +348,7 @@ impl Solver {
                 t,
             });
         }
-        if !(t >= self.t_prev && t <= self.t) {
-            return Err(OdeError::OutsideLastStep {
-                t,
-                from: self.t_prev,
-                to: self.t,
-            });
-        }
-        if t == self.t {
-            out.copy_from_slice(&self.y);
-        } else {
-            self.dense.eval(t, out);
-        }
-        Ok(())
+        self.interpolate_leading(t, out)
     }
 
     /// [`Solver::interpolate`] of the leading `out.len()` states only (`out.len() <= n`): the
@@ -599,12 +596,7 @@ impl Solver {
         } else {
             self.dense.eval(te, &mut self.y);
         }
-        // The event functions' time scale is now known to be at most the part of the step
-        // before the event: a step much longer than that would resolve the next crossing only
-        // to the round-off of a long interpolant (and could jump over a whole bounce of a Zeno
-        // cascade). Bound the next step to ten times it.
-        let before = te - self.t_prev;
-        self.h_next = self.h_next.min((10.0 * before).max(1e-3 * h));
+        self.h_next = self.h_next.min(next_step_bound(te - self.t_prev, h));
         self.t = te;
         self.needs_restart = true;
         self.stats.events += self.events.located().len() as u64;
