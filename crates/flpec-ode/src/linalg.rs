@@ -280,8 +280,48 @@ fn solve_sized<const N: usize>(
     inv_diag: &[f64],
     b: &mut [f64],
 ) {
-    solve_in(N, lower, upper, piv, inv_diag, b)
+    let (lower, upper) = (&lower[..N * N], &upper[..N * N]);
+    let (piv, inv_diag, b) = (&piv[..N], &inv_diag[..N], &mut b[..N]);
+    for (k, &p) in piv.iter().enumerate() {
+        b.swap(k, p);
+    }
+    // The operations of [`solve_in`], in its order, on a copy of `b` that stays in registers:
+    // each column's step is written out (`k` a literal, a step past `N` compiled away), so
+    // no entry is read back from memory it was just stored to. The substitutions are chains
+    // (each step needs the one before), and with `b` in memory every link waited on a store
+    // being forwarded to a load.
+    let mut v = [0.0; MAX_UNROLLED];
+    v[..N].copy_from_slice(b);
+    macro_rules! forward {
+        ($($k:literal)*) => {$(
+            if $k < N {
+                let x = v[$k];
+                let col = &lower[$k * N..($k + 1) * N];
+                for i in 0..N {
+                    v[i] -= x * col[i];
+                }
+            }
+        )*};
+    }
+    macro_rules! back {
+        ($($k:literal)*) => {$(
+            if $k < N {
+                let x = v[$k] * inv_diag[$k];
+                v[$k] = x;
+                let col = &upper[$k * N..($k + 1) * N];
+                for i in 0..N {
+                    v[i] -= x * col[i];
+                }
+            }
+        )*};
+    }
+    forward!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15);
+    back!(15 14 13 12 11 10 9 8 7 6 5 4 3 2 1 0);
+    b.copy_from_slice(&v[..N]);
 }
+
+/// The largest size [`solve_sized`] is written out for (the sizes [`Lu::solve`] dispatches).
+const MAX_UNROLLED: usize = 16;
 
 /// Forward and back substitution with the padded factors of [`split_factors`]; `b` becomes
 /// `x`.
@@ -372,5 +412,35 @@ mod random_tests {
         for (x, e) in b.iter().zip(&x_true) {
             assert!((x - e).abs() < 1e-10, "{x} vs {e}");
         }
+    }
+
+    #[test]
+    fn every_written_out_size_solves_bitwise_as_the_loop_form() {
+        // `solve_sized` (each column step written out, `b` in registers) against the loop
+        // form `solve_in` on the same factors, for every size it is written for.
+        let mut seed = 987u64;
+        let mut rand = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let mut pivoted = 0;
+        for n in 1..=MAX_UNROLLED {
+            let minus_a: Vec<f64> = (0..n * n).map(|_| rand()).collect();
+            let mut lu = Lu::new(n);
+            lu.set_shifted_negative(0.0, &minus_a);
+            lu.factor().expect("nonsingular");
+            pivoted += usize::from(lu.piv.iter().enumerate().any(|(k, &p)| p != k));
+            let b: Vec<f64> = (0..n).map(|_| rand() * 1e3).collect();
+            let mut fast = b.clone();
+            lu.solve(&mut fast);
+            let mut slow = b.clone();
+            solve_in(n, &lu.lower, &lu.upper, &lu.piv, &lu.inv_diag, &mut slow);
+            for (i, (f, s)) in fast.iter().zip(&slow).enumerate() {
+                assert_eq!(f.to_bits(), s.to_bits(), "n = {n}, entry {i}: {f} vs {s}");
+            }
+        }
+        assert!(pivoted >= MAX_UNROLLED - 2, "only {pivoted} sizes pivoted");
     }
 }
