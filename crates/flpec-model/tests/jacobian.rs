@@ -211,6 +211,25 @@ fn analytic(engine: &Engine, y: &[f64]) -> Vec<f64> {
             }
         }
     }
+    // The step end's one evaluation gives bitwise what the right-hand side and the event
+    // functions give apart.
+    let m = engine.event_count();
+    let (mut f, mut g) = (vec![f64::NAN; n], vec![f64::NAN; m]);
+    engine.derivatives(0.0, y, &mut f).expect("physical state");
+    engine.events(0.0, y, &mut g);
+    let (mut f2, mut g2) = (vec![f64::NAN; n], vec![f64::NAN; m]);
+    engine
+        .derivatives_and_events(0.0, y, &mut f2, &mut g2)
+        .expect("physical state");
+    for (what, a, b) in [("dy/dt", &f, &f2), ("g", &g, &g2)] {
+        for (i, (x, z)) in a.iter().zip(b).enumerate() {
+            assert_eq!(
+                x.to_bits(),
+                z.to_bits(),
+                "{what}[{i}]: {x} apart, {z} together"
+            );
+        }
+    }
     jac
 }
 

@@ -17,14 +17,17 @@ pub enum Method {
     /// Rodas4 (Hairer & Wanner II, VI.4, the coefficients of `rodas.f`): a stiffly accurate,
     /// L-stable linearly implicit Rosenbrock method of order 4 with an embedded order-3 error
     /// estimate and 3rd-order dense output. Six stages, one Jacobian and one LU factorisation of
-    /// `I/(h gamma) - J` per step. The step is bounded by accuracy only.
+    /// `I/(h gamma) - J` per step; five right-hand sides per attempt, and one at the end of
+    /// an accepted step (with the event functions, [`crate::System::derivatives_and_events`]),
+    /// which the next step's first stage uses. The step is bounded by accuracy only.
     Rodas4,
     /// Rodas5 (G. A. Di Marzo's RODAS5(4), Geneva 1993, with the coefficients of
     /// OrdinaryDiffEq.jl's `Rodas5Tableau` and G. Steinebach's 4th-order dense output from the
     /// same place, OrdinaryDiffEq.jl pull request 1607; see the crate's `tableau` module): a
     /// stiffly accurate, L-stable linearly implicit Rosenbrock method of order 5 with an
-    /// embedded order-4 error estimate and 4th-order dense output. Eight stages (eight
-    /// right-hand sides per attempt against Rodas4's six), one Jacobian and one LU
+    /// embedded order-4 error estimate and 4th-order dense output. Eight stages (seven
+    /// right-hand sides per attempt against Rodas4's five, and one at the end of an accepted
+    /// step), one Jacobian and one LU
     /// factorisation of `I/(h gamma) - J` per step; step-size control as Rodas4's (`rodas.f`
     /// with Gustafsson's predictive correction) with the exponent 1/5.
     ///

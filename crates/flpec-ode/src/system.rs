@@ -69,6 +69,22 @@ pub trait System {
     /// Write `g_i(t, y)` for every event function into `g` (length [`System::event_count`]).
     fn events(&self, _t: f64, _y: &[f64], _g: &mut [f64]) {}
 
+    /// [`System::derivatives`] and [`System::events`] at one point, as the solver needs them
+    /// at the end of each accepted Rosenbrock step. The default calls the two in turn; a
+    /// system whose event functions read quantities its right-hand side computes overrides
+    /// it to compute them once. It must write exactly what the two would.
+    fn derivatives_and_events(
+        &self,
+        t: f64,
+        y: &[f64],
+        dydt: &mut [f64],
+        g: &mut [f64],
+    ) -> Result<(), NonPhysical> {
+        self.derivatives(t, y, dydt)?;
+        self.events(t, y, g);
+        Ok(())
+    }
+
     /// Optional analytic Jacobian `df/dy`, row-major (`jac[i * n + j] = df_i/dy_j`).
     /// Return `None` (the default) to let the stiff method use finite differences.
     ///

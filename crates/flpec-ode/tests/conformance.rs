@@ -609,7 +609,8 @@ fn statistics_snapshot() {
         Stats {
             steps: 95,
             rejected_steps: 3,
-            rhs_evaluations: 590,
+            // 2 at the start, 5 per attempt, 1 at the end of each accepted step.
+            rhs_evaluations: 587,
             jacobian_evaluations: 95,
             lu_factorisations: 98,
             events: 0,

@@ -322,7 +322,7 @@ fn quadratures_of_a_non_autonomous_problem() {
 #[test]
 fn quadratures_of_the_stiff_hybrid_chain() {
     for method in [Method::Rodas4, Method::Rodas5] {
-        let stages = if method == Method::Rodas5 { 8 } else { 6 };
+        let stages = if method == Method::Rodas5 { 7 } else { 5 };
         // 25 dynamic states and 6 appended quadratures, eigenvalues up to ~1e5 1/s. This problem
         // amplifies round-off: a relative perturbation of 1e-15 of the initial state changes the
         // step sequence (rejections) and the state at t = 0.02 by ~5e-6. So the two runs agree
@@ -343,13 +343,15 @@ fn quadratures_of_the_stiff_hybrid_chain() {
             "{y_full:?} vs {y_fast:?}"
         );
         // `f(t0, y0)` and the starting-step estimate, then per Jacobian one evaluation per
-        // differentiated column, per attempt 6 stages (Rodas4) or 8 (Rodas5).
+        // differentiated column, per attempt 5 stages (Rodas4) or 7 (Rodas5), per accepted
+        // step one at its end.
         for (s, columns) in [(s_full, n), (s_fast, n - nq as u64)] {
             assert_eq!(
                 s.rhs_evaluations,
                 2 + columns * s.jacobian_evaluations
                     + s.jacobian_columns_widened
-                    + stages * s.lu_factorisations,
+                    + stages * s.lu_factorisations
+                    + s.steps,
                 "{s:?}"
             );
         }

@@ -3,7 +3,7 @@
 
 use flpec_ode::{Direction, NonPhysical, System};
 
-use super::Engine;
+use super::{Engine, Evaluation};
 
 impl System for Engine {
     fn dimension(&self) -> usize {
@@ -82,9 +82,29 @@ impl System for Engine {
     fn events(&self, _t: f64, y: &[f64], g: &mut [f64]) {
         // A state outside the domain cannot be evaluated: a part at a stop is then reported as
         // held there (no crossing); a moving part's functions need only its position.
-        let ev = self.evaluate(y).ok();
+        self.event_functions(y, self.evaluate(y).ok().as_ref(), g);
+    }
+
+    fn derivatives_and_events(
+        &self,
+        _t: f64,
+        y: &[f64],
+        dydt: &mut [f64],
+        g: &mut [f64],
+    ) -> Result<(), NonPhysical> {
+        let ev = self.evaluate(y)?;
+        self.rates(&ev, dydt);
+        self.event_functions(y, Some(&ev), g);
+        Ok(())
+    }
+}
+
+impl Engine {
+    /// The event functions at `y`, the forces read from `ev` (`None`: `y` could not be
+    /// evaluated, and a part at a stop is held there).
+    fn event_functions(&self, y: &[f64], ev: Option<&Evaluation>, g: &mut [f64]) {
         for (p, g) in self.parts.iter().zip(g.chunks_exact_mut(2)) {
-            let force = self.net_force(p.part, ev.as_ref());
+            let force = self.net_force(p.part, ev);
             g.copy_from_slice(&p.travel.event_functions(p.contact, y[p.state], force));
         }
     }

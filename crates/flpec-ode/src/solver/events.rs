@@ -138,15 +138,19 @@ impl EventLocator {
         Ok(())
     }
 
-    /// Evaluate `g` at the end `(t_new, y_new)` of an accepted step.
-    pub(super) fn evaluate_end<S: System + ?Sized>(
-        &mut self,
+    /// Where the solver writes `g` at the end `(t_new, y_new)` of an attempt that passed the
+    /// error test ([`super::Solver::evaluate_end_point`]).
+    pub(super) fn end_values_mut(&mut self) -> &mut [f64] {
+        &mut self.g_new
+    }
+
+    /// The end values of an accepted step are finite.
+    pub(super) fn check_end_values<S: System + ?Sized>(
+        &self,
         sys: &S,
         t_new: f64,
-        y_new: &[f64],
         h: f64,
     ) -> Result<(), OdeError> {
-        sys.events(t_new, y_new, &mut self.g_new);
         check_finite(sys, &self.g_new, t_new, h)
     }
 

@@ -23,7 +23,7 @@ use chatter::ChatterGuard;
 use control::{min_step, StepControl};
 use dense::DenseOutput;
 use events::EventLocator;
-use stage::{rhs, Rejection};
+use stage::{first_non_finite, rhs, Rejection};
 
 use crate::linalg::Lu;
 use crate::{Direction, Method, OdeError, Options, RejectionCause, System};
@@ -285,10 +285,11 @@ impl Solver {
             .unwrap_or(self.h_next.min(self.opts.max_step_s))
     }
 
-    /// Bound the next step as after a located event (see [`next_step_bound`]) for a
-    /// discontinuity the caller found itself at `before_s` \[s\] into a step of `step_s`
-    /// \[s\] (a stop found past after the step): the next step is then short enough to
-    /// resolve what follows it. Ignored unless the bound is positive and finite.
+    /// Bound the next step as after a located event (to ten times `before_s`, at least a
+    /// thousandth of `step_s`) for a discontinuity the caller found itself at `before_s`
+    /// \[s\] into a step of `step_s` \[s\] (a stop found past after the step): the next step
+    /// is then short enough to resolve what follows it. Ignored unless the bound is positive
+    /// and finite.
     pub fn bound_next_step_after(&mut self, before_s: f64, step_s: f64) {
         let h_max = next_step_bound(before_s, step_s);
         if h_max > 0.0 && h_max.is_finite() {
@@ -468,7 +469,7 @@ impl Solver {
         self.jac_current = false;
 
         if self.m > 0 {
-            self.events.evaluate_end(sys, t_new, &self.y_new, h)?;
+            self.events.check_end_values(sys, t_new, h)?;
             let span = (self.t, h, t_new);
             if let Some(te) = self.events.find(sys, &self.dense, span, self.stop_time)? {
                 return self.truncate_at_event(sys, h, t_new, te);
@@ -534,8 +535,16 @@ impl Solver {
             }
             let result = match self.opts.method {
                 Method::DormandPrince5 => self.attempt_dopri5(sys, h, t_new),
-                Method::Rodas4 => self.attempt_rodas4(sys, h, t_new)?,
-                Method::Rodas5 => self.attempt_rodas5(sys, h, t_new)?,
+                Method::Rodas4 => self.attempt_rodas4(sys, h)?,
+                Method::Rodas5 => self.attempt_rodas5(sys, h)?,
+            };
+            // An attempt that passed the error test (or any, at a fixed step) is accepted
+            // once its end point can be evaluated.
+            let passed =
+                matches!(result, Ok(err) if err <= 1.0 || self.opts.fixed_step_s.is_some());
+            let result = match result {
+                Ok(err) if passed => self.evaluate_end_point(sys, t_new).map(|()| err),
+                other => other,
             };
             let rejection = match result {
                 Ok(_) if self.opts.fixed_step_s.is_some() => return Ok((h, t_new)),
@@ -579,6 +588,39 @@ impl Solver {
                 });
             }
         }
+    }
+
+    /// The end `(t_new, y_new)` of an attempt that passed the error test: `f_new` (a
+    /// Rosenbrock method; Dormand-Prince has it from its last stage) and the event functions,
+    /// from one evaluation where the system shares them
+    /// ([`System::derivatives_and_events`]). A state there outside the model's domain, or a
+    /// derivative that is not finite, rejects the attempt.
+    fn evaluate_end_point<S: System + ?Sized>(
+        &mut self,
+        sys: &S,
+        t_new: f64,
+    ) -> Result<(), Rejection> {
+        let rosenbrock = !matches!(self.opts.method, Method::DormandPrince5);
+        let (y_new, f_new) = (&self.y_new[..], &mut self.f_new[..]);
+        match (rosenbrock, self.m > 0) {
+            (true, true) => {
+                self.stats.rhs_evaluations += 1;
+                sys.derivatives_and_events(t_new, y_new, f_new, self.events.end_values_mut())
+                    .map_err(Rejection::NonPhysical)?;
+            }
+            (true, false) => {
+                rhs(sys, &mut self.stats, t_new, y_new, f_new).map_err(Rejection::NonPhysical)?
+            }
+            (false, true) => sys.events(t_new, y_new, self.events.end_values_mut()),
+            (false, false) => {}
+        }
+        if self.f_new.iter().any(|v| !v.is_finite()) {
+            return Err(Rejection::NonFinite(first_non_finite(
+                &self.y_new,
+                &self.f_new,
+            )));
+        }
+        Ok(())
     }
 
     /// Truncate the accepted step `[t_prev, t_new]` of size `h` at the located event time

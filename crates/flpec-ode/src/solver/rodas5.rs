@@ -2,39 +2,31 @@
 //! OrdinaryDiffEq.jl's `Rodas5Tableau`, in the transformed form of `rodas.f`).
 
 use super::control::error_norm;
-use super::stage::{
-    add_combination, add_scaled_combination, first_non_finite, rhs, split8, Rejection,
-};
+use super::stage::{add_combination, add_scaled_combination, rhs, split8, Rejection};
 use super::Solver;
 use crate::tableau::rodas5::*;
 use crate::{OdeError, System};
 
 impl Solver {
     /// One Rodas5 attempt of size `h`: the Jacobian if it is not current, the LU of the
-    /// iteration matrix `I/(h gamma) - J`, then the stages. Leaves `y_new`, `f_new` and
+    /// iteration matrix `I/(h gamma) - J`, then the stages. Leaves `y_new` and
     /// `k1..k8` in `self.k`; returns the error norm, or why the attempt is rejected.
     pub(super) fn attempt_rodas5<S: System + ?Sized>(
         &mut self,
         sys: &S,
         h: f64,
-        t_new: f64,
     ) -> Result<Result<f64, Rejection>, OdeError> {
         if let Err(r) = self.factor_iteration_matrix(sys, h, GAMMA)? {
             return Ok(Err(r));
         }
-        Ok(self.rodas5_stages(sys, h, t_new))
+        Ok(self.rodas5_stages(sys, h))
     }
 
     /// The eight stages with the factorised iteration matrix, the solution and the error norm.
     ///
     /// Long, deliberately, as Rodas4's: one block per stage, in the order of the tableau, so
     /// that each line can be checked against it.
-    fn rodas5_stages<S: System + ?Sized>(
-        &mut self,
-        sys: &S,
-        h: f64,
-        t_new: f64,
-    ) -> Result<f64, Rejection> {
+    fn rodas5_stages<S: System + ?Sized>(&mut self, sys: &S, h: f64) -> Result<f64, Rejection> {
         let n = self.n;
         let t = self.t;
         let hg = h * GAMMA;
@@ -131,14 +123,13 @@ impl Solver {
         for ((yn, s), k) in y_new.iter_mut().zip(&*ys).zip(&*k8) {
             *yn = s + k;
         }
-        rhs(sys, st, t_new, y_new, &mut self.f_new).map_err(np)?;
+        // `f(t_new, y_new)` only once the error test has passed
+        // ([`Solver::evaluate_end_point`]): a rejected attempt does not need it.
         let k8 = &*k8;
         let err = error_norm(&self.atol, self.opts.rtol, &self.y, &self.y_new, |i| k8[i]);
-        if !err.is_finite() || self.f_new.iter().any(|v| !v.is_finite()) {
-            return Err(Rejection::NonFinite(first_non_finite(
-                &self.y_new,
-                &self.f_new,
-            )));
+        if !err.is_finite() || self.y_new.iter().any(|v| !v.is_finite()) {
+            let first = self.y_new.iter().position(|v| !v.is_finite());
+            return Err(Rejection::NonFinite(first.unwrap_or(0)));
         }
         Ok(err)
     }

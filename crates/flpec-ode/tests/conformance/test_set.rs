@@ -99,16 +99,22 @@ fn rodas5_reaches_the_tolerance_on_the_test_set_with_either_jacobian() {
                         kind(analytic)
                     ));
                 }
-                // Autonomous: per attempt (one LU each) eight evaluations, plus `f(t0)` and
+                // Autonomous: per attempt (one LU each) seven stage evaluations, per
+                // accepted step one at its end (none here fails there), plus `f(t0)` and
                 // the starting-step estimate; per finite-difference Jacobian one per column
                 // and the widened ones.
                 if analytic {
-                    assert_eq!(st.rhs_evaluations, 2 + 8 * st.lu_factorisations, "{st:?}");
+                    assert_eq!(
+                        st.rhs_evaluations,
+                        2 + 7 * st.lu_factorisations + st.steps,
+                        "{st:?}"
+                    );
                 } else {
                     let n = p.y0.len() as u64;
                     assert_eq!(
                         st.rhs_evaluations,
-                        2 + 8 * st.lu_factorisations
+                        2 + 7 * st.lu_factorisations
+                            + st.steps
                             + n * st.jacobian_evaluations
                             + st.jacobian_columns_widened,
                         "{} {st:?}",
@@ -160,12 +166,17 @@ fn rober_with_finite_differences_is_within_one_and_a_half_digits_of_the_analytic
             s_fd.steps,
             s_an.steps
         );
-        // Per attempt (one LU each) six evaluations, plus `f(t0)` and the starting-step
-        // estimate; per finite-difference Jacobian one per column (3) and the widened ones.
-        assert_eq!(s_an.rhs_evaluations, 2 + 6 * s_an.lu_factorisations);
+        // Per attempt (one LU each) five stage evaluations, per accepted step one at its
+        // end, plus `f(t0)` and the starting-step estimate; per finite-difference Jacobian
+        // one per column (3) and the widened ones.
+        assert_eq!(
+            s_an.rhs_evaluations,
+            2 + 5 * s_an.lu_factorisations + s_an.steps
+        );
         assert_eq!(
             s_fd.rhs_evaluations,
-            2 + 6 * s_fd.lu_factorisations
+            2 + 5 * s_fd.lu_factorisations
+                + s_fd.steps
                 + 3 * s_fd.jacobian_evaluations
                 + s_fd.jacobian_columns_widened,
             "rtol {rtol:e}: {s_fd:?}"
