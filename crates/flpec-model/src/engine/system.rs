@@ -92,14 +92,25 @@ impl System for Engine {
         dydt: &mut [f64],
         g: &mut [f64],
     ) -> Result<(), NonPhysical> {
-        let ev = self.evaluate(y)?;
-        self.rates(&ev, dydt);
-        self.event_functions(y, Some(&ev), g);
-        Ok(())
+        self.end_point(y, dydt, g).map(|_| ())
     }
 }
 
 impl Engine {
+    /// [`System::derivatives_and_events`], returning the evaluation both were computed from
+    /// (the plant keeps it for its report of the step's end).
+    pub(crate) fn end_point(
+        &self,
+        y: &[f64],
+        dydt: &mut [f64],
+        g: &mut [f64],
+    ) -> Result<Evaluation, NonPhysical> {
+        let ev = self.evaluate(y)?;
+        self.rates(&ev, dydt);
+        self.event_functions(y, Some(&ev), g);
+        Ok(ev)
+    }
+
     /// The event functions at `y`, the forces read from `ev` (`None`: `y` could not be
     /// evaluated, and a part at a stop is held there).
     fn event_functions(&self, y: &[f64], ev: Option<&Evaluation>, g: &mut [f64]) {

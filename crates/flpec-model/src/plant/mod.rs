@@ -34,6 +34,7 @@
 
 mod error;
 mod events;
+mod kept;
 
 pub use error::PlantError;
 pub use events::{CheckValve, PlantEvent, TransitionKind};
@@ -42,6 +43,7 @@ use flpec_ode::{Method, OdeError, Options, Solver, Stats, StepOutcome};
 
 use crate::engine::{Balance, Evaluation, Spark};
 use crate::{Configuration, Engine, Inputs, PlantParams};
+use kept::{KeepingEnd, KeptEnd};
 
 /// Check-valve openings and closings are located to this resolution \[s\] (far below the
 /// integrator's steps, about 1e-5 s, and the sensors' 1e-4 s).
@@ -144,6 +146,9 @@ pub struct Plant {
     /// The states before the accumulators: all that the stop checks and the check-valve
     /// scan read (an evaluation reads no accumulator), so only these are interpolated there.
     dynamic_states: usize,
+    /// The solver's evaluation of its last step's end, with the state it is of
+    /// ([`kept`]).
+    kept_end: KeptEnd,
 }
 
 impl Plant {
@@ -209,6 +214,7 @@ impl Plant {
             fired: Vec::new(),
             scratch: vec![0.0; n],
             dynamic_states,
+            kept_end: KeptEnd::default(),
         })
     }
 
@@ -245,7 +251,7 @@ impl Plant {
         }
         let outcome = self
             .solver
-            .step(&self.engine)
+            .step(&KeepingEnd::new(&self.engine, &mut self.kept_end))
             .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
         self.step_reported = false;
         self.event_pending = outcome == StepOutcome::Event;
@@ -463,10 +469,14 @@ impl Plant {
     /// the check valves up to it, then settle a located event there and restart.
     fn finish_step(&mut self) -> Result<(), PlantError> {
         let t = self.solver.t();
-        let evaluation = self
-            .engine
-            .evaluate(self.solver.y())
-            .map_err(|e| PlantError::non_physical(&self.engine, t, e))?;
+        let y = &self.solver.y()[..self.dynamic_states];
+        let evaluation = match self.kept_end.of(y) {
+            Some(ev) => *ev,
+            None => self
+                .engine
+                .evaluate(y)
+                .map_err(|e| PlantError::non_physical(&self.engine, t, e))?,
+        };
         self.scan_check_valves_to(t, Some(&evaluation))?;
         self.events.push(PlantEvent::StepEnd { t_s: t, evaluation });
         self.step_reported = true;
