@@ -428,15 +428,21 @@ impl Plant {
             };
             self.take_step(stop, t_s)?;
         }
-        self.scan_check_valves(t_s)?;
+        // The evaluation at `t_s` is the check-valve scan's end and then the plant's (an
+        // evaluation reads the dynamic states only); the state is taken once all succeeded.
+        self.solver
+            .interpolate_leading(t_s, &mut self.scratch[..self.dynamic_states])
+            .map_err(|e| PlantError::solver(&self.engine, t_s, e))?;
+        let ev = self
+            .engine
+            .evaluate(&self.scratch[..self.dynamic_states])
+            .map_err(|e| PlantError::non_physical(&self.engine, t_s, e))?;
+        self.scan_check_valves_to(t_s, Some(&ev))?;
         self.t_s = t_s;
         self.solver
             .interpolate(t_s, &mut self.y)
             .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
-        self.ev = self
-            .engine
-            .evaluate(&self.y)
-            .map_err(|e| PlantError::non_physical(&self.engine, t_s, e))?;
+        self.ev = ev;
         Ok(())
     }
 
