@@ -38,6 +38,9 @@ pub(crate) struct Lu {
     pub(crate) a: Vec<f64>,
     /// Row `k` was exchanged with row `piv[k]` at elimination step `k`.
     piv: Vec<usize>,
+    /// The exchanges composed: row `i` of `P b` is `b[perm[i]]` (so the permutation is a
+    /// gather of independent loads, not a chain of swaps in memory).
+    perm: Vec<usize>,
     /// `1 / U_kk`, so that the back substitution multiplies instead of dividing.
     inv_diag: Vec<f64>,
     /// The multipliers of `L` as full columns, zero on and above the diagonal, and `U`
@@ -60,6 +63,7 @@ impl Lu {
             n,
             a: vec![0.0; n * n],
             piv: (0..n).collect(),
+            perm: (0..n).collect(),
             inv_diag: vec![0.0; n],
             lower: vec![0.0; n * n],
             upper: vec![0.0; n * n],
@@ -142,7 +146,14 @@ impl Lu {
                 }
             };
         }
-        sizes!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+        sizes!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)?;
+        for (i, p) in self.perm.iter_mut().enumerate() {
+            *p = i;
+        }
+        for (k, &p) in self.piv.iter().enumerate() {
+            self.perm.swap(k, p);
+        }
+        Ok(())
     }
 
     /// Solve `A x = b` in place (`b` becomes `x`).
@@ -159,7 +170,7 @@ impl Lu {
         macro_rules! sizes {
             ($($k:literal)*) => {
                 match self.n {
-                    $($k => solve_sized::<$k>(l, u, p, d, b),)*
+                    $($k => solve_sized::<$k>(l, u, &self.perm, d, b),)*
                     n => solve_in(n, l, u, p, d, b),
                 }
             };
@@ -212,8 +223,11 @@ fn factor_in(
         // vectorises, the same operations on the rows that change.
         let (left, right) = a.split_at_mut((k + 1) * n);
         let col_k = &left[k * n..(k + 1) * n];
-        padded[..=k].fill(0.0);
-        padded[k + 1..].copy_from_slice(&col_k[k + 1..]);
+        // Entry by entry: at these sizes a `fill` and a `copy_from_slice` of a varying
+        // length are calls to `memset` and `memcpy`, which cost more than the update.
+        for i in 0..n {
+            padded[i] = if i > k { col_k[i] } else { 0.0 };
+        }
         for colj in right.chunks_exact_mut(n) {
             let u = colj[k];
             if u != 0.0 {
@@ -236,10 +250,11 @@ fn split_factors(n: usize, a: &[f64], lower: &mut [f64], upper: &mut [f64]) {
         .zip(upper.chunks_exact_mut(n))
         .enumerate()
     {
-        l[..=k].fill(0.0);
-        l[k + 1..].copy_from_slice(&col[k + 1..]);
-        u[..k].copy_from_slice(&col[..k]);
-        u[k..].fill(0.0);
+        // Entry by entry, for the reason given in [`factor_in`].
+        for i in 0..n {
+            l[i] = if i > k { col[i] } else { 0.0 };
+            u[i] = if i < k { col[i] } else { 0.0 };
+        }
     }
 }
 
@@ -268,7 +283,12 @@ fn factor_sized<const N: usize>(
     lower: &mut [f64],
     upper: &mut [f64],
 ) -> Result<(), Singular> {
-    factor_and_split(N, a, piv, inv_diag, lower, upper)
+    // The work space on the stack, of a size known here (not `upper`, which the compiler
+    // cannot tell apart from `a`).
+    let mut padded = [0.0; N];
+    factor_in(N, a, piv, inv_diag, &mut padded)?;
+    split_factors(N, a, lower, upper);
+    Ok(())
 }
 
 /// [`solve_in`] for `n = N`, kept out of line so that its slices are arguments.
@@ -276,22 +296,21 @@ fn factor_sized<const N: usize>(
 fn solve_sized<const N: usize>(
     lower: &[f64],
     upper: &[f64],
-    piv: &[usize],
+    perm: &[usize],
     inv_diag: &[f64],
     b: &mut [f64],
 ) {
     let (lower, upper) = (&lower[..N * N], &upper[..N * N]);
-    let (piv, inv_diag, b) = (&piv[..N], &inv_diag[..N], &mut b[..N]);
-    for (k, &p) in piv.iter().enumerate() {
-        b.swap(k, p);
-    }
+    let (perm, inv_diag, b) = (&perm[..N], &inv_diag[..N], &mut b[..N]);
     // The operations of [`solve_in`], in its order, on a copy of `b` that stays in registers:
     // each column's step is written out (`k` a literal, a step past `N` compiled away), so
     // no entry is read back from memory it was just stored to. The substitutions are chains
     // (each step needs the one before), and with `b` in memory every link waited on a store
-    // being forwarded to a load.
+    // being forwarded to a load. The row exchanges are one gather (`perm`), in registers too.
     let mut v = [0.0; MAX_UNROLLED];
-    v[..N].copy_from_slice(b);
+    for i in 0..N {
+        v[i] = b[perm[i]];
+    }
     macro_rules! forward {
         ($($k:literal)*) => {$(
             if $k < N {
