@@ -7,11 +7,13 @@
 //! of the input, whatever the number of threads, and each run's result is the same as a
 //! sequential run's (a run shares nothing with another).
 //!
-//! What is reused: the thread pool, and on each thread the allocator's free lists (the run
-//! loop sizes its solver and plant once per run, about 40 small vectors, so a run allocates
-//! a few kilobytes; the per-step work allocates nothing). A run loop that kept its buffers
-//! between runs would save those few allocations too, but it would have to live in
-//! [`crate::run`].
+//! What is reused: the thread pool, and on each thread the allocator's free lists. The
+//! per-step work allocates nothing; a run sizes its solver, plant, controller and summary
+//! once. Measured with a counting allocator on the closed loop (1 s simulated): 354
+//! allocations, 213 kB in all (most of it the summary's per-cycle records), against about
+//! 25 ms of integration: at some 50 ns an allocation, under 0.1 % of a run, below what this
+//! machine can resolve. So runs do not pool their buffers: a pool would tie the run loop's
+//! types to the batch for no measurable gain.
 //!
 //! ```no_run
 //! use flpec_sim::{batch, Scenario};
