@@ -47,7 +47,8 @@ pub enum Method {
     /// instructions from `valgrind --tool=callgrind`, whole process; the residuals
     /// `energy_balance.relative` and `mass_balance.relative`; the pumped-mass error against
     /// Rodas4 at rtol 1e-11, to which Rodas4 at 1e-9 and Rodas5 at 1e-11 agree within 1.1e-10
-    /// and 4.4e-9):
+    /// and 4.4e-9; measured before a rejected attempt stopped evaluating its end point and
+    /// before the solves were held in registers, which lower both methods' counts alike):
     ///
     /// | method | rtol | steps | rejected | RHS | LU | instructions | 1st law | mass | pumped |
     /// |--------|------|-------|----------|-----|----|--------------|---------|------|--------|

@@ -316,8 +316,9 @@ fn misfires_and_a_sensor_dropout_are_recovered() {
 fn closed_loop_cost_stays_in_its_band() {
     // A coarse snapshot of the integrator's cost on the main job (exact counts depend on the
     // platform's libm, so a band): a change in cost shows up here in review. Measured at
-    // 5 537 steps, 38 785 RHS evaluations and 120 events (rodas4, analytic Jacobian, the
-    // default rtol = atol = 3e-6; 7 612 and 51 209 at the former 1e-6).
+    // 5 537 steps, 37 892 RHS evaluations and 120 events (rodas4, analytic Jacobian, the
+    // default rtol = atol = 3e-6; 7 612 and 51 209 at the former 1e-6; 38 785 before a
+    // rejected attempt stopped evaluating its end point).
     let (s, _) = run_builtin("closed-loop", &[]);
     let st = &s.solver;
     assert_eq!(st.method, "rodas4");
