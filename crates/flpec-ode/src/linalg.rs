@@ -133,6 +133,14 @@ impl Lu {
         })
     }
 
+    /// Add `scale * v` to column `j` of the matrix held in `self.a` (before [`Lu::factor`]).
+    pub(crate) fn add_to_column(&mut self, j: usize, scale: f64, v: &[f64]) {
+        let n = self.n;
+        for (a, &x) in self.a[j * n..(j + 1) * n].iter_mut().zip(v) {
+            *a += scale * x;
+        }
+    }
+
     /// Factorise the matrix held in `self.a` in place.
     pub(crate) fn factor(&mut self) -> Result<(), Singular> {
         let (a, p, d) = (&mut self.a[..], &mut self.piv[..], &mut self.inv_diag[..]);

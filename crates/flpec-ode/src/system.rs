@@ -228,4 +228,21 @@ pub trait System {
     fn is_quadrature(&self, _i: usize) -> bool {
         false
     }
+
+    /// `Some(j)` if the rate of state `i` is state `j` times a constant and depends on nothing
+    /// else (`x' = v` for a position `x` and its velocity `v`; the constant may be zero, as
+    /// for a part held at a stop): row `i` of the Jacobian has at most the one entry
+    /// `J_ij`. Queried once per state in [`crate::Solver::new`]; `i` and `j` must be
+    /// dynamic states (not [`System::is_quadrature`]), `j != i`, and `j` not itself such a
+    /// state.
+    ///
+    /// The Rosenbrock method then takes these states out of the factorised iteration matrix:
+    /// row `i` of `W x = b` reads `x_i / (h gamma) - J_ij x_j = b_i`, so
+    /// `x_i = h gamma (b_i + J_ij x_j)`, and substituting it into the other rows leaves a
+    /// system smaller by one per such state (the device's four positions: 10 x 10 instead of
+    /// 14 x 14), with the same solution to round-off. Each Jacobian is checked: one whose row
+    /// `i` has another non-zero entry is solved whole. The default, `None`, is always correct.
+    fn rate_is_state(&self, _i: usize) -> Option<usize> {
+        None
+    }
 }

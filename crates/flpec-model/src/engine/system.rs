@@ -22,6 +22,14 @@ impl System for Engine {
         i >= self.layout.accumulators
     }
 
+    fn rate_is_state(&self, i: usize) -> Option<usize> {
+        // `q' = q'` (the state after it), and each part's position moves at its velocity
+        // (read as a constant zero while the part is held at a stop).
+        let l = &self.layout;
+        let positions = [Some(l.q), l.combustion_valve, l.piston, l.exhaust_valve];
+        positions.contains(&Some(i)).then_some(i + 1)
+    }
+
     fn absolute_tolerance_scale(&self, i: usize) -> f64 {
         self.layout.scales.get(i).copied().unwrap_or(1.0)
     }

@@ -25,7 +25,6 @@ use dense::DenseOutput;
 use events::EventLocator;
 use stage::{first_non_finite, rhs, Rejection};
 
-use crate::linalg::Lu;
 use crate::{Direction, Method, OdeError, Options, RejectionCause, System};
 
 const EPS: f64 = f64::EPSILON;
@@ -117,8 +116,6 @@ pub struct Solver {
     dfdt_zero: bool,
     /// The dynamic/quadrature split of the Rosenbrock linear algebra.
     blocks: Blocks,
-    /// LU of `W_DD`, the dynamic block of the iteration matrix.
-    lu: Lu,
     jac_current: bool,
     control: StepControl,
     events: EventLocator,
@@ -204,7 +201,6 @@ impl Solver {
             6
         };
         let blocks = Blocks::new(sys, n, rosenbrock);
-        let nd = blocks.dynamic.len();
         let square = |rosenbrock| {
             if rosenbrock {
                 vec![0.0; n * n]
@@ -233,7 +229,6 @@ impl Solver {
             jac_row_major: square(rosenbrock),
             dfdt: vec![0.0; n],
             dfdt_zero: false,
-            lu: Lu::new(if rosenbrock { nd } else { 0 }),
             blocks,
             jac_current: false,
             control: StepControl::new(options.method, options.max_step_s),

@@ -35,15 +35,8 @@ impl Solver {
             self.compute_jacobian(sys, h)?;
             self.jac_current = true;
         }
-        let hg = h * gamma;
-        if self.blocks.contiguous {
-            self.lu.set_shifted_negative_leading(1.0 / hg, &self.jac, n);
-        } else {
-            self.lu
-                .set_shifted_negative_gathered(1.0 / hg, &self.jac, n, &self.blocks.dynamic);
-        }
         self.stats.lu_factorisations += 1;
-        if self.lu.factor().is_err() {
+        if self.blocks.factor(&self.jac, n, h * gamma).is_err() {
             return Ok(Err(Rejection::Singular));
         }
         Ok(Ok(()))
@@ -58,13 +51,12 @@ impl Solver {
         let t = self.t;
         let hg = h * GAMMA;
         let [k1, k2, k3, k4, k5, k6] = split6(&mut self.k, n);
-        let (y, f0, ys, dy, st, lu, blk) = (
+        let (y, f0, ys, dy, st, blk) = (
             &self.y[..],
             &self.f,
             &mut self.y_stage,
             &mut self.y_new,
             &mut self.stats,
-            &self.lu,
             &mut self.blocks,
         );
         // `+ h d_i df/dt` comes last in each stage's right-hand side, so skipping it when
@@ -83,30 +75,30 @@ impl Solver {
         // Stage 1.
         k1.copy_from_slice(f0);
         add_dfdt(k1, hd1);
-        blk.solve(lu, hg, k1);
+        blk.solve(hg, k1);
         // Stage 2.
         add_combination(ys, y, &[(A21, k1)]);
         rhs(sys, st, t + C2 * h, ys, dy).map_err(np)?;
         add_scaled_combination(k2, dy, hi, &[(C21, k1)]);
         add_dfdt(k2, hd2);
-        blk.solve(lu, hg, k2);
+        blk.solve(hg, k2);
         // Stage 3.
         add_combination(ys, y, &[(A31, k1), (A32, k2)]);
         rhs(sys, st, t + C3 * h, ys, dy).map_err(np)?;
         add_scaled_combination(k3, dy, hi, &[(C31, k1), (C32, k2)]);
         add_dfdt(k3, hd3);
-        blk.solve(lu, hg, k3);
+        blk.solve(hg, k3);
         // Stage 4.
         add_combination(ys, y, &[(A41, k1), (A42, k2), (A43, k3)]);
         rhs(sys, st, t + C4 * h, ys, dy).map_err(np)?;
         add_scaled_combination(k4, dy, hi, &[(C41, k1), (C42, k2), (C43, k3)]);
         add_dfdt(k4, hd4);
-        blk.solve(lu, hg, k4);
+        blk.solve(hg, k4);
         // Stage 5 (no df/dt: c5 = 1 and d5 = 0).
         add_combination(ys, y, &[(A51, k1), (A52, k2), (A53, k3), (A54, k4)]);
         rhs(sys, st, t + h, ys, dy).map_err(np)?;
         add_scaled_combination(k5, dy, hi, &[(C51, k1), (C52, k2), (C53, k3), (C54, k4)]);
-        blk.solve(lu, hg, k5);
+        blk.solve(hg, k5);
         // Stage 6: the embedded solution, then the solution.
         for (s, k) in ys.iter_mut().zip(&*k5) {
             *s += k;
@@ -114,7 +106,7 @@ impl Solver {
         rhs(sys, st, t + h, ys, dy).map_err(np)?;
         let stage6: [(f64, &[f64]); 5] = [(C61, k1), (C62, k2), (C63, k3), (C64, k4), (C65, k5)];
         add_scaled_combination(k6, dy, hi, &stage6);
-        blk.solve(lu, hg, k6);
+        blk.solve(hg, k6);
         let y_new = dy;
         for ((yn, s), k) in y_new.iter_mut().zip(&*ys).zip(&*k6) {
             *yn = s + k;

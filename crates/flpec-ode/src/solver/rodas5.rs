@@ -31,13 +31,12 @@ impl Solver {
         let t = self.t;
         let hg = h * GAMMA;
         let [k1, k2, k3, k4, k5, k6, k7, k8] = split8(&mut self.k, n);
-        let (y, f0, ys, dy, st, lu, blk) = (
+        let (y, f0, ys, dy, st, blk) = (
             &self.y[..],
             &self.f,
             &mut self.y_stage,
             &mut self.y_new,
             &mut self.stats,
-            &self.lu,
             &mut self.blocks,
         );
         // `+ h d_i df/dt` comes last in each stage's right-hand side, so skipping it when
@@ -56,38 +55,38 @@ impl Solver {
         // Stage 1.
         k1.copy_from_slice(f0);
         add_dfdt(k1, hd1);
-        blk.solve(lu, hg, k1);
+        blk.solve(hg, k1);
         // Stage 2.
         add_combination(ys, y, &[(A21, k1)]);
         rhs(sys, st, t + C2 * h, ys, dy).map_err(np)?;
         add_scaled_combination(k2, dy, hi, &[(C21, k1)]);
         add_dfdt(k2, hd2);
-        blk.solve(lu, hg, k2);
+        blk.solve(hg, k2);
         // Stage 3.
         add_combination(ys, y, &[(A31, k1), (A32, k2)]);
         rhs(sys, st, t + C3 * h, ys, dy).map_err(np)?;
         add_scaled_combination(k3, dy, hi, &[(C31, k1), (C32, k2)]);
         add_dfdt(k3, hd3);
-        blk.solve(lu, hg, k3);
+        blk.solve(hg, k3);
         // Stage 4.
         add_combination(ys, y, &[(A41, k1), (A42, k2), (A43, k3)]);
         rhs(sys, st, t + C4 * h, ys, dy).map_err(np)?;
         add_scaled_combination(k4, dy, hi, &[(C41, k1), (C42, k2), (C43, k3)]);
         add_dfdt(k4, hd4);
-        blk.solve(lu, hg, k4);
+        blk.solve(hg, k4);
         // Stage 5.
         add_combination(ys, y, &[(A51, k1), (A52, k2), (A53, k3), (A54, k4)]);
         rhs(sys, st, t + C5 * h, ys, dy).map_err(np)?;
         add_scaled_combination(k5, dy, hi, &[(C51, k1), (C52, k2), (C53, k3), (C54, k4)]);
         add_dfdt(k5, hd5);
-        blk.solve(lu, hg, k5);
+        blk.solve(hg, k5);
         // Stage 6 (no df/dt: c6 = 1 and d6 = 0).
         let stage6: [(f64, &[f64]); 5] = [(A61, k1), (A62, k2), (A63, k3), (A64, k4), (A65, k5)];
         add_combination(ys, y, &stage6);
         rhs(sys, st, t + h, ys, dy).map_err(np)?;
         let stage6: [(f64, &[f64]); 5] = [(C61, k1), (C62, k2), (C63, k3), (C64, k4), (C65, k5)];
         add_scaled_combination(k6, dy, hi, &stage6);
-        blk.solve(lu, hg, k6);
+        blk.solve(hg, k6);
         // Stage 7: a_7j = a_6j, a_76 = 1.
         for (s, k) in ys.iter_mut().zip(&*k6) {
             *s += k;
@@ -102,7 +101,7 @@ impl Solver {
             (C76, k6),
         ];
         add_scaled_combination(k7, dy, hi, &stage7);
-        blk.solve(lu, hg, k7);
+        blk.solve(hg, k7);
         // Stage 8: the embedded solution (a_8j = a_7j, a_87 = 1), then the solution.
         for (s, k) in ys.iter_mut().zip(&*k7) {
             *s += k;
@@ -118,7 +117,7 @@ impl Solver {
             (C87, k7),
         ];
         add_scaled_combination(k8, dy, hi, &stage8);
-        blk.solve(lu, hg, k8);
+        blk.solve(hg, k8);
         let y_new = dy;
         for ((yn, s), k) in y_new.iter_mut().zip(&*ys).zip(&*k8) {
             *yn = s + k;
