@@ -12,7 +12,12 @@
 //! event machinery and the same API. The Rosenbrock methods use the system's Jacobian,
 //! analytic or by finite differences ([`System::jacobian`] documents the increment, its error
 //! and the check of its rounding); [`test_set`] has the standard stiff problems' table of
-//! digits and cost.
+//! digits and cost. A system may declare structure that makes their linear algebra smaller
+//! without changing the solution beyond round-off: quadrature states, on which no rate
+//! depends ([`System::is_quadrature`]), and states whose rate is another state times a
+//! constant, `x' = v` ([`System::rate_is_state`]); and it may share the work of its
+//! right-hand side and its event functions at a step's end
+//! ([`System::derivatives_and_events`]).
 //!
 //! # Event semantics
 //!
