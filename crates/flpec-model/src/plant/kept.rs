@@ -47,7 +47,6 @@ impl KeptEnd {
 /// is to save work).
 pub(super) struct KeepingEnd<'a> {
     engine: &'a Engine,
-    dynamic: usize,
     kept: RefCell<&'a mut KeptEnd>,
 }
 
@@ -58,7 +57,6 @@ impl<'a> KeepingEnd<'a> {
         kept.len = 0;
         KeepingEnd {
             engine,
-            dynamic: engine.layout().accumulators,
             kept: RefCell::new(kept),
         }
     }
@@ -103,7 +101,7 @@ impl System for KeepingEnd<'_> {
         let mut kept = self.kept.borrow_mut();
         kept.len = 0;
         kept.evaluation = self.engine.end_point(y, dydt, g)?;
-        let n = self.dynamic;
+        let n = self.engine.layout().accumulators;
         if n <= MAX_DYNAMIC {
             kept.y[..n].copy_from_slice(&y[..n]);
             kept.len = n;

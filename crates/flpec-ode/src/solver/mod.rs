@@ -595,19 +595,20 @@ impl Solver {
         sys: &S,
         t_new: f64,
     ) -> Result<(), Rejection> {
-        let rosenbrock = !matches!(self.opts.method, Method::DormandPrince5);
         let (y_new, f_new) = (&self.y_new[..], &mut self.f_new[..]);
-        match (rosenbrock, self.m > 0) {
-            (true, true) => {
-                self.stats.rhs_evaluations += 1;
-                sys.derivatives_and_events(t_new, y_new, f_new, self.events.end_values_mut())
-                    .map_err(Rejection::NonPhysical)?;
+        if self.opts.method == Method::DormandPrince5 {
+            // `f_new` is its last stage, already in its error estimate.
+            if self.m > 0 {
+                sys.events(t_new, y_new, self.events.end_values_mut());
             }
-            (true, false) => {
-                rhs(sys, &mut self.stats, t_new, y_new, f_new).map_err(Rejection::NonPhysical)?
-            }
-            (false, true) => sys.events(t_new, y_new, self.events.end_values_mut()),
-            (false, false) => {}
+            return Ok(());
+        }
+        if self.m > 0 {
+            self.stats.rhs_evaluations += 1;
+            sys.derivatives_and_events(t_new, y_new, f_new, self.events.end_values_mut())
+                .map_err(Rejection::NonPhysical)?;
+        } else {
+            rhs(sys, &mut self.stats, t_new, y_new, f_new).map_err(Rejection::NonPhysical)?;
         }
         if self.f_new.iter().any(|v| !v.is_finite()) {
             return Err(Rejection::NonFinite(first_non_finite(
