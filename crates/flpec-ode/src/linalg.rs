@@ -323,10 +323,7 @@ fn solve_sized<const N: usize>(
         ($($k:literal)*) => {$(
             if $k < N {
                 let x = v[$k];
-                let col = &lower[$k * N..($k + 1) * N];
-                for i in 0..N {
-                    v[i] -= x * col[i];
-                }
+                subtract_column(&mut v[..N], x, &lower[$k * N..($k + 1) * N]);
             }
         )*};
     }
@@ -335,10 +332,7 @@ fn solve_sized<const N: usize>(
             if $k < N {
                 let x = v[$k] * inv_diag[$k];
                 v[$k] = x;
-                let col = &upper[$k * N..($k + 1) * N];
-                for i in 0..N {
-                    v[i] -= x * col[i];
-                }
+                subtract_column(&mut v[..N], x, &upper[$k * N..($k + 1) * N]);
             }
         )*};
     }
@@ -369,17 +363,21 @@ fn solve_in(
     // Forward substitution with the unit lower triangle, column by column.
     for (k, col) in lower.chunks_exact(n).enumerate() {
         let x = b[k];
-        for (bi, &l) in b.iter_mut().zip(col) {
-            *bi -= x * l;
-        }
+        subtract_column(b, x, col);
     }
     // Back substitution with the upper triangle, column by column.
     for (k, col) in upper.chunks_exact(n).enumerate().rev() {
         let x = b[k] * inv_diag[k];
         b[k] = x;
-        for (bi, &u) in b.iter_mut().zip(col) {
-            *bi -= x * u;
-        }
+        subtract_column(b, x, col);
+    }
+}
+
+/// One column step of a substitution: `v -= x col`, entry by entry.
+#[inline(always)]
+fn subtract_column(v: &mut [f64], x: f64, col: &[f64]) {
+    for (vi, &c) in v.iter_mut().zip(col) {
+        *vi -= x * c;
     }
 }
 
@@ -415,17 +413,22 @@ mod tests {
 mod random_tests {
     use super::*;
 
-    #[test]
-    fn solves_a_25_by_25_system_to_round_off() {
-        // A deterministic, diagonally weak matrix (pivoting needed) and a known solution.
-        let n = 25;
-        let mut seed = 12345u64;
-        let mut rand = || {
+    /// Deterministic numbers uniform in `[-0.5, 0.5)` (Knuth's MMIX linear congruential
+    /// generator), from `seed`.
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
             seed = seed
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
+        }
+    }
+
+    #[test]
+    fn solves_a_25_by_25_system_to_round_off() {
+        // A deterministic, diagonally weak matrix (pivoting needed) and a known solution.
+        let n = 25;
+        let mut rand = uniform(12345);
         let a: Vec<f64> = (0..n * n).map(|_| rand()).collect(); // row-major
         let x_true: Vec<f64> = (0..n).map(|i| i as f64 - 12.0).collect();
         let mut b: Vec<f64> = (0..n)
@@ -445,13 +448,7 @@ mod random_tests {
     fn every_written_out_size_solves_bitwise_as_the_loop_form() {
         // `solve_sized` (each column step written out, `b` in registers) against the loop
         // form `solve_in` on the same factors, for every size it is written for.
-        let mut seed = 987u64;
-        let mut rand = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
+        let mut rand = uniform(987);
         let mut pivoted = 0;
         for n in 1..=MAX_UNROLLED {
             let minus_a: Vec<f64> = (0..n * n).map(|_| rand()).collect();
