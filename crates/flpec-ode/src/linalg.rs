@@ -447,15 +447,18 @@ mod random_tests {
     #[test]
     fn every_written_out_size_solves_bitwise_as_the_loop_form() {
         // `solve_sized` (each column step written out, `b` in registers) against the loop
-        // form `solve_in` on the same factors, for every size it is written for.
+        // form `solve_in` on the same factors, for every size it is written for, with a zero
+        // first pivot so that every size from 2 exchanges rows (the gather is exercised).
         let mut rand = uniform(987);
-        let mut pivoted = 0;
         for n in 1..=MAX_UNROLLED {
-            let minus_a: Vec<f64> = (0..n * n).map(|_| rand()).collect();
+            let mut minus_a: Vec<f64> = (0..n * n).map(|_| rand()).collect();
+            if n > 1 {
+                minus_a[0] = 0.0;
+            }
             let mut lu = Lu::new(n);
             lu.set_shifted_negative(0.0, &minus_a);
             lu.factor().expect("nonsingular");
-            pivoted += usize::from(lu.piv.iter().enumerate().any(|(k, &p)| p != k));
+            assert!(n == 1 || lu.piv[0] != 0, "n = {n}: no row exchange");
             let b: Vec<f64> = (0..n).map(|_| rand() * 1e3).collect();
             let mut fast = b.clone();
             lu.solve(&mut fast);
@@ -465,6 +468,5 @@ mod random_tests {
                 assert_eq!(f.to_bits(), s.to_bits(), "n = {n}, entry {i}: {f} vs {s}");
             }
         }
-        assert!(pivoted >= MAX_UNROLLED - 2, "only {pivoted} sizes pivoted");
     }
 }

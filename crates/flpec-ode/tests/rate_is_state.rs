@@ -69,17 +69,36 @@ impl System for Masses {
     }
 }
 
-/// With the step-size control on (`fixed: None`) or at fixed 1 ms steps (so that round-off
-/// cannot change the step sequence).
-fn run(sys: &Masses, method: Method, fixed: Option<f64>) -> (Vec<f64>, flpec_ode::Stats) {
+const FIXED_STEP_S: f64 = 1e-3;
+const T_END_S: f64 = 2.0;
+
+/// With the step-size control on (`fixed: None`) or at fixed steps (so that round-off cannot
+/// change the step sequence); `rtol` 1e-8 unless given.
+fn run_with(
+    sys: &Masses,
+    method: Method,
+    fixed: Option<f64>,
+    rtol: f64,
+) -> (Vec<f64>, flpec_ode::Stats) {
     let o = Options {
-        rtol: 1e-8,
-        atol: 1e-10,
+        rtol,
+        atol: rtol * 1e-2,
         fixed_step_s: fixed,
         ..Options::with_method(method)
     };
-    let s = integrate(sys, o, 0.0, &[0.3, 0.0, -0.2, 0.5, 0.0], 2.0).unwrap();
+    let s = integrate(sys, o, 0.0, &[0.3, 0.0, -0.2, 0.5, 0.0], T_END_S).unwrap();
     (s.y().to_vec(), s.stats())
+}
+
+fn run(sys: &Masses, method: Method, fixed: Option<f64>) -> (Vec<f64>, flpec_ode::Stats) {
+    run_with(sys, method, fixed, 1e-8)
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -91,12 +110,15 @@ fn the_reduced_solve_gives_the_whole_solve_to_round_off() {
                 hold,
                 leak: 0.0,
             };
-            // At the same 2000 steps the two differ by their round-off only.
-            let (whole, _) = run(&sys(false), method, Some(1e-3));
-            let (reduced, _) = run(&sys(true), method, Some(1e-3));
+            // At the same 2000 steps the two differ by their round-off only: a solve rounds
+            // each entry by a few ulps (at most 10 here) a step, accumulated over the steps
+            // (measured: 5e-14 to 2.2e-13 against this bound of 4.4e-12).
+            let (whole, _) = run(&sys(false), method, Some(FIXED_STEP_S));
+            let (reduced, _) = run(&sys(true), method, Some(FIXED_STEP_S));
+            let steps = T_END_S / FIXED_STEP_S;
             for (i, (a, b)) in whole.iter().zip(&reduced).enumerate() {
                 assert!(
-                    (a - b).abs() <= 1e-10 * a.abs().max(1.0),
+                    (a - b).abs() <= steps * 10.0 * f64::EPSILON * a.abs().max(1.0),
                     "{method} hold {hold}: state {i}: {a:e} whole, {b:e} reduced"
                 );
             }
@@ -105,16 +127,20 @@ fn the_reduced_solve_gives_the_whole_solve_to_round_off() {
                 whole, reduced,
                 "{method} hold {hold}: the reduction was not used"
             );
-            // With the step-size control, round-off may move a step; both reach the
-            // tolerance.
+            // With the step-size control, round-off may move a step, and the two errors
+            // against a tight run differ by a fraction of themselves: the reduced run is as
+            // accurate as the whole one (measured: 1.00 to 1.41 times its error).
             let (whole, _) = run(&sys(false), method, None);
             let (reduced, _) = run(&sys(true), method, None);
-            for (i, (a, b)) in whole.iter().zip(&reduced).enumerate() {
-                assert!(
-                    (a - b).abs() <= 1e-6 * a.abs().max(1.0),
-                    "{method} hold {hold}, adaptive: state {i}: {a:e} whole, {b:e} reduced"
-                );
-            }
+            let (reference, _) = run_with(&sys(false), method, None, 1e-12);
+            let (e_whole, e_reduced) = (
+                max_abs_diff(&whole, &reference),
+                max_abs_diff(&reduced, &reference),
+            );
+            assert!(
+                e_reduced <= 2.0 * e_whole,
+                "{method} hold {hold}, adaptive: error {e_reduced:e} reduced, {e_whole:e} whole"
+            );
         }
     }
 }
