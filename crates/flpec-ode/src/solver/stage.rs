@@ -70,8 +70,15 @@ pub(super) fn split8(k: &mut [f64], n: usize) -> [&mut [f64]; 8] {
 /// written as one expression, so the result is bitwise that of the written-out formula.
 #[inline]
 pub(super) fn add_combination(out: &mut [f64], base: &[f64], terms: &[(f64, &[f64])]) {
-    out.copy_from_slice(base);
-    for &(c, k) in terms {
+    // The first term with the copy of `base` (a separate copy is a `memcpy` call).
+    let Some((&(c, k), rest)) = terms.split_first() else {
+        out.copy_from_slice(base);
+        return;
+    };
+    for ((o, &b), &x) in out.iter_mut().zip(base).zip(k) {
+        *o = b + c * x;
+    }
+    for &(c, k) in rest {
         for (o, &x) in out.iter_mut().zip(k) {
             *o += c * x;
         }
