@@ -1,7 +1,8 @@
 //! Speed of the three scenarios: first the closed loop's headline figures (the whole process
 //! `flpec run closed-loop --no-plots`, median of 15 with its output folder reused as a user
 //! would; one closed-loop second in process with and without trace; batch throughput on 1 and
-//! 2 threads; the solver's work counters), then wall time per simulated second, steps,
+//! 2 threads; the solver's work counters; what the model's own evaluations cost, timed on the
+//! run's states and multiplied by its counts), then wall time per simulated second, steps,
 //! right-hand-side evaluations and events, for each method, with outputs on (trace.csv,
 //! events.csv, summary.json written to a temporary folder) and off (no recorder at all).
 //!
@@ -200,10 +201,11 @@ fn headline() {
         without.push(t0.elapsed().as_secs_f64());
     }
     let _ = std::fs::remove_dir_all(&dir);
+    let without_s = median(without);
     println!(
         "in process, one closed-loop second: {:.1} ms with trace (files written), {:.1} ms without",
         median(with_trace) * 1e3 / sim_s,
-        median(without) * 1e3 / sim_s
+        without_s * 1e3 / sim_s
     );
     let batch_of: Vec<Scenario> = (0..8).map(|_| s.clone()).collect();
     for threads in [1, 2] {
@@ -220,11 +222,115 @@ fn headline() {
     }
     let st = last.unwrap().solver;
     println!(
-        "solver, closed loop: {} steps, {} rejected, {} RHS, {} Jacobians, {} LU factorisations\n",
+        "solver, closed loop: {} steps, {} rejected, {} RHS, {} Jacobians, {} LU factorisations",
         st.steps,
         st.rejected_steps,
         st.rhs_evaluations,
         st.jacobian_evaluations,
         st.lu_factorisations
+    );
+    model_costs(&s, &st, without_s / sim_s);
+}
+
+/// What the model's own evaluations cost: the right-hand side and the Jacobian timed on the
+/// closed loop's states at its sample instants, each in the mode the plant is in there, then
+/// multiplied by the run's counts. The run is replayed from its commands on a plant of its
+/// own (the spark held for one sample period, as the run loop holds it), so the states are
+/// the run's to within its tolerance.
+fn model_costs(s: &Scenario, st: &flpec_sim::summary::SolverSummary, run_s_per_sim_s: f64) {
+    use flpec_model::plant::Actuators;
+    use flpec_ode::System;
+    use flpec_sim::run::CommandEdge;
+    use std::hint::black_box;
+
+    /// The run's command changes, in order.
+    #[derive(Default)]
+    struct Commands(Vec<(f64, Option<CommandEdge>)>);
+    impl Observer for Commands {
+        fn on_event(&mut self, event: &RunEvent<'_>) -> std::io::Result<()> {
+            match event {
+                RunEvent::Command { t_s, edge } => self.0.push((*t_s, Some(*edge))),
+                RunEvent::Spark(spark) => self.0.push((spark.t_s, None)),
+                _ => {}
+            }
+            Ok(())
+        }
+    }
+    let mut commands = Commands::default();
+    run(s, &mut [&mut commands]).unwrap();
+    let dt = 1.0 / s.sensors.sample_rate_hz;
+    let samples = (s.simulation.t_end_s / dt).round() as usize;
+    let mut plant = flpec_sim::run::plant_for(s).unwrap();
+    let n = plant.engine().dimension();
+    let (mut dydt, mut jac) = (vec![0.0; n], vec![0.0; n * n]);
+    let mut held = Actuators::default();
+    let mut next = 0;
+    let (mut rhs_s, mut jac_s, mut evaluated) = (0.0, 0.0, 0usize);
+    const REPEATS: usize = 16;
+    for k in 0..=samples {
+        let t = (k as f64 * dt).min(s.simulation.t_end_s);
+        plant.advance_to(t).unwrap();
+        plant.drain_events().for_each(drop);
+        let mut now = Actuators {
+            spark: false,
+            ..held
+        };
+        while next < commands.0.len() && commands.0[next].0 <= t + 0.5 * dt {
+            match commands.0[next].1 {
+                Some(CommandEdge::InjectionStart) => now.injector_open = true,
+                Some(CommandEdge::InjectionStop) => now.injector_open = false,
+                Some(CommandEdge::ExhaustOpen) => now.exhaust_solenoid_on = true,
+                Some(CommandEdge::ExhaustClose) => now.exhaust_solenoid_on = false,
+                None => now.spark = true,
+            }
+            next += 1;
+        }
+        if now != held {
+            plant.apply(now).unwrap();
+            plant.drain_events().for_each(drop);
+            held = now;
+        }
+        let (engine, y) = (plant.engine(), plant.state());
+        if engine.derivatives(t, y, &mut dydt).is_err() {
+            continue;
+        }
+        let t0 = Instant::now();
+        for _ in 0..REPEATS {
+            let _ = engine.derivatives(t, black_box(y), black_box(&mut dydt));
+        }
+        rhs_s += t0.elapsed().as_secs_f64();
+        let t0 = Instant::now();
+        for _ in 0..REPEATS {
+            let _ = engine.jacobian_column_major(t, black_box(y), black_box(&mut jac));
+        }
+        jac_s += t0.elapsed().as_secs_f64();
+        evaluated += REPEATS;
+    }
+    // The replay follows the run to within its tolerance: about the same steps.
+    let replayed = plant.stats();
+    let (rhs_ns, jac_ns) = (
+        rhs_s / evaluated as f64 * 1e9,
+        jac_s / evaluated as f64 * 1e9,
+    );
+    // The run evaluates the plant once more at each sample instant (and in check-valve scans).
+    let rhs_calls = st.rhs_evaluations as f64 + samples as f64;
+    let model_s = rhs_calls * rhs_ns * 1e-9 + st.jacobian_evaluations as f64 * jac_ns * 1e-9;
+    println!(
+        "model evaluations, timed on the run's {} sample states: right-hand side {:.0} ns, \
+         Jacobian {:.0} ns; x ({:.0} RHS incl. samples, {} Jacobians) = {:.1} ms of the {:.1} ms \
+         a closed-loop second takes in process without trace ({:.0} %) (replay: {} steps, {} \
+         command restarts; the run: {} and {})\n",
+        evaluated / REPEATS,
+        rhs_ns,
+        jac_ns,
+        rhs_calls,
+        st.jacobian_evaluations,
+        model_s * 1e3,
+        run_s_per_sim_s * 1e3,
+        100.0 * model_s / run_s_per_sim_s,
+        replayed.solver.steps,
+        replayed.command_restarts,
+        st.steps,
+        st.command_restarts
     );
 }
