@@ -265,10 +265,11 @@ fn model_costs(s: &Scenario, st: &flpec_sim::summary::SolverSummary, run_s_per_s
     let (mut dydt, mut jac) = (vec![0.0; n], vec![0.0; n * n]);
     let mut held = Actuators::default();
     let mut next = 0;
-    let (mut rhs_s, mut jac_s, mut evaluated) = (0.0, 0.0, 0usize);
+    let (mut rhs_s, mut jac_s, mut plant_s, mut evaluated) = (0.0, 0.0, 0.0, 0usize);
     const REPEATS: usize = 16;
     for k in 0..=samples {
         let t = (k as f64 * dt).min(s.simulation.t_end_s);
+        let t0 = Instant::now();
         plant.advance_to(t).unwrap();
         plant.drain_events().for_each(drop);
         let mut now = Actuators {
@@ -290,6 +291,7 @@ fn model_costs(s: &Scenario, st: &flpec_sim::summary::SolverSummary, run_s_per_s
             plant.drain_events().for_each(drop);
             held = now;
         }
+        plant_s += t0.elapsed().as_secs_f64();
         let (engine, y) = (plant.engine(), plant.state());
         if engine.derivatives(t, y, &mut dydt).is_err() {
             continue;
@@ -317,17 +319,19 @@ fn model_costs(s: &Scenario, st: &flpec_sim::summary::SolverSummary, run_s_per_s
     let model_s = rhs_calls * rhs_ns * 1e-9 + st.jacobian_evaluations as f64 * jac_ns * 1e-9;
     println!(
         "model evaluations, timed on the run's {} sample states: right-hand side {:.0} ns, \
-         Jacobian {:.0} ns; x ({:.0} RHS incl. samples, {} Jacobians) = {:.1} ms of the {:.1} ms \
-         a closed-loop second takes in process without trace ({:.0} %) (replay: {} steps, {} \
-         command restarts; the run: {} and {})\n",
+         Jacobian {:.0} ns; x ({:.0} RHS incl. samples, {} Jacobians) = {:.1} ms, {:.0} % of \
+         the {:.1} ms the replayed plant took to integrate the second in the same loop (the \
+         whole run without trace: {:.1} ms); replay: {} steps, {} command restarts (the run: \
+         {} and {})\n",
         evaluated / REPEATS,
         rhs_ns,
         jac_ns,
         rhs_calls,
         st.jacobian_evaluations,
         model_s * 1e3,
+        100.0 * model_s / plant_s,
+        plant_s * 1e3,
         run_s_per_sim_s * 1e3,
-        100.0 * model_s / run_s_per_sim_s,
         replayed.solver.steps,
         replayed.command_restarts,
         st.steps,
