@@ -308,13 +308,15 @@ fn model_costs(s: &Scenario, st: &flpec_sim::summary::SolverSummary, run_s_per_s
         jac_s += t0.elapsed().as_secs_f64();
         evaluated += REPEATS;
     }
-    // The replay follows the run to within its tolerance: about the same steps.
+    // The replay follows the run: the same steps and restarts (printed for comparison).
     let replayed = plant.stats();
     let (rhs_ns, jac_ns) = (
         rhs_s / evaluated as f64 * 1e9,
         jac_s / evaluated as f64 * 1e9,
     );
-    // The run evaluates the plant once more at each sample instant (and in check-valve scans).
+    // Each sample instant is one more evaluation of the plant (without the rates: counted at
+    // the right-hand side's cost, a slight overcount; the check-valve scans' bisections, a
+    // few per cycle, are not counted).
     let rhs_calls = st.rhs_evaluations as f64 + samples as f64;
     let model_s = rhs_calls * rhs_ns * 1e-9 + st.jacobian_evaluations as f64 * jac_ns * 1e-9;
     println!(
