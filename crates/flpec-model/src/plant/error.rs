@@ -428,14 +428,17 @@ mod tests {
     fn a_plant_that_cannot_start_says_why_in_the_same_words() {
         use crate::plant::Plant;
         let make = || Engine::new(PlantParams::default(), Configuration::Device).unwrap();
+        let refusal = |engine: Engine, y: Vec<f64>| {
+            Plant::from_state(engine, y, flpec_ode::Options::default())
+                .err()
+                .unwrap()
+                .to_string()
+        };
         let mut engine = make();
         let l = engine.layout().clone();
         let mut y = engine.initial_state();
         y[l.e.unwrap()] = 0.0;
-        let m = Plant::from_state(engine, y, flpec_ode::Options::default())
-            .err()
-            .unwrap()
-            .to_string();
+        let m = refusal(engine, y);
         assert!(
             m.starts_with("at t = 0.000000 s the state became non-physical"),
             "{m}"
@@ -448,10 +451,7 @@ mod tests {
         let mut engine = make();
         let mut y = engine.initial_state();
         y[l.piston.unwrap() + 1] = f64::INFINITY;
-        let m = Plant::from_state(engine, y, flpec_ode::Options::default())
-            .err()
-            .unwrap()
-            .to_string();
+        let m = refusal(engine, y);
         assert!(
             m.contains("the liquid piston's volume rate (expansion chamber volume rate V_e', m^3/s) became non-finite; the liquid piston is governed by [piston] (state ve_dot_m3_per_s)"),
             "{m}"
