@@ -9,7 +9,7 @@
 //! sampled `P_p` against thresholds, and a decision whose margin lies inside the integration
 //! error moves a spark by a whole piston swing (rodas5 at rtol 4e-6: `P_p` within 0.25 Pa of
 //! the tight run's around cycle 12's spark, and the spark 11.3 ms later). Pass and fail are
-//! therefore not monotonic in the tolerance (the README's speed section has the table), and a
+//! therefore not monotonic in the tolerance (docs/speed.md has the table), and a
 //! change that only moves round-off in the integrator can flip this test: if it fails after
 //! such a change, look at the margins of the detector decisions of the first cycle that moved
 //! before suspecting the change.
