@@ -1,15 +1,15 @@
 #![no_std]
 //! # flpec-control: the pressure-based controllers of the FLPEC
 //!
-//! The controller of the paper's section 4, as `MODEL.md` section 9 states it, and the
-//! on-demand [`PulsePauseController`] that holds a finite reservoir (issue 9; its design is in
-//! [`pulse_pause`]), written as the code that would run on the engine's microcontroller:
-//! `#![no_std]`, no allocation (the crate has no dependency at all, not even `alloc`: a
-//! controller is a fixed-size value stepped in place), and no NaN ever leaves it (the
-//! configuration is validated, non-finite samples are treated as missing, every computed
-//! duration is bounded). It cannot name the plant: all it sees is a stream of [`Sample`]s
-//! (time, `P_c`, `P_e`, `P_p`, and the reservoir's `P_s` where a sensor is fitted) at a fixed
-//! rate and its own settings ([`Config`], [`PulsePauseConfig`]).
+//! The controller of the paper's section 4, as section 9 of the repository's `docs/MODEL.md` states
+//! it (cited as `MODEL.md N` throughout), and the on-demand [`PulsePauseController`] that holds a
+//! finite reservoir (its design is in [`pulse_pause`]), written as the code that would run on the
+//! engine's microcontroller: `#![no_std]`, no allocation (the crate has no dependency at all, not
+//! even `alloc`: a controller is a fixed-size value stepped in place), and no NaN ever leaves it
+//! (the configuration is validated, non-finite samples are treated as missing, every computed
+//! duration is bounded). It cannot name the plant: all it sees is a stream of [`Sample`]s (time,
+//! `P_c`, `P_e`, `P_p`, and the reservoir's `P_s` where a sensor is fitted) at a fixed rate and its
+//! own settings ([`Config`], [`PulsePauseConfig`]).
 //!
 //! The rest of this page is the paper's controller, [`IterativeController`].
 //!

@@ -3,7 +3,8 @@
 //! The parts of the paper's section 2, each a small struct of pure functions over its
 //! parameters, and the assembled [`engine::Engine`] that implements the integrator's
 //! [`flpec_ode::System`] for each configuration the scenarios need. Everything is SI; pressures
-//! are absolute; equation numbers `(n)` are the paper's, sections are `MODEL.md`'s.
+//! are absolute; equation numbers `(n)` are the paper's, sections are those of the
+//! repository's `docs/MODEL.md` (cited as `MODEL.md N` throughout).
 //!
 //! | module | parts | paper |
 //! |---|---|---|

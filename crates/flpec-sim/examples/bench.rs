@@ -151,7 +151,7 @@ fn main() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The closed loop's headline figures (the README's speed table).
+/// The closed loop's headline figures (the speed table in docs/speed.md).
 fn headline() {
     let s = Scenario::load("closed-loop", &[]).unwrap();
     let sim_s = s.simulation.t_end_s;

@@ -18,7 +18,7 @@ pub enum PlantError {
     Start(OdeError),
     /// The integrator could not proceed while advancing: e.g. "at t = 0.176134 s the solver
     /// could not proceed: the combustion chamber's gas mass (m_c) fell to zero or below (value
-    /// -2.1e-13); the combustion chamber is governed by [combustion_chamber], ... (state mc_kg;
+    /// -2.1e-13); the combustion chamber is governed by `[combustion_chamber]`, ... (state mc_kg;
     /// the step size shrank to 2.2e-16 s, below the minimum 6.3e-16 s)".
     #[error("at t = {t_s:.6} s the solver could not proceed: {what} ({detail})")]
     Solver {

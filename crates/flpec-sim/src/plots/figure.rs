@@ -31,7 +31,7 @@ pub struct Figure {
     pub title: String,
     /// Second title line in red (the incomplete-run notice), if any.
     pub warning: Option<String>,
-    /// Image size [px].
+    /// Image size \[px\].
     pub size: (u32, u32),
     /// Grid of panels: (rows, columns), filled row by row.
     pub grid: (usize, usize),
@@ -71,7 +71,7 @@ pub struct Line {
     pub y: Vec<f64>,
     /// Colour, with alpha.
     pub color: RGBAColor,
-    /// Stroke width [px].
+    /// Stroke width \[px\].
     pub width: u32,
 }
 

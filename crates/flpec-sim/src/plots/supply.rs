@@ -15,7 +15,7 @@ const C_RED: RGBColor = RGBColor(214, 39, 40);
 const C_PURPLE: RGBColor = RGBColor(148, 103, 189);
 const C_GREY: RGBColor = RGBColor(110, 110, 110);
 
-/// The file stems of [`figures`], in order.
+/// The file stems of the supply figures (written by `figures`), in order.
 pub const STEMS: [&str; 4] = [
     "supply_pressure",
     "supply_flow",
@@ -300,7 +300,7 @@ fn cycle_mass(cycles: &[CyclePoint]) -> Panel {
     panel
 }
 
-/// The four parts of a cycle's fuel energy `E_c` [J], which add up to it exactly: not
+/// The four parts of a cycle's fuel energy `E_c` \[J\], which add up to it exactly: not
 /// released (`E_c - Q`), left with the exhaust (`H_exh - H_inj + dU_ce`), pump work `W_p`,
 /// and the piston's damping, impacts and motion (`W_e - W_p`).
 pub fn energy_parts(e: &crate::summary::CycleEnergy) -> [f64; 4] {

@@ -2,7 +2,7 @@
 //! key, validated once at load with errors that name the file or flag, the key, the value and
 //! the allowed range.
 //!
-//! - [`schema`]'s sections are the file's tables, each a plain serde struct with defaults;
+//! - `schema`'s sections are the file's tables, each a plain serde struct with defaults;
 //! - `overrides` applies `--set KEY=VALUE` by dotted key before deserialising;
 //! - `validate` checks every value once, naming the key and its allowed range;
 //! - `convert` turns a scenario into what the plant and the controller take.
