@@ -10,6 +10,7 @@
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
 mod fit;
+mod replay;
 mod study;
 
 use std::io::{IsTerminal, Write};
@@ -53,6 +54,10 @@ enum Command {
         /// No progress bar and no report on stdout.
         #[arg(long)]
         quiet: bool,
+        /// Also write the controller's streams: samples.csv (what it was handed) and
+        /// commands.csv (what it returned), one line per sample.
+        #[arg(long)]
+        record_samples: bool,
     },
     /// Load and validate a scenario; print it fully resolved.
     Check {
@@ -78,6 +83,8 @@ enum Command {
     Sweep(study::SweepArgs),
     /// Maximise or minimise a metric over keys within bounds, subject to constraints.
     Optimize(study::OptimizeArgs),
+    /// Run a controller over a sample stream (samples.csv); print the command stream.
+    Replay(replay::ReplayArgs),
 }
 
 /// Set by SIGINT: the run stops at the next sample, its outputs marked incomplete.
@@ -182,6 +189,7 @@ fn command(command: Command) -> Result<Exit, Exit> {
         Command::Fit(args) => fit::run(*args),
         Command::Sweep(args) => study::sweep_command(args),
         Command::Optimize(args) => study::optimize_command(args),
+        Command::Replay(args) => replay::run(args),
         Command::List => {
             let mut text = String::new();
             for (name, source) in BUILT_IN {
@@ -210,7 +218,8 @@ fn command(command: Command) -> Result<Exit, Exit> {
             sets,
             no_plots,
             quiet,
-        } => run(&scenario, out_dir, &sets, no_plots, quiet),
+            record_samples,
+        } => run(&scenario, out_dir, &sets, no_plots, quiet, record_samples),
     }
 }
 
@@ -238,6 +247,7 @@ fn run(
     sets: &[String],
     no_plots: bool,
     quiet: bool,
+    record_samples: bool,
 ) -> Result<Exit, Exit> {
     let s = load(scenario, sets)?;
     let dir = out_dir.unwrap_or_else(|| PathBuf::from("out").join(s.file_name()));
@@ -247,7 +257,12 @@ fn run(
         bar: bar.clone(),
         last_ms: u64::MAX,
     };
-    let result = run_to_dir(&s, &dir, !no_plots, &mut [&mut progress]);
+    let mut streams = flpec_sim::record::StreamsCsv::new(&dir);
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut progress];
+    if record_samples {
+        observers.push(&mut streams);
+    }
+    let result = run_to_dir(&s, &dir, !no_plots, &mut observers);
     bar.finish_and_clear();
     let files = match result {
         Err(e @ (SimError::Scenario(_) | SimError::Model(_) | SimError::OutDir { .. })) => {

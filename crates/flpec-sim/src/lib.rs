@@ -11,6 +11,7 @@ pub mod batch;
 pub mod output;
 pub mod plots;
 pub mod record;
+pub mod replay;
 pub mod run;
 pub mod scenario;
 pub mod sensors;

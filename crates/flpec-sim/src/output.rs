@@ -16,8 +16,15 @@ use crate::run::{run, Observer, SimError};
 use crate::scenario::Scenario;
 use crate::summary::Summary;
 
-/// The files a run writes into its folder (and `plots/`).
-pub const OUTPUT_FILES: [&str; 3] = ["trace.csv", "events.csv", "summary.json"];
+/// The files a run writes into its folder (and `plots/`); the last two, the controller's
+/// streams, only when asked ([`crate::record::StreamsCsv`]). All are removed before a run.
+pub const OUTPUT_FILES: [&str; 5] = [
+    "trace.csv",
+    "events.csv",
+    "summary.json",
+    "samples.csv",
+    "commands.csv",
+];
 
 /// What [`run_to_dir`] produced.
 pub struct RunFiles {

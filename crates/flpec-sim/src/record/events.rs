@@ -74,6 +74,7 @@ pub fn event_line(event: &RunEvent<'_>) -> Option<(f64, String, String)> {
         RunEvent::Incomplete { t_s, reason } => (t_s, "run_incomplete".into(), reason.into()),
         RunEvent::Start { .. }
         | RunEvent::Sample { .. }
+        | RunEvent::Decision { .. }
         | RunEvent::Row { .. }
         | RunEvent::Probe { .. }
         | RunEvent::Cycle(_)

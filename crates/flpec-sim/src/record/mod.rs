@@ -3,11 +3,13 @@
 
 mod events;
 mod memory;
+mod streams;
 mod summary_json;
 mod trace;
 
 pub use events::{event_line, EventsCsv};
 pub use memory::Memory;
+pub use streams::{StreamFormat, StreamsCsv, COMMANDS_HEADER, SAMPLES_HEADER};
 pub use summary_json::SummaryJson;
 pub use trace::TraceCsv;
 

@@ -3,7 +3,7 @@
 
 use std::io;
 
-use flpec_control::{CycleRecord, Event, Recovery, Sample};
+use flpec_control::{Commands, CycleRecord, Event, Recovery, Sample};
 use flpec_model::engine::Evaluation;
 use flpec_model::plant::{Ignition, PlantEvent};
 
@@ -67,6 +67,16 @@ pub enum RunEvent<'a> {
         truth: &'a Evaluation,
         /// The sample handed to the controller (noisy, filtered, possibly missing values).
         sensed: &'a Sample,
+    },
+    /// What the controller returned for the sample of the [`RunEvent::Sample`] just before
+    /// (the commands held on `[t_k, t_k + dt)`), emitted right after the controller's step and
+    /// before anything it detected: the sample and the commands together are the controller's
+    /// whole input/output stream (`samples.csv`, `commands.csv`).
+    Decision {
+        /// The sample the controller was handed.
+        sensed: &'a Sample,
+        /// What it returned.
+        commands: Commands,
     },
     /// A trace row at an output instant (`values[0]` is `t_s`).
     Row {

@@ -407,6 +407,10 @@ impl RunLoop<'_, '_, '_> {
             sensed: &sensed,
         })?;
         let out = self.controller.on_sample(&sensed);
+        self.emit(&RunEvent::Decision {
+            sensed: &sensed,
+            commands: out.commands,
+        })?;
         while let Some(record) = self.controller.take_completed_cycle() {
             self.emit(&RunEvent::Cycle(&record))?;
         }
