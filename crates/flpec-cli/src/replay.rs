@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
-use flpec_sim::replay::{read_samples, replay, replay_scenario, ReplayController};
+use flpec_sim::replay::{read_samples, replay, replay_settings, ControllerKind};
 
 use super::Exit;
 
@@ -27,7 +27,9 @@ pub struct ReplayArgs {
     /// Which controller.
     #[arg(long, value_enum)]
     controller: ControllerArg,
-    /// Override a controller setting: --set controller.small_gain_s_per_pa=5e-8 (repeatable).
+    /// Override a controller setting: --set controller.small_gain_s_per_pa=5e-8 (repeatable,
+    /// applied in order through the controller's by-name setter; other keys, such as
+    /// sensors.sample_rate_hz, override the scenario).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
     /// The scenario the settings come from [default: closed-loop for iterative, air-supply for
@@ -39,16 +41,17 @@ pub struct ReplayArgs {
 /// `flpec replay`.
 pub fn run(args: ReplayArgs) -> Result<Exit, Exit> {
     let kind = match args.controller {
-        ControllerArg::Iterative => ReplayController::Iterative,
-        ControllerArg::OnDemand => ReplayController::OnDemand,
+        ControllerArg::Iterative => ControllerKind::Iterative,
+        ControllerArg::OnDemand => ControllerKind::OnDemand,
     };
-    let scenario = replay_scenario(kind, args.scenario.as_deref(), &args.sets)
+    let settings = replay_settings(kind, args.scenario.as_deref(), &args.sets)
         .map_err(|e| Exit::Usage(e.to_string()))?;
-    let mut controller =
-        flpec_sim::run::controller_for(&scenario).map_err(|e| Exit::Usage(e.to_string()))?;
+    let mut controller = settings
+        .controller()
+        .map_err(|e| Exit::Usage(e.to_string()))?;
     let samples = read_samples(&args.stream).map_err(|e| Exit::Usage(e.to_string()))?;
     let mut stdout = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
-    replay(controller.as_mut(), &samples, &mut stdout)
+    replay(&mut controller, &samples, &mut stdout)
         .and_then(|_| stdout.flush())
         .map_err(|e| match e.kind() {
             std::io::ErrorKind::BrokenPipe => Exit::BrokenPipe,

@@ -143,6 +143,8 @@
 //! - [`schedule`] holds the open-loop [`Schedule`] of the injection and open-combustion tests;
 //! - [`events`] holds [`Commands`], [`Observed`], [`Event`], [`Recovery`], [`Output`];
 //! - [`record`] holds [`CycleRecord`];
+//! - [`settings`] holds the by-name setter ([`Config::set`], [`PulsePauseConfig::set`],
+//!   [`Settings`]) and [`AnyController`], one of the two chosen at run time;
 //! - `input` (how a sample is read: the clock, missing pressures, a held level) and `timer`
 //!   (an on/off actuator counted in samples) are private, shared by the controllers.
 #![warn(missing_docs)]
@@ -156,6 +158,7 @@ pub mod iterative;
 pub mod pulse_pause;
 pub mod record;
 pub mod schedule;
+pub mod settings;
 mod timer;
 
 pub use config::{Config, ConfigError, SupplyPressureSource, HYSTERESIS_PER_NOISE_STD};
@@ -165,3 +168,4 @@ pub use iterative::{IterativeController, Mode};
 pub use pulse_pause::{MarginLaw, PulsePauseConfig, PulsePauseController, PulsePauseMode};
 pub use record::CycleRecord;
 pub use schedule::{Schedule, ScheduleError};
+pub use settings::{AnyController, ControllerKind, SetError, Settings};

@@ -3,26 +3,32 @@
 //! checked against.
 //!
 //! A stream is `samples.csv` as [`crate::record::StreamsCsv`] writes it; the output is
-//! `commands.csv`'s format. Because the controller is built from a scenario exactly as the run
-//! loop builds it ([`crate::run::controller_for`]), replaying a run's own `samples.csv` with
-//! that run's scenario gives its `commands.csv` byte for byte.
+//! `commands.csv`'s format. Because the controller's settings come from a scenario exactly as
+//! the run loop takes them ([`Scenario::controller_settings`], the same fields as
+//! [`crate::run::controller_for`]), replaying a run's own `samples.csv` with that run's
+//! scenario gives its `commands.csv` byte for byte.
 //!
 //! ```
-//! use flpec_sim::replay::{parse_samples, replay, replay_scenario, ReplayController};
-//! let text = "t_s,pc_pa,pe_pa,pp_pa,ps_pa\n0,101325,101325,101325,\n0.0001,101325,101325,,\n";
+//! use flpec_control::ControllerKind;
+//! use flpec_sim::replay::{parse_samples, replay, replay_settings};
+//! let text = "t_s,pc_pa,pe_pa,pp_pa,ps_pa\n0,101325,101325,101325,\n1e-4,101325,101325,,\n";
 //! let samples = parse_samples("demo.csv", text).unwrap();
-//! let scenario = replay_scenario(ReplayController::Iterative, None, &[]).unwrap();
-//! let mut controller = flpec_sim::run::controller_for(&scenario).unwrap();
+//! let sets = ["controller.initial_injection_s=0.03".to_string()];
+//! let settings = replay_settings(ControllerKind::Iterative, None, &sets).unwrap();
+//! let mut controller = settings.controller().unwrap();
 //! let mut out = Vec::new();
-//! replay(controller.as_mut(), &samples, &mut out).unwrap();
+//! replay(&mut controller, &samples, &mut out).unwrap();
 //! let out = String::from_utf8(out).unwrap();
-//! assert_eq!(out, "t_s,injector_open,exhaust_open,spark\n0,1,0,0\n0.0001,1,0,0\n");
+//! // Numbers in zmij's shortest round-trip form: `0.0`, `0.0001`.
+//! assert_eq!(out, "t_s,injector_open,exhaust_open,spark\n0.0,1,0,0\n0.0001,1,0,0\n");
 //! ```
 
 use std::io::{self, Write};
 use std::path::Path;
 
-use flpec_control::{Controller, Sample};
+use flpec_control::{Controller, Sample, SetError, Settings, SupplyPressureSource};
+
+pub use flpec_control::ControllerKind;
 
 use crate::record::{StreamFormat, COMMANDS_HEADER, SAMPLES_HEADER};
 use crate::scenario::{Scenario, ScenarioError};
@@ -126,45 +132,82 @@ pub fn parse_samples(path: &str, text: &str) -> Result<Vec<Sample>, StreamError>
     Ok(samples)
 }
 
-/// The controllers a stream can be replayed with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ReplayController {
-    /// The paper's law (`[controller] type = "iterative"`); default scenario `closed-loop`.
-    Iterative,
-    /// The pulse-pause controller (`type = "on-demand"`); default scenario `air-supply`.
-    OnDemand,
-}
-
-impl ReplayController {
-    /// The scenario's `[controller] type` name.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ReplayController::Iterative => "iterative",
-            ReplayController::OnDemand => "on-demand",
-        }
-    }
-
-    /// The built-in scenario whose settings are the default for this controller.
-    pub fn default_scenario(self) -> &'static str {
-        match self {
-            ReplayController::Iterative => "closed-loop",
-            ReplayController::OnDemand => "air-supply",
-        }
+/// The built-in scenario whose settings a replay of `kind` takes by default: `closed-loop` for
+/// the iterative controller, `air-supply` for the on-demand one.
+pub fn default_scenario(kind: ControllerKind) -> &'static str {
+    match kind {
+        ControllerKind::Iterative => "closed-loop",
+        ControllerKind::OnDemand => "air-supply",
     }
 }
 
-/// The scenario a replay takes its controller's settings from: `scenario` (a file or a
-/// built-in name; default [`ReplayController::default_scenario`]) with `sets` applied in order
-/// (`controller.KEY=VALUE`, or any other key the controller's settings derive from, such as
-/// `sensors.sample_rate_hz`), and `controller.type` set to `controller` last.
-pub fn replay_scenario(
-    controller: ReplayController,
+/// Settings a replay cannot take.
+#[derive(Debug, thiserror::Error)]
+pub enum SettingsError {
+    /// The scenario does not load (or a non-controller `--set` is refused).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// `controller.KEY=VALUE` with a VALUE that is not a number.
+    #[error("--set {key}={value}: the value is not a number")]
+    NotANumber {
+        /// The key, as given.
+        key: String,
+        /// The value, as given.
+        value: String,
+    },
+    /// `--set controller.type=...`: the controller is chosen by the replay itself.
+    #[error("--set controller.type: choose the controller with --controller")]
+    Type,
+    /// The controller refused the setting.
+    #[error("--set {key}: {source}")]
+    Refused {
+        /// The key, as given.
+        key: String,
+        /// Why.
+        source: SetError,
+    },
+}
+
+/// The settings a replay runs `kind` with: those `scenario` (a file or a built-in name;
+/// default [`default_scenario`]) gives that controller, exactly as a run builds it, then each
+/// `controller.KEY=VALUE` of `sets` in order through the by-name setter
+/// ([`Settings::set`], the one the C interface and the firmware call; for
+/// `supply_pressure_source` the names `fixed` and `sensor` are taken too). Any other key of
+/// `sets` (say `sensors.sample_rate_hz`) is a scenario override, applied when it loads.
+pub fn replay_settings(
+    kind: ControllerKind,
     scenario: Option<&str>,
     sets: &[String],
-) -> Result<Scenario, ScenarioError> {
-    let mut all = sets.to_vec();
-    all.push(format!("controller.type={}", controller.as_str()));
-    Scenario::load(scenario.unwrap_or(controller.default_scenario()), &all)
+) -> Result<Settings, SettingsError> {
+    let (by_name, overrides): (Vec<&String>, Vec<&String>) =
+        sets.iter().partition(|s| s.starts_with("controller."));
+    let mut overrides: Vec<String> = overrides.into_iter().cloned().collect();
+    overrides.push(format!("controller.type={}", kind.as_str()));
+    let scenario = Scenario::load(scenario.unwrap_or(default_scenario(kind)), &overrides)?;
+    let mut settings = scenario.controller_settings(kind);
+    for set in by_name {
+        let (key, value) = set.split_once('=').unwrap_or((set, ""));
+        let name = &key["controller.".len()..];
+        if name == "type" {
+            return Err(SettingsError::Type);
+        }
+        let number = match (name, value.trim()) {
+            ("supply_pressure_source", v) if SupplyPressureSource::from_name(v).is_some() => {
+                f64::from(SupplyPressureSource::from_name(v) == Some(SupplyPressureSource::Sensor))
+            }
+            (_, v) => v.parse::<f64>().map_err(|_| SettingsError::NotANumber {
+                key: key.to_string(),
+                value: value.to_string(),
+            })?,
+        };
+        settings
+            .set(name, number)
+            .map_err(|source| SettingsError::Refused {
+                key: key.to_string(),
+                source,
+            })?;
+    }
+    Ok(settings)
 }
 
 /// Steps `controller` on every sample in order and writes the command stream to `out`: the
@@ -224,6 +267,69 @@ mod tests {
         );
         assert!(err("t_s,pc_pa,pe_pa,pp_pa,ps_pa\n\n0,1,2,3,4\n").starts_with("s.csv:2: 1 fields"));
         assert!(err("").starts_with("s.csv:1: header is ''"));
+    }
+
+    #[test]
+    fn by_name_sets_give_the_settings_scenario_overrides_give() {
+        for (kind, sets) in [
+            (
+                ControllerKind::Iterative,
+                vec![
+                    "controller.small_gain_s_per_pa=4e-8",
+                    "controller.exhaust_duration_s=0.01",
+                    "controller.detection_hysteresis_pa=3000",
+                ],
+            ),
+            (
+                ControllerKind::OnDemand,
+                vec!["controller.band_pa=25000", "controller.max_resparks=1"],
+            ),
+        ] {
+            let sets: Vec<String> = sets.into_iter().map(String::from).collect();
+            let by_name = replay_settings(kind, None, &sets).unwrap();
+            let mut overrides = sets.clone();
+            overrides.push(format!("controller.type={}", kind.as_str()));
+            let scenario = Scenario::load(default_scenario(kind), &overrides).unwrap();
+            assert_eq!(by_name, scenario.controller_settings(kind));
+            assert_ne!(by_name, replay_settings(kind, None, &[]).unwrap());
+        }
+    }
+
+    #[test]
+    fn refused_settings_name_the_key() {
+        let e = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            replay_settings(ControllerKind::Iterative, None, &sets)
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            e(&["controller.timeout_s=abc"]),
+            "--set controller.timeout_s=abc: the value is not a number"
+        );
+        assert!(e(&["controller.timeout_s=20"]).starts_with(
+            "--set controller.timeout_s: iterative controller setting timeout_s = 20 is out of \
+             range: allowed [10 sample_period_s, 10] s"
+        ));
+        assert!(e(&["controller.band_pa=1"])
+            .starts_with("--set controller.band_pa: not a setting of the iterative controller"));
+        assert_eq!(
+            e(&["controller.type=schedule"]),
+            "--set controller.type: choose the controller with --controller"
+        );
+        let sensor = replay_settings(
+            ControllerKind::Iterative,
+            None,
+            &["controller.supply_pressure_source=sensor".to_string()],
+        )
+        .unwrap();
+        assert!(matches!(
+            sensor,
+            Settings::Iterative {
+                supply_pressure_source: SupplyPressureSource::Sensor,
+                ..
+            }
+        ));
     }
 
     #[test]

@@ -16,9 +16,7 @@ pub use events::{CommandEdge, Observer, RunEvent, SparkRecord};
 use std::cmp::Ordering;
 use std::time::Instant;
 
-use flpec_control::{
-    Commands, Controller, IterativeController, PulsePauseController, Sample, Schedule,
-};
+use flpec_control::{Commands, Controller, ControllerKind, Sample, Schedule};
 use flpec_model::plant::{Actuators, Applied, PlantEvent};
 use flpec_model::Plant;
 use flpec_ode::Options;
@@ -38,13 +36,18 @@ pub fn controller_for(scenario: &Scenario) -> Result<Box<dyn Controller>, Scenar
         allowed: e.to_string(),
     };
     Ok(match scenario.controller_type() {
+        // One path for the closed-loop controllers, shared with `flpec replay`.
         ControllerType::Iterative => Box::new(
-            IterativeController::new(scenario.controller_config())
-                .map_err(config_error)?
-                .with_supply_pressure_source(scenario.supply_pressure_source()),
+            scenario
+                .controller_settings(ControllerKind::Iterative)
+                .controller()
+                .map_err(config_error)?,
         ),
         ControllerType::OnDemand => Box::new(
-            PulsePauseController::new(scenario.pulse_pause_config()).map_err(config_error)?,
+            scenario
+                .controller_settings(ControllerKind::OnDemand)
+                .controller()
+                .map_err(config_error)?,
         ),
         ControllerType::Schedule => {
             let s = &scenario.schedule;

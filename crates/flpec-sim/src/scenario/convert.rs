@@ -102,6 +102,23 @@ impl Scenario {
         }
     }
 
+    /// The settings this scenario gives the closed-loop controller `kind`, whatever its own
+    /// `[controller] type` (the same fields [`crate::run::controller_for`] builds from).
+    pub fn controller_settings(
+        &self,
+        kind: flpec_control::ControllerKind,
+    ) -> flpec_control::Settings {
+        match kind {
+            flpec_control::ControllerKind::Iterative => flpec_control::Settings::Iterative {
+                config: self.controller_config(),
+                supply_pressure_source: self.supply_pressure_source(),
+            },
+            flpec_control::ControllerKind::OnDemand => {
+                flpec_control::Settings::OnDemand(self.pulse_pause_config())
+            }
+        }
+    }
+
     /// Where the paper's law reads `P_s`: the reservoir sensor with a finite reservoir (unless
     /// `controller.supply_pressure_source = "fixed"`), else the constant.
     pub fn supply_pressure_source(&self) -> flpec_control::SupplyPressureSource {

@@ -1,0 +1,735 @@
+//! Controller settings by name: the one setter that `flpec replay --set controller.KEY=VALUE`,
+//! the C interface (`flpec_controller_set`) and the firmware all call, and [`AnyController`],
+//! the closed-loop controller chosen at run time that they all step.
+//!
+//! A key is a scenario's `[controller]` key name (`small_gain_s_per_pa`, `band_pa`, ...), or,
+//! for the settings a scenario derives from other sections, the controller's own field name:
+//! `sample_period_s` (a scenario's `1 / sensors.sample_rate_hz`), `atmosphere_pressure_pa`
+//! (`ambient.pressure_pa`), `supply_pressure_pa` (`supply.pressure_pa`, iterative only) and
+//! `reservoir_sensor_hold_s` (on-demand only, not in scenarios). Every key is listed, with its
+//! allowed range, in [`ITERATIVE_KEYS`] and [`ON_DEMAND_KEYS`].
+//!
+//! A set is atomic: the value is applied to a copy of the settings, the whole copy is
+//! validated ([`Config::validate`], [`PulsePauseConfig::validate`]), and only a valid copy
+//! replaces the settings. Settings are therefore valid at every moment, and a set that would
+//! break a range another setting bounds (say `injection_min_s` above `injection_max_s`) is
+//! refused; to move such a pair, set first the one that makes room.
+//!
+//! ```
+//! use flpec_control::settings::{ControllerKind, SetError, Settings};
+//! use flpec_control::Controller;
+//! let mut s = Settings::new(ControllerKind::Iterative);
+//! s.set("small_gain_s_per_pa", 5e-8).unwrap();
+//! let e = s.set("small_gain_s_per_pa", 1.0).unwrap_err();
+//! assert_eq!(
+//!     e.to_string(),
+//!     "iterative controller setting small_gain_s_per_pa = 1 is out of range: allowed [0, 1e-5] s/Pa"
+//! );
+//! assert!(matches!(s.set("band_pa", 1e4), Err(SetError::UnknownKey { .. })));
+//! let mut c = s.controller().unwrap();
+//! assert_eq!(c.name(), "iterative");
+//! ```
+
+use core::fmt;
+
+use crate::config::{Config, ConfigError, SupplyPressureSource};
+use crate::controller::{Controller, Sample};
+use crate::events::Output;
+use crate::pulse_pause::{PulsePauseConfig, PulsePauseController};
+use crate::record::CycleRecord;
+use crate::IterativeController;
+
+/// The closed-loop controllers that can be chosen by name at run time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ControllerKind {
+    /// The paper's law, [`IterativeController`] (`[controller] type = "iterative"`).
+    Iterative,
+    /// The pulse-pause controller, [`PulsePauseController`] (`type = "on-demand"`).
+    OnDemand,
+}
+
+impl ControllerKind {
+    /// As a scenario's `[controller] type` spells it: `"iterative"`, `"on-demand"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ControllerKind::Iterative => "iterative",
+            ControllerKind::OnDemand => "on-demand",
+        }
+    }
+
+    /// Every key this controller takes, in the order of its settings struct.
+    pub fn keys(self) -> &'static [Key] {
+        match self {
+            ControllerKind::Iterative => ITERATIVE_KEYS,
+            ControllerKind::OnDemand => ON_DEMAND_KEYS,
+        }
+    }
+
+    /// The key named `name`, and its position in [`ControllerKind::keys`].
+    pub fn key(self, name: &str) -> Option<(usize, &'static Key)> {
+        self.keys().iter().enumerate().find(|(_, k)| k.name == name)
+    }
+}
+
+/// One setting a controller takes by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Key {
+    /// The key, e.g. `"small_gain_s_per_pa"`.
+    pub name: &'static str,
+    /// Every constraint on the value, with its unit, in words: the field's own range and the
+    /// ranges of other fields it bounds, e.g. `"[sample_period_s, 1] s, at most injection_max_s
+    /// and initial_injection_s"`.
+    pub allowed: &'static str,
+    /// `"<kind> controller setting <name> is out of range: allowed <allowed>"`, ending in a NUL
+    /// byte, so that a C caller can be handed it as it is (see [`Key::message`]).
+    pub message_nul: &'static str,
+}
+
+impl Key {
+    /// [`Key::message_nul`] without its NUL.
+    pub fn message(&self) -> &'static str {
+        self.message_nul.trim_end_matches('\0')
+    }
+}
+
+macro_rules! keys {
+    ($kind:literal; $($name:literal: $allowed:literal,)*) => {
+        &[$(Key {
+            name: $name,
+            allowed: $allowed,
+            message_nul: concat!(
+                $kind, " controller setting ", $name, " is out of range: allowed ", $allowed, "\0"
+            ),
+        },)*]
+    };
+}
+
+/// The keys of the paper's controller: the fields of [`Config`] and `supply_pressure_source`
+/// (`0` = [`SupplyPressureSource::Fixed`], `1` = [`SupplyPressureSource::Sensor`]).
+pub const ITERATIVE_KEYS: &[Key] = keys! { "iterative";
+    "sample_period_s": "[1e-6, 0.01] s, at most injection_min_s, rest_duration_s and timeout_s / 10",
+    "atmosphere_pressure_pa": "[1e3, 1e6] Pa, below supply_pressure_pa by at least 4 detection_hysteresis_pa and no_pump_arming_pa",
+    "supply_pressure_pa": "(atmosphere_pressure_pa, 1e8] Pa, above atmosphere_pressure_pa by at least 4 detection_hysteresis_pa and no_pump_arming_pa",
+    "initial_injection_s": "[injection_min_s, injection_max_s] s",
+    "small_gain_s_per_pa": "[0, 1e-5] s/Pa",
+    "large_gain_s_per_pa": "[0, 1e-5] s/Pa",
+    "injection_min_s": "[sample_period_s, 1] s, at most injection_max_s and initial_injection_s",
+    "injection_max_s": "[injection_min_s, 1] s, at least initial_injection_s",
+    "exhaust_duration_s": "[0, 1] s",
+    "detection_hysteresis_pa": "(0, (supply_pressure_pa - atmosphere_pressure_pa) / 4] Pa",
+    "timeout_s": "[10 sample_period_s, 10] s, at least rest_duration_s",
+    "no_pump_arming_pa": "[0, supply_pressure_pa - atmosphere_pressure_pa] Pa",
+    "rest_duration_s": "[sample_period_s, timeout_s] s",
+    "supply_pressure_source": "0 (fixed: supply_pressure_pa) or 1 (sensor: the sample's ps_pa)",
+};
+
+/// The keys of the pulse-pause controller: the fields of [`PulsePauseConfig`].
+pub const ON_DEMAND_KEYS: &[Key] = keys! { "on-demand";
+    "sample_period_s": "[1e-6, 0.01] s, at most injection_min_s, rest_duration_s, reservoir_sensor_hold_s, misfire_window_s / 2 and timeout_s / 10",
+    "atmosphere_pressure_pa": "[1e3, 1e6] Pa, below set_point_pa by at least band_pa, pumping_margin_pa, no_pump_arming_pa and 4 detection_hysteresis_pa",
+    "set_point_pa": "(atmosphere_pressure_pa, 1e8] Pa, above atmosphere_pressure_pa by at least band_pa, pumping_margin_pa, no_pump_arming_pa and 4 detection_hysteresis_pa",
+    "band_pa": "[0, set_point_pa - atmosphere_pressure_pa] Pa",
+    "reservoir_sensor_hold_s": "[sample_period_s, 10] s",
+    "initial_injection_s": "[injection_min_s, injection_max_s] s",
+    "injection_min_s": "[sample_period_s, 1] s, at most injection_max_s and initial_injection_s",
+    "injection_max_s": "[injection_min_s, 1] s, at least initial_injection_s and injection_step_max_s",
+    "pumping_margin_pa": "[0, set_point_pa - atmosphere_pressure_pa] Pa",
+    "margin_gain_s_per_pa": "[0, 1e-5] s/Pa",
+    "injection_step_max_s": "[0, injection_max_s] s",
+    "exhaust_duration_s": "[0, 1] s",
+    "detection_hysteresis_pa": "(0, (set_point_pa - atmosphere_pressure_pa) / 4] Pa, at most ignition_rise_pa",
+    "timeout_s": "[10 sample_period_s, 10] s, at least rest_duration_s and 2 misfire_window_s",
+    "no_pump_arming_pa": "[0, set_point_pa - atmosphere_pressure_pa] Pa",
+    "rest_duration_s": "[sample_period_s, timeout_s] s",
+    "misfire_window_s": "[2 sample_period_s, timeout_s / 2] s",
+    "ignition_rise_pa": "[detection_hysteresis_pa, 1e7] Pa",
+    "max_resparks": "a whole number in [0, 10]",
+};
+
+/// Why a setting was refused. The settings are unchanged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SetError {
+    /// The controller has no setting of that name ([`ControllerKind::keys`] lists them).
+    UnknownKey {
+        /// The controller asked.
+        kind: ControllerKind,
+    },
+    /// The value is outside the key's range, or would put a setting it bounds out of range.
+    OutOfRange {
+        /// The controller asked.
+        kind: ControllerKind,
+        /// The key, with its allowed range.
+        key: &'static Key,
+        /// Its position in [`ControllerKind::keys`].
+        index: usize,
+        /// The refused value.
+        value: f64,
+        /// What the validation of the whole settings found, where it found something: the key
+        /// itself, or the setting whose range the value would break (`None` for
+        /// `supply_pressure_source` and `max_resparks` not given as an allowed whole number).
+        error: Option<ConfigError>,
+    },
+}
+
+impl fmt::Display for SetError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SetError::UnknownKey { kind } => {
+                write!(
+                    f,
+                    "not a setting of the {} controller; its settings:",
+                    kind.as_str()
+                )?;
+                for (i, k) in kind.keys().iter().enumerate() {
+                    write!(f, "{}{}", if i == 0 { " " } else { ", " }, k.name)?;
+                }
+                Ok(())
+            }
+            SetError::OutOfRange {
+                kind,
+                key,
+                value,
+                error,
+                ..
+            } => {
+                write!(
+                    f,
+                    "{} controller setting {} = {} is out of range: allowed {}",
+                    kind.as_str(),
+                    key.name,
+                    value,
+                    key.allowed
+                )?;
+                match error {
+                    Some(e) if e.field != key.name => write!(f, " (it would leave {e})"),
+                    _ => Ok(()),
+                }
+            }
+        }
+    }
+}
+
+impl core::error::Error for SetError {}
+
+/// Applies `value` to `next` (a copy), validates it, and on success stores it in `current`.
+fn commit<C: Copy>(
+    current: &mut C,
+    next: C,
+    validate: fn(&C) -> Result<(), ConfigError>,
+    refused: impl Fn(Option<ConfigError>) -> SetError,
+) -> Result<(), SetError> {
+    validate(&next).map_err(|e| refused(Some(e)))?;
+    *current = next;
+    Ok(())
+}
+
+fn out_of_range(
+    kind: ControllerKind,
+    index: usize,
+    key: &'static Key,
+    value: f64,
+) -> impl Fn(Option<ConfigError>) -> SetError {
+    move |error| SetError::OutOfRange {
+        kind,
+        key,
+        index,
+        value,
+        error,
+    }
+}
+
+impl Config {
+    /// Sets the field named `key` to `value` \[its unit\], if the settings stay valid
+    /// ([`Config::validate`]); see [`crate::settings`]. `exhaust_duration_s` becomes
+    /// `Some(value)`. `supply_pressure_source` is not a field of `Config`: set it through
+    /// [`Settings::set`].
+    pub fn set(&mut self, key: &str, value: f64) -> Result<(), SetError> {
+        let kind = ControllerKind::Iterative;
+        let (index, k) = kind.key(key).ok_or(SetError::UnknownKey { kind })?;
+        let mut next = *self;
+        let field = match k.name {
+            "sample_period_s" => &mut next.sample_period_s,
+            "atmosphere_pressure_pa" => &mut next.atmosphere_pressure_pa,
+            "supply_pressure_pa" => &mut next.supply_pressure_pa,
+            "initial_injection_s" => &mut next.initial_injection_s,
+            "small_gain_s_per_pa" => &mut next.small_gain_s_per_pa,
+            "large_gain_s_per_pa" => &mut next.large_gain_s_per_pa,
+            "injection_min_s" => &mut next.injection_min_s,
+            "injection_max_s" => &mut next.injection_max_s,
+            "exhaust_duration_s" => next.exhaust_duration_s.insert(0.0),
+            "detection_hysteresis_pa" => &mut next.detection_hysteresis_pa,
+            "timeout_s" => &mut next.timeout_s,
+            "no_pump_arming_pa" => &mut next.no_pump_arming_pa,
+            "rest_duration_s" => &mut next.rest_duration_s,
+            _ => return Err(SetError::UnknownKey { kind }),
+        };
+        *field = value;
+        commit(
+            self,
+            next,
+            Config::validate,
+            out_of_range(kind, index, k, value),
+        )
+    }
+}
+
+impl PulsePauseConfig {
+    /// Sets the field named `key` to `value` \[its unit\], if the settings stay valid
+    /// ([`PulsePauseConfig::validate`]); see [`crate::settings`]. `exhaust_duration_s` becomes
+    /// `Some(value)`; `max_resparks` must be a whole number.
+    pub fn set(&mut self, key: &str, value: f64) -> Result<(), SetError> {
+        let kind = ControllerKind::OnDemand;
+        let (index, k) = kind.key(key).ok_or(SetError::UnknownKey { kind })?;
+        let refused = out_of_range(kind, index, k, value);
+        let mut next = *self;
+        let field = match k.name {
+            "sample_period_s" => &mut next.sample_period_s,
+            "atmosphere_pressure_pa" => &mut next.atmosphere_pressure_pa,
+            "set_point_pa" => &mut next.set_point_pa,
+            "band_pa" => &mut next.band_pa,
+            "reservoir_sensor_hold_s" => &mut next.reservoir_sensor_hold_s,
+            "initial_injection_s" => &mut next.initial_injection_s,
+            "injection_min_s" => &mut next.injection_min_s,
+            "injection_max_s" => &mut next.injection_max_s,
+            "pumping_margin_pa" => &mut next.pumping_margin_pa,
+            "margin_gain_s_per_pa" => &mut next.margin_gain_s_per_pa,
+            "injection_step_max_s" => &mut next.injection_step_max_s,
+            "exhaust_duration_s" => next.exhaust_duration_s.insert(0.0),
+            "detection_hysteresis_pa" => &mut next.detection_hysteresis_pa,
+            "timeout_s" => &mut next.timeout_s,
+            "no_pump_arming_pa" => &mut next.no_pump_arming_pa,
+            "rest_duration_s" => &mut next.rest_duration_s,
+            "misfire_window_s" => &mut next.misfire_window_s,
+            "ignition_rise_pa" => &mut next.ignition_rise_pa,
+            "max_resparks" => {
+                // A whole number within u32 converts exactly; the range [0, 10] is validate's.
+                if !(value >= 0.0 && value <= f64::from(u32::MAX) && value == (value as u32) as f64)
+                {
+                    return Err(refused(None));
+                }
+                next.max_resparks = value as u32;
+                return commit(self, next, PulsePauseConfig::validate, refused);
+            }
+            _ => return Err(SetError::UnknownKey { kind }),
+        };
+        *field = value;
+        commit(self, next, PulsePauseConfig::validate, refused)
+    }
+}
+
+/// A closed-loop controller's complete settings, for one chosen at run time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Settings {
+    /// The paper's controller: its [`Config`] and where it reads `P_s`.
+    Iterative {
+        /// The law's settings.
+        config: Config,
+        /// Where `P_s` comes from ([`IterativeController::with_supply_pressure_source`]).
+        supply_pressure_source: SupplyPressureSource,
+    },
+    /// The pulse-pause controller's settings.
+    OnDemand(PulsePauseConfig),
+}
+
+impl Settings {
+    /// The crate's defaults for `kind` ([`Config::default`] with
+    /// [`SupplyPressureSource::Fixed`], [`PulsePauseConfig::default`]).
+    pub fn new(kind: ControllerKind) -> Settings {
+        match kind {
+            ControllerKind::Iterative => Settings::Iterative {
+                config: Config::default(),
+                supply_pressure_source: SupplyPressureSource::Fixed,
+            },
+            ControllerKind::OnDemand => Settings::OnDemand(PulsePauseConfig::default()),
+        }
+    }
+
+    /// Which controller these settings are for.
+    pub fn kind(&self) -> ControllerKind {
+        match self {
+            Settings::Iterative { .. } => ControllerKind::Iterative,
+            Settings::OnDemand(_) => ControllerKind::OnDemand,
+        }
+    }
+
+    /// Sets `key` to `value` ([`Config::set`], [`PulsePauseConfig::set`], and for the
+    /// iterative controller `supply_pressure_source`: `0` fixed, `1` sensor). On an error the
+    /// settings are unchanged.
+    pub fn set(&mut self, key: &str, value: f64) -> Result<(), SetError> {
+        match self {
+            Settings::Iterative {
+                config,
+                supply_pressure_source,
+            } => {
+                if key != "supply_pressure_source" {
+                    return config.set(key, value);
+                }
+                let kind = ControllerKind::Iterative;
+                let (index, k) = kind.key(key).ok_or(SetError::UnknownKey { kind })?;
+                *supply_pressure_source = match value {
+                    0.0 => SupplyPressureSource::Fixed,
+                    1.0 => SupplyPressureSource::Sensor,
+                    _ => return Err(out_of_range(kind, index, k, value)(None)),
+                };
+                Ok(())
+            }
+            Settings::OnDemand(config) => config.set(key, value),
+        }
+    }
+
+    /// A controller at rest with these settings. Fails only if settings built by hand (not
+    /// through [`Settings::set`]) do not validate.
+    pub fn controller(&self) -> Result<AnyController, ConfigError> {
+        Ok(match *self {
+            Settings::Iterative {
+                config,
+                supply_pressure_source,
+            } => AnyController::Iterative(
+                IterativeController::new(config)?
+                    .with_supply_pressure_source(supply_pressure_source),
+            ),
+            Settings::OnDemand(config) => {
+                AnyController::OnDemand(PulsePauseController::new(config)?)
+            }
+        })
+    }
+}
+
+/// One of the closed-loop controllers, chosen at run time, held by value (no allocation, no
+/// `dyn`): what the C interface and the firmware step.
+#[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)] // held in place, never moved per sample
+pub enum AnyController {
+    /// The paper's controller.
+    Iterative(IterativeController),
+    /// The pulse-pause controller.
+    OnDemand(PulsePauseController),
+}
+
+impl Controller for AnyController {
+    fn on_sample(&mut self, sample: &Sample) -> Output {
+        match self {
+            AnyController::Iterative(c) => c.on_sample(sample),
+            AnyController::OnDemand(c) => c.on_sample(sample),
+        }
+    }
+
+    fn take_completed_cycle(&mut self) -> Option<CycleRecord> {
+        match self {
+            AnyController::Iterative(c) => c.take_completed_cycle(),
+            AnyController::OnDemand(c) => c.take_completed_cycle(),
+        }
+    }
+
+    fn current_cycle(&self) -> Option<CycleRecord> {
+        match self {
+            AnyController::Iterative(c) => c.current_cycle(),
+            AnyController::OnDemand(c) => c.current_cycle(),
+        }
+    }
+
+    fn name(&self) -> &'static str {
+        match self {
+            AnyController::Iterative(c) => c.name(),
+            AnyController::OnDemand(c) => c.name(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::string::{String, ToString};
+    use std::vec::Vec;
+
+    const KINDS: [ControllerKind; 2] = [ControllerKind::Iterative, ControllerKind::OnDemand];
+
+    fn message(e: SetError) -> String {
+        e.to_string()
+    }
+
+    #[test]
+    fn every_key_sets_its_field_and_keeps_settings_valid() {
+        for kind in KINDS {
+            for key in kind.keys() {
+                let mut s = Settings::new(kind);
+                let before = s;
+                // A value inside every range at the defaults: the default itself, moved a little.
+                let value = match key.name {
+                    "supply_pressure_source" => 1.0,
+                    "max_resparks" => 3.0,
+                    "exhaust_duration_s" => 0.01,
+                    _ => {
+                        let d = default_of(&before, key.name);
+                        if d == 0.0 {
+                            1e-9
+                        } else {
+                            d * 1.01
+                        }
+                    }
+                };
+                s.set(key.name, value)
+                    .unwrap_or_else(|e| panic!("{}: {e}", key.name));
+                assert_ne!(s, before, "{} changed nothing", key.name);
+                if key.name != "supply_pressure_source" && key.name != "max_resparks" {
+                    assert_eq!(default_of(&s, key.name), value, "{}", key.name);
+                }
+                s.controller().unwrap();
+            }
+        }
+    }
+
+    /// The field `name` of `s`, read through the setter's own table of names (by Debug text,
+    /// so that this test does not repeat the setter's match).
+    fn default_of(s: &Settings, name: &str) -> f64 {
+        let text = std::format!("{s:?}");
+        let start = text
+            .find(&std::format!("{name}: "))
+            .unwrap_or_else(|| panic!("{name} not in {text}"))
+            + name.len()
+            + 2;
+        let rest = &text[start..];
+        let rest = rest.strip_prefix("Some(").unwrap_or(rest);
+        let end = rest.find([',', ' ', ')', '}']).unwrap();
+        rest[..end].parse().unwrap()
+    }
+
+    #[test]
+    fn far_out_of_range_and_non_finite_values_are_refused_naming_the_key() {
+        for kind in KINDS {
+            for (i, key) in kind.keys().iter().enumerate() {
+                for value in [f64::NAN, f64::INFINITY, -1e30, 1e30, 0.5] {
+                    let mut s = Settings::new(kind);
+                    let before = s;
+                    let Err(e) = s.set(key.name, value) else {
+                        // 0.5 is allowed for some (a duration, a margin, a pressure ratio).
+                        assert_eq!(value, 0.5, "{} = {value} accepted", key.name);
+                        continue;
+                    };
+                    assert_eq!(
+                        s, before,
+                        "{}: a refused set changed the settings",
+                        key.name
+                    );
+                    let SetError::OutOfRange {
+                        key: k,
+                        index,
+                        error,
+                        ..
+                    } = e
+                    else {
+                        panic!("{}: {e:?}", key.name)
+                    };
+                    assert_eq!((k.name, index), (key.name, i));
+                    let text = message(e);
+                    assert!(
+                        text.starts_with(&std::format!(
+                            "{} controller setting {} = ",
+                            kind.as_str(),
+                            key.name
+                        )),
+                        "{text}"
+                    );
+                    assert!(text.contains(key.allowed), "{text}");
+                    if let Some(error) = error {
+                        // A value far out is refused by its own range, not another's.
+                        if value.abs() > 1.0 {
+                            assert_eq!(error.field, key.name, "{text}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn allowed_ranges_agree_with_validate() {
+        // For each key whose own range has numeric ends: a value just inside each end is
+        // accepted (when the end is inclusive) and just outside refused.
+        for kind in KINDS {
+            for key in kind.keys() {
+                let Some((lo_inclusive, lo, hi, hi_inclusive)) = numeric_range(key.allowed) else {
+                    continue;
+                };
+                let check = |v: f64, ok: bool| {
+                    let mut s = Settings::new(kind);
+                    let r = s.set(key.name, v);
+                    if ok {
+                        // Another field's range may still refuse an end; then it is not this key's.
+                        if let Err(SetError::OutOfRange { error: Some(e), .. }) = r {
+                            assert_ne!(e.field, key.name, "{} = {v}: {e}", key.name);
+                        }
+                    } else {
+                        assert!(
+                            r.is_err(),
+                            "{} = {v} accepted, allowed {}",
+                            key.name,
+                            key.allowed
+                        );
+                    }
+                };
+                check(lo, lo_inclusive);
+                check(hi, hi_inclusive);
+                check(lo - lo.abs().max(1e-300) * 1e-9, false);
+                check(hi + hi.abs().max(1e-300) * 1e-9, false);
+            }
+        }
+    }
+
+    /// `[a, b]` (or with `(`/`)`) at the start of `allowed`, both ends numbers.
+    fn numeric_range(allowed: &str) -> Option<(bool, f64, f64, bool)> {
+        let lo_inclusive = match allowed.as_bytes().first()? {
+            b'[' => true,
+            b'(' => false,
+            _ => return None,
+        };
+        let close = allowed.find([']', ')'])?;
+        let hi_inclusive = allowed.as_bytes()[close] == b']';
+        let inner: Vec<&str> = allowed[1..close].split(", ").collect();
+        let [lo, hi] = inner[..] else { return None };
+        Some((
+            lo_inclusive,
+            lo.parse().ok()?,
+            hi.parse().ok()?,
+            hi_inclusive,
+        ))
+    }
+
+    #[test]
+    fn a_set_that_breaks_another_range_names_both() {
+        let mut s = Settings::new(ControllerKind::Iterative);
+        let e = s.set("injection_min_s", 0.09).unwrap_err();
+        assert_eq!(
+            message(e),
+            "iterative controller setting injection_min_s = 0.09 is out of range: allowed \
+             [sample_period_s, 1] s, at most injection_max_s and initial_injection_s (it would \
+             leave controller setting injection_max_s = 0.08 s is out of range: allowed [0.09, \
+             1] s (min is injection_min_s))"
+        );
+        // Making room first works.
+        s.set("injection_max_s", 0.1).unwrap();
+        s.set("initial_injection_s", 0.095).unwrap();
+        s.set("injection_min_s", 0.09).unwrap();
+    }
+
+    #[test]
+    fn unknown_keys_and_the_other_controllers_keys_are_refused() {
+        let mut s = Settings::new(ControllerKind::Iterative);
+        for key in [
+            "band_pa",
+            "",
+            "small_gain",
+            "controller.small_gain_s_per_pa",
+            "type",
+        ] {
+            assert_eq!(
+                s.set(key, 1.0),
+                Err(SetError::UnknownKey {
+                    kind: ControllerKind::Iterative
+                })
+            );
+        }
+        let text = message(s.set("band_pa", 1.0).unwrap_err());
+        assert!(text.starts_with(
+            "not a setting of the iterative controller; its settings: sample_period_s, "
+        ));
+        assert!(text.ends_with("rest_duration_s, supply_pressure_source"));
+        let mut s = Settings::new(ControllerKind::OnDemand);
+        assert!(matches!(
+            s.set("small_gain_s_per_pa", 1e-8),
+            Err(SetError::UnknownKey { .. })
+        ));
+        assert!(matches!(
+            s.set("supply_pressure_source", 1.0),
+            Err(SetError::UnknownKey { .. })
+        ));
+    }
+
+    #[test]
+    fn choices_and_whole_numbers() {
+        let mut s = Settings::new(ControllerKind::Iterative);
+        for bad in [0.5, 2.0, -1.0, f64::NAN] {
+            assert!(matches!(
+                s.set("supply_pressure_source", bad),
+                Err(SetError::OutOfRange { error: None, .. })
+            ));
+        }
+        s.set("supply_pressure_source", 1.0).unwrap();
+        let Settings::Iterative {
+            supply_pressure_source,
+            ..
+        } = s
+        else {
+            unreachable!()
+        };
+        assert_eq!(supply_pressure_source, SupplyPressureSource::Sensor);
+        let mut s = Settings::new(ControllerKind::OnDemand);
+        for bad in [2.5, -1.0, f64::NAN, 1e10] {
+            assert!(
+                matches!(
+                    s.set("max_resparks", bad),
+                    Err(SetError::OutOfRange { error: None, .. })
+                ),
+                "{bad}"
+            );
+        }
+        assert!(matches!(
+            s.set("max_resparks", 11.0),
+            Err(SetError::OutOfRange { error: Some(_), .. })
+        ));
+        s.set("max_resparks", 0.0).unwrap();
+        let Settings::OnDemand(c) = s else {
+            unreachable!()
+        };
+        assert_eq!(c.max_resparks, 0);
+    }
+
+    #[test]
+    fn messages_end_in_one_nul() {
+        for kind in KINDS {
+            for key in kind.keys() {
+                assert!(key.message_nul.ends_with('\0'));
+                assert!(!key.message().contains('\0'));
+                assert_eq!(
+                    key.message(),
+                    std::format!(
+                        "{} controller setting {} is out of range: allowed {}",
+                        kind.as_str(),
+                        key.name,
+                        key.allowed
+                    )
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn any_controller_steps_as_the_one_it_holds() {
+        let rest = 101_325.0;
+        for kind in KINDS {
+            let s = Settings::new(kind);
+            let mut any = s.controller().unwrap();
+            let mut direct: std::boxed::Box<dyn Controller> = match s {
+                Settings::Iterative { config, .. } => {
+                    std::boxed::Box::new(IterativeController::new(config).unwrap())
+                }
+                Settings::OnDemand(c) => {
+                    std::boxed::Box::new(PulsePauseController::new(c).unwrap())
+                }
+            };
+            assert_eq!(any.name(), kind.as_str());
+            for k in 0..2000 {
+                let sample = Sample {
+                    t_s: k as f64 * 1e-4,
+                    pc_pa: rest,
+                    pe_pa: rest,
+                    pp_pa: rest + (k as f64 * 0.01).sin() * 1e5,
+                    ps_pa: 5e5,
+                };
+                assert_eq!(any.on_sample(&sample), direct.on_sample(&sample), "{k}");
+                assert_eq!(any.take_completed_cycle(), direct.take_completed_cycle());
+            }
+        }
+    }
+}
