@@ -1,0 +1,183 @@
+/*
+ * replay.c: the FLPEC controller from C, over a sample stream; prints the command stream.
+ *
+ *   replay STREAM.csv --controller iterative|on-demand [--set [controller.]KEY=VALUE]...
+ *
+ * The same input and output as `flpec replay` (docs/STREAMS.md): STREAM.csv has the header
+ * t_s,pc_pa,pe_pa,pp_pa,ps_pa and one sample per line (an empty field is a missing reading);
+ * stdout gets t_s,injector_open,exhaust_open,spark, one line per sample. Settings start at the
+ * built-in scenario's (closed-loop, air-supply), as flpec replay's do without --scenario.
+ *
+ * Build (docs/C-API.md):
+ *   cargo build --release -p flpec-control-c
+ *   cc -std=c11 -O2 -Icrates/flpec-control-c/include examples/c/replay.c \
+ *      target/release/libflpec_control_c.a -lpthread -ldl -lm -o replay
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdalign.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "flpec_control.h"
+
+/* Writes v as flpec's streams do: the shortest decimal that reads back to the same double
+ * (found by trying 1 to 17 significant digits, each correctly rounded by printf), laid out as
+ * Rust's zmij prints it: fixed notation for decimal exponents -5 to 15, with ".0" on whole
+ * numbers (0.0, 101325.0, 0.0001), else d.ddde+NN / d.ddde-NN (1e+16, 1.5e-7). A non-finite
+ * value is an empty field. (For a power of two whose shortest form lies above it, printf's
+ * nearest decimal at that length may not read back where Schubfach's does; it then prints one
+ * digit more than flpec would. No stream value met so far is one.) */
+static void put_number(FILE *out, double v) {
+  if (!isfinite(v)) return;
+  char buf[40];
+  for (int p = 1; p <= 17; p++) {
+    snprintf(buf, sizeof buf, "%.*e", p - 1, v);
+    if (strtod(buf, NULL) == v) break;
+  }
+  /* buf: [-]d[.ddd]e(+|-)NN */
+  const char *s = buf;
+  if (*s == '-') { fputc('-', out); s++; }
+  char digits[24];
+  size_t n = 0;
+  for (; *s != 'e'; s++)
+    if (*s != '.') digits[n++] = *s;
+  while (n > 1 && digits[n - 1] == '0') n--; /* 0e+00 keeps its one digit */
+  digits[n] = '\0';
+  int e = atoi(s + 1);
+  if (e >= -5 && e <= 15) {
+    if (e >= 0) {
+      if ((int)n <= e + 1) {
+        fputs(digits, out);
+        for (int i = (int)n; i < e + 1; i++) fputc('0', out);
+        fputs(".0", out);
+      } else {
+        fwrite(digits, 1, (size_t)e + 1, out);
+        fputc('.', out);
+        fputs(digits + e + 1, out);
+      }
+    } else {
+      fputs("0.", out);
+      for (int i = 0; i < -e - 1; i++) fputc('0', out);
+      fputs(digits, out);
+    }
+  } else {
+    fputc(digits[0], out);
+    if (n > 1) { fputc('.', out); fputs(digits + 1, out); }
+    fprintf(out, "e%c%d", e < 0 ? '-' : '+', abs(e));
+  }
+}
+
+/* One field of a stream line: empty is a missing reading (NaN). 0 on success. */
+static int parse_field(const char *text, size_t len, double *v) {
+  while (len > 0 && (*text == ' ' || *text == '\t')) { text++; len--; }
+  while (len > 0 && (text[len - 1] == ' ' || text[len - 1] == '\t')) len--;
+  if (len == 0) { *v = NAN; return 0; }
+  char buf[64];
+  if (len >= sizeof buf) return -1;
+  memcpy(buf, text, len);
+  buf[len] = '\0';
+  char *end;
+  errno = 0;
+  *v = strtod(buf, &end);
+  return *end == '\0' ? 0 : -1;
+}
+
+static int usage(void) {
+  fprintf(stderr, "usage: replay STREAM.csv --controller iterative|on-demand "
+                  "[--set [controller.]KEY=VALUE]...\n");
+  return 2;
+}
+
+int main(int argc, char **argv) {
+  const char *path = NULL, *kind_name = NULL;
+  const char *sets[64];
+  int nsets = 0;
+  for (int i = 1; i < argc; i++) {
+    if (strcmp(argv[i], "--controller") == 0 && i + 1 < argc) kind_name = argv[++i];
+    else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc && nsets < 64) sets[nsets++] = argv[++i];
+    else if (argv[i][0] != '-' && path == NULL) path = argv[i];
+    else return usage();
+  }
+  if (path == NULL || kind_name == NULL) return usage();
+  flpec_controller_kind kind;
+  if (strcmp(kind_name, "iterative") == 0) kind = FLPEC_CONTROLLER_ITERATIVE;
+  else if (strcmp(kind_name, "on-demand") == 0) kind = FLPEC_CONTROLLER_ON_DEMAND;
+  else return usage();
+
+  /* The controller's storage: a local array, no allocation by the library. */
+  alignas(max_align_t) unsigned char storage[4096];
+  if (flpec_controller_size() > sizeof storage || flpec_controller_align() > alignof(max_align_t)) {
+    fprintf(stderr, "replay: the controller needs %zu bytes aligned to %zu\n",
+            flpec_controller_size(), flpec_controller_align());
+    return 1;
+  }
+  flpec_controller *c = flpec_controller_init(storage, sizeof storage, kind);
+  if (c == NULL) { fprintf(stderr, "replay: flpec_controller_init failed\n"); return 1; }
+  for (int i = 0; i < nsets; i++) {
+    char key[128];
+    const char *eq = strchr(sets[i], '=');
+    const char *name = strncmp(sets[i], "controller.", 11) == 0 ? sets[i] + 11 : sets[i];
+    double value;
+    if (eq == NULL || eq <= name || (size_t)(eq - name) >= sizeof key ||
+        parse_field(eq + 1, strlen(eq + 1), &value) != 0) {
+      fprintf(stderr, "replay: --set %s: expected KEY=NUMBER\n", sets[i]);
+      return 2;
+    }
+    memcpy(key, name, (size_t)(eq - name));
+    key[eq - name] = '\0';
+    int status = flpec_controller_set(c, key, value);
+    if (status != FLPEC_OK) {
+      fprintf(stderr, "replay: --set %s: %s\n", sets[i], flpec_status_message(status));
+      return 2;
+    }
+  }
+
+  FILE *in = fopen(path, "r");
+  if (in == NULL) { fprintf(stderr, "replay: %s: %s\n", path, strerror(errno)); return 1; }
+  char line[1024];
+  long number = 1;
+  if (fgets(line, sizeof line, in) != NULL) line[strcspn(line, "\r\n")] = '\0';
+  else line[0] = '\0';
+  if (strcmp(line, "t_s,pc_pa,pe_pa,pp_pa,ps_pa") != 0) {
+    fprintf(stderr, "replay: %s:1: expected the header t_s,pc_pa,pe_pa,pp_pa,ps_pa\n", path);
+    return 1;
+  }
+  static char out_buffer[1 << 16];
+  setvbuf(stdout, out_buffer, _IOFBF, sizeof out_buffer);
+  puts("t_s,injector_open,exhaust_open,spark");
+  while (fgets(line, sizeof line, in) != NULL) {
+    number++;
+    size_t len = strcspn(line, "\r\n");
+    double v[5];
+    const char *field = line;
+    int k = 0;
+    for (;;) {
+      size_t flen = strcspn(field, ",\r\n");
+      if (k == 5 || parse_field(field, flen, &v[k]) != 0) {
+        fprintf(stderr, "replay: %s:%ld: expected 5 numbers or empty fields\n", path, number);
+        return 1;
+      }
+      k++;
+      if (field + flen >= line + len) break;
+      field += flen + 1;
+    }
+    if (k != 5) {
+      fprintf(stderr, "replay: %s:%ld: %d fields, expected 5\n", path, number, k);
+      return 1;
+    }
+    flpec_sample s = {v[0], v[1], v[2], v[3], v[4]};
+    flpec_commands cmd;
+    int status = flpec_controller_on_sample(c, &s, &cmd);
+    if (status != FLPEC_OK) {
+      fprintf(stderr, "replay: %s:%ld: %s\n", path, number, flpec_status_message(status));
+      return 1;
+    }
+    put_number(stdout, s.t_s);
+    printf(",%d,%d,%d\n", cmd.injector_open, cmd.exhaust_open, cmd.spark);
+  }
+  fclose(in);
+  return fflush(stdout) == 0 ? 0 : 1;
+}
