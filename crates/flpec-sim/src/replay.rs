@@ -107,7 +107,9 @@ pub fn parse_samples(path: &str, text: &str) -> Result<Vec<Sample>, StreamError>
                     bad(
                         n,
                         format!(
-                            "{} = '{}' is not a number (a number, or empty for a missing reading)",
+                            "column {} ({}): '{}' is not a number; expected a number, or \
+                             nothing for a missing reading",
+                            k + 1,
                             FIELDS[k],
                             field.chars().take(40).collect::<String>()
                         ),
@@ -263,7 +265,8 @@ mod tests {
         );
         assert_eq!(
             err("t_s,pc_pa,pe_pa,pp_pa,ps_pa\n0,1,x2,3,4\n"),
-            "s.csv:2: pe_pa = 'x2' is not a number (a number, or empty for a missing reading)"
+            "s.csv:2: column 3 (pe_pa): 'x2' is not a number; expected a number, or nothing \
+             for a missing reading"
         );
         assert!(err("t_s,pc_pa,pe_pa,pp_pa,ps_pa\n\n0,1,2,3,4\n").starts_with("s.csv:2: 1 fields"));
         assert!(err("").starts_with("s.csv:1: header is ''"));
