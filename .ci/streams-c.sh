@@ -2,12 +2,14 @@
 # The C interface (issue 21): the committed header is what cbindgen generates from
 # crates/flpec-control-c, and examples/c/replay.c, compiled with the system C compiler against
 # that header and the static library, prints what `flpec replay` prints (and so the run's own
-# commands.csv) on the recorded closed-loop and air-supply streams.
+# commands.csv) on the recorded closed-loop and air-supply streams; and no entry point of the
+# library reaches a panic.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 need=()
 command -v cbindgen >/dev/null 2>&1 || need+=(cbindgen)
 command -v cc >/dev/null 2>&1 || need+=(gcc libc6-dev)
+command -v objdump >/dev/null 2>&1 || need+=(binutils)
 if [[ ${#need[@]} -gt 0 ]]; then
   apt-get install -y -q "${need[@]}" >/dev/null
 fi
@@ -27,6 +29,11 @@ cargo build --release -q -p flpec-cli -p flpec-control-c
 flpec=$CARGO_TARGET_DIR/release/flpec
 cc -std=c11 -O2 -Wall -Wextra -Werror -Icrates/flpec-control-c/include examples/c/replay.c \
   "$CARGO_TARGET_DIR/release/libflpec_control_c.a" -lpthread -ldl -lm -o "$tmp/replay"
+# No panic path from any entry point, on the disassembly of the library as linked (the call
+# graph of every relocation and branch; .ci/no-panic-path.py).
+objdump -dr --no-show-raw-insn "$CARGO_TARGET_DIR/release/libflpec_control_c.a" >"$tmp/lib.dis" 2>/dev/null
+python3 .ci/no-panic-path.py "$tmp/lib.dis" flpec_controller_size flpec_controller_align \
+  flpec_controller_init flpec_controller_set flpec_controller_on_sample flpec_status_message
 for spec in closed-loop:iterative:1.0 air-supply:on-demand:2.0; do
   IFS=: read -r scenario controller t_end <<<"$spec"
   "$flpec" run "$scenario" --record-samples --no-plots --quiet --out "$tmp/$scenario" \
@@ -46,4 +53,4 @@ for spec in closed-loop:iterative:1.0 air-supply:on-demand:2.0; do
   fi
   echo "streams-c: $scenario ($controller, $(($(wc -l <"$tmp/$scenario/samples.csv") - 1)) samples): C = flpec replay = the run"
 done
-echo "streams-c: header matches cbindgen; examples/c/replay.c = flpec replay"
+echo "streams-c: header matches cbindgen; no panic path; examples/c/replay.c = flpec replay"

@@ -265,13 +265,21 @@ impl MovingAverage {
 
     /// Adds a finite sample and returns the average.
     pub fn push(&mut self, x: f64) -> f64 {
-        self.buffer[self.next] = x;
-        self.next = (self.next + 1) % self.window;
+        // Written without indexing or `%`, so that the sample step has no panic path
+        // (`window` is 1..=MAX_WINDOW_SAMPLES by construction, which the compiler cannot see).
+        if let Some(slot) = self.buffer.get_mut(self.next) {
+            *slot = x;
+        }
+        self.next += 1;
+        if self.next >= self.window {
+            self.next = 0;
+        }
         if self.filled < self.window {
             self.filled += 1;
         }
-        // Summed afresh each time (at most 16 terms): no drift over a long run.
-        let sum: f64 = self.buffer[..self.filled].iter().sum();
+        // Summed afresh each time (at most 16 terms, oldest slot first): no drift over a long
+        // run.
+        let sum: f64 = self.buffer.iter().take(self.filled).sum();
         sum / self.filled as f64
     }
 }

@@ -5,6 +5,21 @@
 use crate::controller::{MAX_TIME_S, PRESSURE_LIMIT_PA};
 use crate::detect::{MovingAverage, DETECTION_WINDOW_S};
 
+/// `x` limited to `[lo, hi]`: `f64::clamp` without its panic when `lo > hi` (the settings'
+/// validation orders every pair this is used with, but the compiler cannot see that, and the
+/// sample step must have no panic path: docs/C-API.md). Bit for bit `x.clamp(lo, hi)` when
+/// `lo <= hi`, a NaN `x` included (it is returned as it is).
+pub(crate) fn limit(x: f64, lo: f64, hi: f64) -> f64 {
+    let mut y = x;
+    if y < lo {
+        y = lo;
+    }
+    if y > hi {
+        y = hi;
+    }
+    y
+}
+
 /// A finite reading clamped to [`PRESSURE_LIMIT_PA`] \[Pa\]; `None` for a missing one.
 pub(crate) fn pressure(x_pa: f64) -> Option<f64> {
     if x_pa.is_finite() {

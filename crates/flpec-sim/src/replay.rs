@@ -165,8 +165,8 @@ pub enum SettingsError {
     Refused {
         /// The key, as given.
         key: String,
-        /// Why.
-        source: SetError,
+        /// Why (boxed: a `SetError` carries a whole `ConfigError`).
+        source: Box<SetError>,
     },
 }
 
@@ -206,7 +206,7 @@ pub fn replay_settings(
             .set(name, number)
             .map_err(|source| SettingsError::Refused {
                 key: key.to_string(),
-                source,
+                source: Box::new(source),
             })?;
     }
     Ok(settings)

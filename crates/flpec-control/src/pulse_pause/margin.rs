@@ -1,5 +1,7 @@
 //! How much to inject: the pumping-margin law.
 
+use crate::input::limit;
+
 /// The injection law of the [`PulsePauseController`](crate::PulsePauseController): an
 /// integral law that holds the pumping margin `M = max over the power stroke of (P_p - P_s)`
 /// at a target `M*`,
@@ -43,10 +45,10 @@ impl MarginLaw {
             None => 0.0,
         };
         let step = if step.is_finite() {
-            step.clamp(-self.step_max_s, self.step_max_s)
+            limit(step, -self.step_max_s, self.step_max_s)
         } else {
             0.0
         };
-        (injection_s + step).clamp(self.min_s, self.max_s)
+        limit(injection_s + step, self.min_s, self.max_s)
     }
 }
