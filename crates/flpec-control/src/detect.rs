@@ -265,13 +265,20 @@ impl MovingAverage {
 
     /// Adds a finite sample and returns the average.
     pub fn push(&mut self, x: f64) -> f64 {
-        self.buffer[self.next] = x;
-        self.next = (self.next + 1) % self.window;
+        // `next < window <= MAX_WINDOW_SAMPLES` and `filled <= window` hold by construction
+        // (`for_window`); written with `get_mut`, a compare and `take` rather than an index, a
+        // `%` and a slice, so that no bounds-check or division-by-zero panic path is compiled
+        // into the sample step (`firmware/check-no-panic`). The same values as the indexed form.
+        if let Some(slot) = self.buffer.get_mut(self.next) {
+            *slot = x;
+        }
+        let next = self.next + 1;
+        self.next = if next >= self.window { 0 } else { next };
         if self.filled < self.window {
             self.filled += 1;
         }
         // Summed afresh each time (at most 16 terms): no drift over a long run.
-        let sum: f64 = self.buffer[..self.filled].iter().sum();
+        let sum: f64 = self.buffer.iter().take(self.filled).sum();
         sum / self.filled as f64
     }
 }
@@ -341,6 +348,28 @@ impl RestDetector {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn moving_average_is_the_mean_of_the_last_window_samples() {
+        // The plain indexed ring buffer, as a reference for the panic-free push.
+        for window_samples in [1usize, 3, 8, 16] {
+            let mut avg = MovingAverage::for_window(window_samples as f64 * 1e-4, 1e-4);
+            assert_eq!(avg.window(), window_samples);
+            let (mut buffer, mut next, mut filled) = ([0.0f64; MAX_WINDOW_SAMPLES], 0, 0);
+            for k in 0..100 {
+                let x = 1e5 + 37.0 * k as f64 - if k % 3 == 0 { 1e4 } else { 0.0 };
+                buffer[next] = x;
+                next = (next + 1) % window_samples;
+                filled = (filled + 1).min(window_samples);
+                let expected = buffer[..filled].iter().sum::<f64>() / filled as f64;
+                assert_eq!(
+                    avg.push(x).to_bits(),
+                    expected.to_bits(),
+                    "window {window_samples}, sample {k}"
+                );
+            }
+        }
+    }
+
     use super::*;
 
     #[test]

@@ -5,6 +5,21 @@
 use crate::controller::{MAX_TIME_S, PRESSURE_LIMIT_PA};
 use crate::detect::{MovingAverage, DETECTION_WINDOW_S};
 
+/// `x` limited to `[lo, hi]`: [`f64::clamp`] without its assertion (`lo <= hi`, neither NaN),
+/// whose panic path would otherwise be compiled into the sample step (`firmware/check-no-panic`
+/// looks for it). The result is `f64::clamp`'s wherever that assertion holds, which validated
+/// settings guarantee; where it does not, `hi` wins and nothing panics.
+pub(crate) fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    let mut x = x;
+    if x < lo {
+        x = lo;
+    }
+    if x > hi {
+        x = hi;
+    }
+    x
+}
+
 /// A finite reading clamped to [`PRESSURE_LIMIT_PA`] \[Pa\]; `None` for a missing one.
 pub(crate) fn pressure(x_pa: f64) -> Option<f64> {
     if x_pa.is_finite() {
@@ -126,5 +141,45 @@ impl HeldLevel {
     /// The last filtered level \[Pa\], however old; `None` before any valid sample.
     pub(crate) fn last(&self) -> Option<f64> {
         self.last.map(|(level, _)| level)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::clamp;
+
+    #[test]
+    fn clamp_is_f64_clamp_wherever_that_one_is_defined() {
+        let values = [
+            f64::NEG_INFINITY,
+            -1e10,
+            -1.0,
+            -0.0,
+            0.0,
+            5e-324,
+            0.005,
+            0.04,
+            0.08,
+            1.0,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for &lo in &values[..values.len() - 1] {
+            for &hi in &values[..values.len() - 1] {
+                if lo > hi {
+                    continue;
+                }
+                for &x in &values {
+                    let (a, b) = (clamp(x, lo, hi), x.clamp(lo, hi));
+                    assert!(
+                        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                        "clamp({x}, {lo}, {hi}) = {a}, f64::clamp gives {b}"
+                    );
+                }
+            }
+        }
+        // Where f64::clamp would panic, this one returns a bound.
+        assert_eq!(clamp(0.5, 1.0, 0.0), 0.0);
+        assert_eq!(clamp(0.5, f64::NAN, 0.1), 0.1);
     }
 }

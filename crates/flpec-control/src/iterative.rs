@@ -313,7 +313,7 @@ impl IterativeController {
             }
         };
         let raw = if raw.is_finite() { raw } else { td };
-        let next = raw.clamp(cfg.injection_min_s, cfg.injection_max_s);
+        let next = crate::input::clamp(raw, cfg.injection_min_s, cfg.injection_max_s);
 
         if let Some(c) = self.cycle.as_mut() {
             c.max_pp_pa = max_pp;

@@ -43,10 +43,10 @@ impl MarginLaw {
             None => 0.0,
         };
         let step = if step.is_finite() {
-            step.clamp(-self.step_max_s, self.step_max_s)
+            crate::input::clamp(step, -self.step_max_s, self.step_max_s)
         } else {
             0.0
         };
-        (injection_s + step).clamp(self.min_s, self.max_s)
+        crate::input::clamp(injection_s + step, self.min_s, self.max_s)
     }
 }
