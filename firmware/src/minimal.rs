@@ -1,0 +1,63 @@
+//! The smallest firmware that runs a controller: what a bench firmware links for it.
+//!
+//! The same controller and [`flpec_firmware_step`] as the test image, with nothing else: the
+//! sample is read from a block of RAM (where a DMA from the ADCs would put it) and the commands
+//! are written to one word (where a GPIO port would be), in a loop. It is built only to measure
+//! what the controller costs in flash and RAM (`firmware/measure`); it never ends, so it is not
+//! run.
+#![no_std]
+#![no_main]
+
+#[path = "controller.rs"]
+#[allow(dead_code, unused_imports)] // the settings and the name, which this image does not take
+mod controller;
+
+use core::ptr::{addr_of, addr_of_mut};
+
+use cortex_m_rt::entry;
+use flpec_control::{Commands, Sample};
+
+use controller::Active;
+
+/// The sample as the ADCs leave it: `t_s, pc_pa, pe_pa, pp_pa, ps_pa`.
+static mut ADC: [f64; 5] = [0.0; 5];
+/// The actuator outputs: bit 0 injector, bit 1 exhaust, bit 2 spark.
+static mut OUTPUTS: u32 = 0;
+
+/// As in the test image (main.rs).
+#[no_mangle]
+#[inline(never)]
+pub fn flpec_firmware_step(controller: &mut Active, sample: &Sample) -> Commands {
+    controller::step(controller, sample)
+}
+
+#[entry]
+fn main() -> ! {
+    let Ok(mut controller) = controller::build(&[]) else {
+        loop {
+            cortex_m::asm::wfi();
+        }
+    };
+    loop {
+        // Safety: single-threaded; volatile so that the loop is not optimised away.
+        let v = unsafe { addr_of!(ADC).read_volatile() };
+        let sample = Sample {
+            t_s: v[0],
+            pc_pa: v[1],
+            pe_pa: v[2],
+            pp_pa: v[3],
+            ps_pa: v[4],
+        };
+        let c = flpec_firmware_step(&mut controller, &sample);
+        let bits = u32::from(c.injector_open) | u32::from(c.exhaust_open) << 1 | u32::from(c.spark) << 2;
+        // Safety: as above.
+        unsafe { addr_of_mut!(OUTPUTS).write_volatile(bits) };
+    }
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
