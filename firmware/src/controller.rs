@@ -31,7 +31,11 @@ mod active {
     pub const NAME: &str = "iterative";
 
     pub fn build(settings: &[(&str, f64)]) -> Result<Active, SetupError> {
-        let config = Config::default();
+        // closed-loop's hysteresis: 3 x the filtered noise of its pump sensor (2 kPa, 1 kHz).
+        let config = Config {
+            detection_hysteresis_pa: f64::from_bits(0x40a5_b285_56a2_88ec), // 2777.2604265968457
+            ..Config::default()
+        };
         if let Some(&(_, _)) = settings.first() {
             return Err(SetupError::Setting("?", "settings are not supported yet"));
         }
@@ -50,7 +54,11 @@ mod active {
     pub const NAME: &str = "on-demand";
 
     pub fn build(settings: &[(&str, f64)]) -> Result<Active, SetupError> {
-        let config = PulsePauseConfig::default();
+        let config = PulsePauseConfig {
+            band_pa: 20_000.0,
+            detection_hysteresis_pa: f64::from_bits(0x40a5_b285_56a2_88ec), // 2777.2604265968457
+            ..PulsePauseConfig::default()
+        };
         if let Some(&(_, _)) = settings.first() {
             return Err(SetupError::Setting("?", "settings are not supported yet"));
         }
