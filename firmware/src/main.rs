@@ -249,9 +249,15 @@ fn report_stream(path: &str, e: &StreamError) {
             stream::MAX_LINE_BYTES
         )),
         StreamError::NotText { line } => say(format_args!("{path}:{line}: not UTF-8 text")),
-        StreamError::NotANumber { line, field } => say(format_args!(
-            "{path}:{line}: {} is not a number (a number, or empty for a missing reading)",
-            stream::field_name(field)
+        StreamError::NotANumber {
+            line,
+            field,
+            text,
+            len,
+        } => say(format_args!(
+            "{path}:{line}: {} = '{}' is not a number (a number, or empty for a missing reading)",
+            stream::field_name(field),
+            core::str::from_utf8(&text[..len]).unwrap_or("?")
         )),
         StreamError::FieldCount { line, count } => say(format_args!(
             "{path}:{line}: {count} fields, expected 5 ({})",

@@ -36,8 +36,13 @@ pub enum StreamError {
     TooLong { line: usize },
     /// A line is not UTF-8.
     NotText { line: usize },
-    /// A field is not a number.
-    NotANumber { line: usize, field: usize },
+    /// A field is not a number: its column and its first 40 bytes.
+    NotANumber {
+        line: usize,
+        field: usize,
+        text: [u8; 40],
+        len: usize,
+    },
     /// A line has `count` fields, not 5.
     FieldCount { line: usize, count: usize },
 }
@@ -144,9 +149,21 @@ fn parse_sample(line: usize, text: &str) -> Result<Sample, StreamError> {
         }
         let field = field.trim();
         if !field.is_empty() {
-            v[k] = field
-                .parse::<f64>()
-                .map_err(|_| StreamError::NotANumber { line, field: k })?;
+            v[k] = field.parse::<f64>().map_err(|_| {
+                let mut text = [0u8; 40];
+                // The first 40 bytes, cut back to a whole character.
+                let mut len = field.len().min(40);
+                while !field.is_char_boundary(len) {
+                    len -= 1;
+                }
+                text[..len].copy_from_slice(&field.as_bytes()[..len]);
+                StreamError::NotANumber {
+                    line,
+                    field: k,
+                    text,
+                    len,
+                }
+            })?;
         }
     }
     if count != FIELDS.len() {
