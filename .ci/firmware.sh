@@ -57,8 +57,24 @@ for cpu in m4 m7; do
   done
 done
 
-if firmware/check-no-panic firmware/target/images/flpec-firmware-m{4,7}-{iterative,on-demand}.elf; then
-  pass "no panic path in the sample step of the four images"
+# A setting by name reaches the image as it reaches the host; a refused one says why.
+set=(--set controller.small_gain_s_per_pa=4e-8 --set controller.supply_pressure_source=sensor)
+"$flpec" replay "$work/closed-loop/samples.csv" --controller iterative "${set[@]}" >"$work/set.host.csv"
+if firmware/run "$work/closed-loop/samples.csv" --cpu m7 "${set[@]}" 2>"$work/err" | cmp -s - "$work/set.host.csv"; then
+  pass "m7 iterative with two --set: equal to flpec replay with them"
+else
+  fail "m7 iterative with two --set differs from flpec replay: $(tail -n1 "$work/err")"
+fi
+if firmware/run "$work/closed-loop/samples.csv" --set controller.small_gain_s_per_pa=1 >/dev/null 2>"$work/err"; then
+  fail "an out-of-range setting was accepted"
+elif grep -q "small_gain_s_per_pa = 1 is out of range: allowed \[0, 1e-5\] s/Pa" "$work/err"; then
+  pass "an out-of-range setting is refused with its allowed range"
+else
+  fail "an out-of-range setting's message: $(head -n1 "$work/err")"
+fi
+
+if firmware/check-no-panic firmware/target/images/flpec-firmware-m{4,7}.elf; then
+  pass "no panic path in the sample step of either image (both controllers)"
 else
   fail "firmware/check-no-panic"
 fi
@@ -72,8 +88,8 @@ else
   fail "a malformed stream's message: $(tail -n1 "$work/err")"
 fi
 if timeout 60 qemu-system-arm -M mps2-an386 -display none -monitor none -serial none \
-    -semihosting-config "enable=on,target=native,arg=fw,arg=$work/closed-loop/samples.csv,arg=$work/x.csv" \
-    -kernel firmware/target/images/flpec-firmware-m7-iterative.elf </dev/null 2>"$work/err"; then
+    -semihosting-config "enable=on,target=native,arg=fw,arg=$work/closed-loop/samples.csv,arg=$work/x.csv,arg=iterative" \
+    -kernel firmware/target/images/flpec-firmware-m7.elf </dev/null 2>"$work/err"; then
   fail "the M7 image ran on the M4 (it uses double-precision instructions the M4 lacks)"
 elif grep -q "hard fault" "$work/err"; then
   pass "the M7 image on the M4 board stops at once with a hard-fault message"

@@ -98,7 +98,11 @@ pub fn command_line(buf: &mut [u8]) -> Option<&str> {
 
 /// Ends the program: QEMU exits with status 0 (`ok`) or 1.
 pub fn exit(ok: bool) -> ! {
-    debug::exit(if ok { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+    debug::exit(if ok {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
     // Not reached under a semihosting host; on a bare board without one, stop here.
     loop {
         cortex_m::asm::wfi();

@@ -6,14 +6,16 @@
 //! `docs/STREAMS.md`, so that it can be compared byte for byte with the host's `flpec replay`.
 //! `firmware/run` builds it, runs it in QEMU and prints the commands (README.md).
 //!
-//! The controller (the `iterative` or the `on-demand` feature: one per image) is stepped by
-//! [`flpec_firmware_step`], the one function a bench firmware would call from its sample-timer
-//! interrupt; everything else here is test harness: the stream comes from a host file over
-//! semihosting and the commands go back to one.
+//! The controller, either one chosen by name and set up through `flpec-control`'s by-name
+//! settings (the API the C interface wraps), is stepped by [`flpec_firmware_step`], the one
+//! function a bench firmware would call from its sample-timer interrupt; everything else here
+//! is test harness: the stream comes from a host file over semihosting and the commands go
+//! back to one.
 //!
 //! Command line (QEMU's `-semihosting-config arg=...`):
-//! `flpec-firmware SAMPLES.csv COMMANDS.csv [--stats] [KEY=VALUE]...`, each `KEY=VALUE` one of
-//! the scenario's `[controller]` settings, applied in order over the defaults (README.md).
+//! `flpec-firmware SAMPLES.csv COMMANDS.csv iterative|on-demand [--stats] [KEY=VALUE]...`,
+//! each `KEY=VALUE` one of the scenario's `[controller]` settings, applied in order over the
+//! built-in scenario's (README.md).
 #![no_std]
 #![no_main]
 
@@ -25,9 +27,11 @@ mod stream;
 use core::fmt::Write as _;
 
 use cortex_m_rt::{entry, exception, ExceptionFrame};
-use flpec_control::{Commands, Sample};
+use flpec_control::{
+    AnyController, Commands, ControllerKind, IterativeController, PulsePauseController, Sample,
+};
 
-use controller::{Active, SetupError};
+use controller::SetupError;
 use host::{File, Writer};
 use stream::{CommandFormat, SampleReader, StreamError, COMMANDS_HEADER};
 
@@ -36,7 +40,7 @@ use stream::{CommandFormat, SampleReader, StreamError, COMMANDS_HEADER};
 /// `firmware/check-no-panic` proves free of any path to the panic handler.
 #[no_mangle]
 #[inline(never)]
-pub fn flpec_firmware_step(controller: &mut Active, sample: &Sample) -> Commands {
+pub fn flpec_firmware_step(controller: &mut AnyController, sample: &Sample) -> Commands {
     controller::step(controller, sample)
 }
 
@@ -45,6 +49,7 @@ const CHUNK: usize = 64;
 
 /// What the run measured.
 struct Stats {
+    kind: ControllerKind,
     samples: u64,
     ticks_total: u64,
     ticks_min: u32,
@@ -59,7 +64,9 @@ fn main() -> ! {
     let ok = match host::command_line(&mut cmdline) {
         Some(line) => run(line),
         None => {
-            say(format_args!("flpec-firmware: no command line from the host (semihosting GET_CMDLINE)"));
+            say(format_args!(
+                "flpec-firmware: no command line from the host (semihosting GET_CMDLINE)"
+            ));
             false
         }
     };
@@ -89,36 +96,43 @@ fn say(args: core::fmt::Arguments<'_>) {
 fn run(cmdline: &str) -> bool {
     let mut words = cmdline.split(' ').filter(|w| !w.is_empty());
     let _program = words.next();
-    let (Some(samples_path), Some(commands_path)) = (words.next(), words.next()) else {
+    let (Some(samples_path), Some(commands_path), Some(name)) =
+        (words.next(), words.next(), words.next())
+    else {
         say(format_args!(
-            "usage: flpec-firmware SAMPLES.csv COMMANDS.csv [--stats] [KEY=VALUE]..."
+            "usage: flpec-firmware SAMPLES.csv COMMANDS.csv iterative|on-demand [--stats] [KEY=VALUE]..."
+        ));
+        return false;
+    };
+    let Some(kind) = controller::kind(name) else {
+        say(format_args!(
+            "flpec-firmware: controller '{name}': expected iterative or on-demand"
         ));
         return false;
     };
     let mut stats_wanted = false;
-    let mut settings: [(&str, f64); controller::MAX_SETTINGS] = [("", 0.0); controller::MAX_SETTINGS];
+    let mut settings = [("", ""); controller::MAX_SETTINGS];
     let mut n_settings = 0;
     for word in words {
         if word == "--stats" {
             stats_wanted = true;
             continue;
         }
-        let Some((key, value)) = word.split_once('=') else {
+        let Some(setting) = word.split_once('=') else {
             say(format_args!("flpec-firmware: '{word}' is not KEY=VALUE"));
             return false;
         };
-        let Ok(value) = value.parse::<f64>() else {
-            say(format_args!("flpec-firmware: {key} = '{value}' is not a number"));
-            return false;
-        };
         if n_settings == settings.len() {
-            say(format_args!("flpec-firmware: more than {} settings", settings.len()));
+            say(format_args!(
+                "flpec-firmware: more than {} settings",
+                settings.len()
+            ));
             return false;
         }
-        settings[n_settings] = (key, value);
+        settings[n_settings] = setting;
         n_settings += 1;
     }
-    let mut controller = match controller::build(&settings[..n_settings]) {
+    let mut controller = match controller::build(kind, &settings[..n_settings]) {
         Ok(c) => c,
         Err(e) => {
             report_setup(e);
@@ -130,7 +144,9 @@ fn run(cmdline: &str) -> bool {
         return false;
     };
     let Ok(output) = File::create(commands_path) else {
-        say(format_args!("{commands_path}: cannot be created on the host"));
+        say(format_args!(
+            "{commands_path}: cannot be created on the host"
+        ));
         return false;
     };
     let mut reader = match SampleReader::new(input) {
@@ -141,7 +157,7 @@ fn run(cmdline: &str) -> bool {
         }
     };
     let mut out = Writer::new(output);
-    match replay(&mut controller, &mut reader, &mut out) {
+    match replay(kind, &mut controller, &mut reader, &mut out) {
         Ok(stats) => {
             if out.flush().is_err() {
                 say(format_args!("{commands_path}: write failed"));
@@ -171,7 +187,8 @@ enum Failure {
 /// Steps the controller over the whole stream, [`CHUNK`] samples at a time: parse them, paint
 /// the stack, step each one under the SysTick counter, read the paint, write their commands.
 fn replay(
-    controller: &mut Active,
+    kind: ControllerKind,
+    controller: &mut AnyController,
     reader: &mut SampleReader,
     out: &mut Writer,
 ) -> Result<Stats, Failure> {
@@ -180,6 +197,7 @@ fn replay(
         .map_err(|_| Failure::Write)?;
     measure::start_counter();
     let mut stats = Stats {
+        kind,
         samples: 0,
         ticks_total: 0,
         ticks_min: u32::MAX,
@@ -230,10 +248,14 @@ fn replay(
     }
 }
 
-fn report_setup(e: SetupError) {
+fn report_setup(e: SetupError<'_>) {
+    // As flpec replay words them.
     match e {
-        SetupError::Setting(key, message) => say(format_args!("controller.{key}: {message}")),
-        SetupError::Config(message) => say(format_args!("controller settings: {message}")),
+        SetupError::NotANumber(key, value) => say(format_args!(
+            "--set controller.{key}={value}: the value is not a number"
+        )),
+        SetupError::Refused(key, error) => say(format_args!("--set controller.{key}: {error}")),
+        SetupError::Invalid => say(format_args!("controller settings do not validate")),
     }
 }
 
@@ -272,10 +294,14 @@ fn report_stats(s: &Stats) {
     let per_tick = (cal_instructions + cal_ticks / 2) / cal_ticks.max(1);
     let mean_x10 = (s.ticks_total * 10 * u64::from(per_tick)) / s.samples.max(1);
     say(format_args!(
-        "stats: controller={} samples={} state_bytes={} stack_bytes={} instructions_per_tick={} step_instructions_min={} step_instructions_mean={}.{} step_instructions_max={}",
-        controller::NAME,
+        "stats: controller={} samples={} state_bytes={} any_controller_bytes={} stack_bytes={} instructions_per_tick={} step_instructions_min={} step_instructions_mean={}.{} step_instructions_max={}",
+        s.kind.as_str(),
         s.samples,
-        core::mem::size_of::<Active>(),
+        match s.kind {
+            ControllerKind::Iterative => core::mem::size_of::<IterativeController>(),
+            ControllerKind::OnDemand => core::mem::size_of::<PulsePauseController>(),
+        },
+        core::mem::size_of::<AnyController>(),
         s.stack_bytes,
         per_tick,
         if s.samples == 0 { 0 } else { s.ticks_min * per_tick },

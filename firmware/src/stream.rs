@@ -88,7 +88,10 @@ impl SampleReader {
         let mut len = 0;
         loop {
             if self.start == self.end && !self.eof {
-                let n = self.file.read(&mut self.buf).map_err(|IoError| StreamError::Io)?;
+                let n = self
+                    .file
+                    .read(&mut self.buf)
+                    .map_err(|IoError| StreamError::Io)?;
                 self.start = 0;
                 self.end = n;
                 self.eof = n == 0;
