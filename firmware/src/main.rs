@@ -2,8 +2,9 @@
 //!
 //! A bare-metal program for the Arm MPS2 board models (Cortex-M4F: `mps2-an386`; Cortex-M7:
 //! `mps2-an500`) that runs one controller of `flpec-control` over a recorded or synthetic
-//! sample stream and writes the command stream it returns, in the formats of
-//! `docs/STREAMS.md`, so that it can be compared byte for byte with the host's `flpec replay`.
+//! sample stream and writes the command stream it returns, in the formats of the streams in
+//! `docs/INTERFACE.md`, so that it can be compared byte for byte with the host's
+//! `flpec replay`.
 //! `firmware/run` builds it, runs it in QEMU and prints the commands (README.md).
 //!
 //! The controller, either one chosen by name and set up through `flpec-control`'s by-name
@@ -73,20 +74,21 @@ fn main() -> ! {
     host::exit(ok)
 }
 
-/// Writes one line to the host's stderr.
+/// Writes one line to the host's stderr (its first 1023 bytes).
 fn say(args: core::fmt::Arguments<'_>) {
-    struct Line([u8; 256], usize);
+    struct Line([u8; 1024], usize);
     impl core::fmt::Write for Line {
         fn write_str(&mut self, s: &str) -> core::fmt::Result {
-            let n = s.len().min(self.0.len() - self.1);
+            // Room for the '\n'; a cut inside a character only shortens the message.
+            let n = s.len().min(self.0.len() - 1 - self.1);
             self.0[self.1..self.1 + n].copy_from_slice(&s.as_bytes()[..n]);
             self.1 += n;
             Ok(())
         }
     }
-    let mut line = Line([0; 256], 0);
+    let mut line = Line([0; 1024], 0);
     let _ = line.write_fmt(args);
-    let n = line.1.min(255);
+    let n = line.1.min(1023);
     line.0[n] = b'\n';
     if let Ok(mut err) = File::stderr() {
         let _ = err.write_all(&line.0[..n + 1]);

@@ -1,5 +1,5 @@
 //! The stream files, read and written exactly as the host's `flpec replay` does (the format of
-//! `docs/STREAMS.md`): `samples.csv` in, `commands.csv` out.
+//! `docs/INTERFACE.md`, streams): `samples.csv` in, `commands.csv` out.
 //!
 //! Reading follows the host's rules one by one, so that a stream the host accepts gives the
 //! same samples here bit for bit, and one it rejects is rejected here: the header
