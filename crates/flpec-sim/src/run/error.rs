@@ -40,7 +40,7 @@ impl From<PlantError> for SimError {
 
 /// A failure during the run (the summary then says `complete: false` and why).
 #[derive(Debug, thiserror::Error)]
-pub(crate) enum Failure {
+pub enum Failure {
     /// The plant could not advance.
     #[error("{0}")]
     Plant(#[from] PlantError),

@@ -21,6 +21,7 @@ mod error;
 mod overrides;
 pub mod profile;
 mod schema;
+mod units;
 mod validate;
 
 pub use error::ScenarioError;
@@ -28,6 +29,8 @@ pub use schema::{
     ControllerSettings, ControllerType, Faults, Kind, Schedule, SensorSettings, SimulationSettings,
     MIN_DEFAULT_HYSTERESIS_PA,
 };
+
+pub use units::{unit_of_key, KeyUnit, KEY_UNITS};
 
 use overrides::{apply_set, one_line};
 
@@ -196,6 +199,65 @@ impl Scenario {
         for flag in sets {
             set_keys.push((apply_set(&mut table, flag)?, flag.clone()));
         }
+        Self::from_table(origin, table, &set_keys)
+    }
+
+    /// This scenario with numeric keys changed (dotted key, value), deserialised and validated
+    /// as a file with those values would be (an FMU's start values): an unknown key, a value
+    /// of the wrong type or out of range is the same error as in a file, naming the key and
+    /// the allowed range; `origin` names where the values came from. A key that holds an
+    /// integer takes only an integral value. The sections the original named are kept.
+    pub fn with_numbers(
+        &self,
+        origin: &str,
+        numbers: &[(&str, f64)],
+    ) -> Result<Scenario, ScenarioError> {
+        let bad = |key: &str, v: f64, message: &str| ScenarioError::Key {
+            origin: origin.into(),
+            key: key.into(),
+            message: format!("{message} (got {})", validate::compact(v)),
+        };
+        let Ok(toml::Value::Table(mut table)) = toml::Value::try_from(self) else {
+            return Err(bad("", f64::NAN, "the scenario cannot be serialised"));
+        };
+        for &(key, v) in numbers {
+            let mut parts = key.split('.').peekable();
+            let mut t = &mut table;
+            let leaf = loop {
+                let Some(p) = parts.next() else {
+                    return Err(bad(key, v, "empty key"));
+                };
+                if parts.peek().is_none() {
+                    break t.get_mut(p);
+                }
+                match t.get_mut(p) {
+                    Some(toml::Value::Table(inner)) => t = inner,
+                    _ => return Err(bad(key, v, "no such numeric key")),
+                }
+            };
+            match leaf {
+                Some(leaf @ toml::Value::Float(_)) => *leaf = toml::Value::Float(v),
+                Some(leaf @ toml::Value::Integer(_)) => {
+                    if v.fract() != 0.0 || v.abs() > 9.007_199_254_740_992e15 {
+                        return Err(bad(key, v, "an integer is expected"));
+                    }
+                    *leaf = toml::Value::Integer(v as i64);
+                }
+                _ => return Err(bad(key, v, "no such numeric key")),
+            }
+        }
+        let mut scenario = Self::from_table(origin, table, &[])?;
+        scenario.sections_given = self.sections_given.clone();
+        Ok(scenario)
+    }
+
+    /// Deserialise and validate a scenario's table; `set_keys` are the `--set` flags already
+    /// applied (key, flag), which errors name instead of the file where they apply.
+    fn from_table(
+        origin: &str,
+        table: toml::Table,
+        set_keys: &[(String, String)],
+    ) -> Result<Scenario, ScenarioError> {
         let origin_of = |key: &str| {
             set_keys
                 .iter()
