@@ -10,6 +10,7 @@
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
 mod fit;
+mod fmu;
 mod study;
 
 use std::io::{IsTerminal, Write};
@@ -78,6 +79,8 @@ enum Command {
     Sweep(study::SweepArgs),
     /// Maximise or minimise a metric over keys within bounds, subject to constraints.
     Optimize(study::OptimizeArgs),
+    /// Pack a scenario as an FMI 2.0 / 3.0 co-simulation FMU (closed loop, or --plant-only).
+    Fmu(fmu::FmuArgs),
 }
 
 /// Set by SIGINT: the run stops at the next sample, its outputs marked incomplete.
@@ -182,6 +185,7 @@ fn command(command: Command) -> Result<Exit, Exit> {
         Command::Fit(args) => fit::run(*args),
         Command::Sweep(args) => study::sweep_command(args),
         Command::Optimize(args) => study::optimize_command(args),
+        Command::Fmu(args) => fmu::run(args),
         Command::List => {
             let mut text = String::new();
             for (name, source) in BUILT_IN {
