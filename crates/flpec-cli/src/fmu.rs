@@ -3,8 +3,9 @@
 //!
 //! The shared library is found, in order: `--lib PATH` (or `FLPEC_FMU_LIB`); else, when the
 //! source workspace `flpec` was built from is still there and `cargo` runs, `cargo build -p
-//! flpec-fmu` with `flpec`'s own profile and target folder (a no-op when it is up to date, so
-//! the FMU never carries a library older than the sources); else `libflpec_fmu.so` next to
+//! flpec-fmu` with `flpec`'s own profile into `<target>/fmu-lib` (a no-op when it is up to
+//! date, so the FMU never carries a library older than the sources; its own folder because
+//! it is built with the build machine's paths remapped, so the FMU names none); else `libflpec_fmu.so` next to
 //! the `flpec` executable (an installed copy).
 
 use std::io::Write;
@@ -96,8 +97,23 @@ fn find_library(given: Option<PathBuf>, file: &str) -> Result<PathBuf, Exit> {
         .filter(|t| t.join("CACHEDIR.TAG").is_file());
     if let (Some(target_dir), true) = (in_target, workspace.join("Cargo.toml").is_file()) {
         let release = exe_dir.file_name().is_some_and(|n| n == "release");
+        // Its own target folder, with the build machine's paths (the cargo registry's and
+        // this workspace's, which panic messages name) remapped, so the FMU carries none.
+        let lib_target = target_dir.join("fmu-lib");
+        let workspace = workspace.canonicalize().unwrap_or(workspace);
+        let cargo_home = std::env::var_os("CARGO_HOME")
+            .map(PathBuf::from)
+            .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cargo")));
+        let mut flags = vec![format!(
+            "--remap-path-prefix={}=/flpec",
+            workspace.display()
+        )];
+        if let Some(home) = cargo_home {
+            flags.push(format!("--remap-path-prefix={}=/cargo", home.display()));
+        }
         let mut cargo = Command::new(std::env::var_os("CARGO").unwrap_or("cargo".into()));
         cargo
+            .env("CARGO_ENCODED_RUSTFLAGS", flags.join("\x1f"))
             .arg("build")
             .arg("--quiet")
             .arg("-p")
@@ -106,13 +122,16 @@ fn find_library(given: Option<PathBuf>, file: &str) -> Result<PathBuf, Exit> {
             .arg("--manifest-path")
             .arg(workspace.join("Cargo.toml"))
             .arg("--target-dir")
-            .arg(target_dir);
+            .arg(&lib_target);
         if release {
             cargo.arg("--release");
         }
         note("flpec: building the FMU library (cargo build -p flpec-fmu; a no-op when up to date)");
         match cargo.output() {
-            Ok(o) if o.status.success() => return Ok(exe_dir.join(file)),
+            Ok(o) if o.status.success() => {
+                let profile = if release { "release" } else { "debug" };
+                return Ok(lib_target.join(profile).join(file));
+            }
             Ok(o) => {
                 let err = String::from_utf8_lossy(&o.stderr);
                 let last = err

@@ -1,0 +1,169 @@
+"""`flpec fmu` under fmpy (from PyPI): the FMUs of both FMI versions, closed loop and plant
+only, pass fmpy's validation; the closed-loop FMU gives `flpec run`'s trace (every column
+within 1e-9 relative, at the same instants); a start value is a `--set`; the plant-only FMU
+driven by a run's commands reproduces that run; bad input is an error naming the key; no FMU
+carries a path of the machine that built it. Run by .ci/fmu.sh (skipped without fmpy)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+fmpy = pytest.importorskip("fmpy")
+from fmpy import read_model_description, simulate_fmu, extract  # noqa: E402
+from fmpy.fmi2 import FMU2Slave  # noqa: E402
+from fmpy.validation import validate_fmu  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+T_END_S = 1.0
+DT_S = 1e-4  # the scenario's output interval and sample period
+COMMANDS = ["injector_open", "exhaust_open", "spark"]
+
+
+def build_fmu(cli: str, out: Path, *args: str) -> Path:
+    subprocess.run([cli, "fmu", "closed-loop", *args, "--out", str(out)], check=True)
+    return out
+
+
+@pytest.fixture(scope="module")
+def fmus(flpec_cli, tmp_path_factory) -> dict:
+    d = tmp_path_factory.mktemp("fmus")
+    return {
+        (fmi, plant): build_fmu(
+            flpec_cli, d / f"fmi{fmi}-{plant}.fmu", "--fmi", str(fmi),
+            *(["--plant-only"] if plant == "plant" else []),
+        )
+        for fmi in (2, 3)
+        for plant in ("loop", "plant")
+    }
+
+
+def run_trace(cli: str, out: Path, *sets: str) -> np.ndarray:
+    flags = [f for s in sets for f in ("--set", s)]
+    subprocess.run(
+        [cli, "run", "closed-loop", "--out", str(out), "--no-plots", "--quiet", *flags],
+        check=True,
+    )
+    return np.genfromtxt(out / "trace.csv", delimiter=",", names=True)
+
+
+@pytest.fixture(scope="module")
+def reference(flpec_cli, tmp_path_factory) -> np.ndarray:
+    return run_trace(flpec_cli, tmp_path_factory.mktemp("run") / "closed-loop")
+
+
+def assert_same_trace(result, trace: np.ndarray) -> None:
+    """Same instants (to the importer's accumulated-time rounding), every column within 1e-9
+    relative (exact where the run's value is 0: the commands, and a zero is a zero)."""
+    assert len(result) == len(trace), (len(result), len(trace))
+    np.testing.assert_allclose(result["time"], trace["t_s"], rtol=0, atol=1e-12)
+    for column in trace.dtype.names[1:]:
+        np.testing.assert_allclose(
+            np.asarray(result[column], dtype=float), trace[column], rtol=1e-9, atol=0,
+            err_msg=column,
+        )
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("plant", ["loop", "plant"])
+def test_fmpy_finds_no_problem(fmus, fmi, plant):
+    assert validate_fmu(str(fmus[fmi, plant])) == []
+    md = read_model_description(str(fmus[fmi, plant]))
+    names = {v.name: v for v in md.modelVariables}
+    assert names["piston.mass_kg"].causality == "parameter"
+    assert names["piston.mass_kg"].unit == "kg"
+    assert names["pp_pa"].causality == "output" and names["pp_pa"].unit == "Pa"
+    assert names["pumped_mass_kg"].causality == "output"
+    for c in COMMANDS:
+        assert names[c].type == "Boolean"
+        assert names[c].causality == ("input" if plant == "plant" else "output")
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_closed_loop_fmu_is_flpec_run(fmus, reference, fmi):
+    result = simulate_fmu(
+        str(fmus[fmi, "loop"]), stop_time=T_END_S, output_interval=DT_S,
+        output=list(reference.dtype.names[1:]),
+    )
+    assert_same_trace(result, reference)
+
+
+def test_a_start_value_is_a_set_flag(fmus, flpec_cli, tmp_path):
+    t_end = 0.3
+    heavy = run_trace(
+        flpec_cli, tmp_path / "heavy", "piston.mass_kg=0.6", f"simulation.t_end_s={t_end}"
+    )
+    light = run_trace(flpec_cli, tmp_path / "light", f"simulation.t_end_s={t_end}")
+    result = simulate_fmu(
+        str(fmus[2, "loop"]), stop_time=t_end, output_interval=DT_S,
+        start_values={"piston.mass_kg": 0.6}, output=list(heavy.dtype.names[1:]),
+    )
+    assert_same_trace(result, heavy)
+    assert not np.allclose(heavy["xv_m"], light["xv_m"])  # the mass does change the run
+
+
+def test_plant_only_driven_by_the_runs_commands_is_the_run(fmus, reference, tmp_path):
+    path = str(fmus[2, "plant"])
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    outputs = [c for c in reference.dtype.names[1:] if c not in COMMANDS]
+    real_vrs = [vr[c] for c in outputs]
+    command_vrs = [vr[c] for c in COMMANDS]
+    fmu = FMU2Slave(
+        guid=md.guid, unzipDirectory=extract(path, str(tmp_path / "x")),
+        modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant",
+    )
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0, stopTime=T_END_S)
+    fmu.enterInitializationMode()
+    commands = lambda k: [bool(reference[c][k]) for c in COMMANDS]  # noqa: E731
+    fmu.setBoolean(command_vrs, commands(0))
+    fmu.exitInitializationMode()
+    got = np.empty((len(reference), len(outputs)))
+    t = 0.0
+    for k in range(len(reference)):
+        if k > 0:
+            fmu.doStep(currentCommunicationPoint=t, communicationStepSize=DT_S)
+            t = k * DT_S
+            fmu.setBoolean(command_vrs, commands(k))  # held from this sample instant on
+        got[k] = fmu.getReal(real_vrs)
+    fmu.terminate()
+    fmu.freeInstance()
+    assert int(reference["spark"].sum()) >= 5  # the run holds sparks: the test means something
+    for j, column in enumerate(outputs):
+        np.testing.assert_allclose(got[:, j], reference[column], rtol=1e-9, atol=0, err_msg=column)
+
+
+def test_a_parameter_out_of_range_is_an_fmi_error_naming_it(fmus, capfd):
+    with pytest.raises(Exception) as e:
+        simulate_fmu(str(fmus[2, "loop"]), stop_time=0.01, start_values={"piston.mass_kg": 1e9})
+    assert "fmi2ExitInitializationMode" in str(e.value) or "Error" in type(e.value).__name__
+    logged = capfd.readouterr()
+    assert "piston.mass_kg = 1e9" in logged.out + logged.err
+
+
+def test_a_bad_scenario_exits_2_with_one_line(flpec_cli, tmp_path):
+    out = tmp_path / "bad.fmu"
+    p = subprocess.run(
+        [flpec_cli, "fmu", "closed-loop", "--set", "piston.mass_kg=1e9", "--out", str(out)],
+        capture_output=True, text=True,
+    )
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and "piston.mass_kg" in lines[0], p.stderr
+    assert not out.exists()
+
+
+def test_no_fmu_carries_a_path_of_the_build_machine(fmus):
+    paths = {str(REPO), os.path.expanduser("~"), os.environ.get("CARGO_HOME", "")} - {"", "/"}
+    for fmu in fmus.values():
+        with zipfile.ZipFile(fmu) as z:
+            for member in z.namelist():
+                data = z.read(member)
+                for p in paths:
+                    assert p.encode() not in data, f"{fmu.name}:{member} holds {p}"
