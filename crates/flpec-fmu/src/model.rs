@@ -89,6 +89,8 @@ pub struct Variable {
     pub start: f64,
 }
 
+include!(concat!(env!("OUT_DIR"), "/key_docs.rs"));
+
 /// The trace columns that are commands (Booleans).
 const COMMAND_COLUMNS: [(&str, Command); 3] = [
     ("injector_open", Command::Injector),
@@ -146,9 +148,11 @@ impl Model {
             }
             let unit = unit_of_key(&key);
             let ty = if integer { Ty::Integer } else { Ty::Real };
-            let description = match unit {
-                Some(u) => format!("scenario key {key}: {} [{}]", u.quantity, u.symbol),
-                None => format!("scenario key {key} (dimensionless)"),
+            let doc = KEY_DOCS.iter().find(|(k, _)| *k == key).map(|(_, d)| *d);
+            let description = match (doc, unit) {
+                (Some(d), _) => d.to_string(),
+                (None, Some(u)) => format!("scenario key {key}: {} [{}]", u.quantity, u.symbol),
+                (None, None) => format!("scenario key {key} (dimensionless)"),
             };
             push(key, ty, Role::Parameter, unit, description, value);
         }
