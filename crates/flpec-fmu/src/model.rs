@@ -265,10 +265,8 @@ pub fn numeric_keys(scenario: &Scenario) -> Vec<(String, f64, bool)> {
                 }
             }
             toml::Value::Float(f) => out.push((prefix.to_string(), *f, false)),
-            toml::Value::Integer(i) => {
-                if i32::try_from(*i).is_ok() {
-                    out.push((prefix.to_string(), *i as f64, true));
-                }
+            toml::Value::Integer(i) if i32::try_from(*i).is_ok() => {
+                out.push((prefix.to_string(), *i as f64, true));
             }
             _ => {}
         }
