@@ -15,7 +15,7 @@ if [[ -z $venv ]]; then
   "$venv/bin/pip" install -q --disable-pip-version-check pytest numpy
 fi
 "$venv/bin/pip" install -q --disable-pip-version-check fmpy
-cargo build --release -q -p flpec-cli -p flpec-fmu   # the CLI and the library it packs
+cargo build --release -q -p flpec-cli   # the CLI (it builds the library it packs: target/fmu-lib)
 export FLPEC_CLI=${FLPEC_CLI:-$CARGO_TARGET_DIR/release/flpec}
 "$venv/bin/python" -m pytest -q python/tests/test_fmu.py
 work=$(mktemp -d -t flpec-fmu-example.XXXXXX)
