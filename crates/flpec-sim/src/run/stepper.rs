@@ -347,6 +347,10 @@ impl Stepper {
             return Ok(()); // plant-only: the commands come from outside
         };
         let decided = controller.on_sample(&sensed);
+        out.on_event(&RunEvent::Decision {
+            sensed: &sensed,
+            commands: decided.commands,
+        })?;
         while let Some(record) = controller.take_completed_cycle() {
             out.on_event(&RunEvent::Cycle(&record))?;
         }
