@@ -10,6 +10,7 @@
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
 mod fit;
+mod fmu;
 mod replay;
 mod study;
 
@@ -83,6 +84,8 @@ enum Command {
     Sweep(study::SweepArgs),
     /// Maximise or minimise a metric over keys within bounds, subject to constraints.
     Optimize(study::OptimizeArgs),
+    /// Pack a scenario as an FMI 2.0 / 3.0 co-simulation FMU (closed loop, or --plant-only).
+    Fmu(fmu::FmuArgs),
     /// Run a controller over a sample stream (samples.csv); print the command stream.
     Replay(replay::ReplayArgs),
 }
@@ -189,6 +192,7 @@ fn command(command: Command) -> Result<Exit, Exit> {
         Command::Fit(args) => fit::run(*args),
         Command::Sweep(args) => study::sweep_command(args),
         Command::Optimize(args) => study::optimize_command(args),
+        Command::Fmu(args) => fmu::run(args),
         Command::Replay(args) => replay::run(args),
         Command::List => {
             let mut text = String::new();
