@@ -10,6 +10,7 @@
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
 mod fit;
+mod hil;
 mod study;
 
 use std::io::{IsTerminal, Write};
@@ -78,6 +79,10 @@ enum Command {
     Sweep(study::SweepArgs),
     /// Maximise or minimise a metric over keys within bounds, subject to constraints.
     Optimize(study::OptimizeArgs),
+    /// Serve a scenario's plant over UDP to a controller in another process (docs/HIL.md).
+    Serve(Box<hil::ServeArgs>),
+    /// Run a scenario's controller against a plant served over UDP (docs/HIL.md).
+    Control(hil::ControlArgs),
 }
 
 /// Set by SIGINT: the run stops at the next sample, its outputs marked incomplete.
@@ -182,6 +187,8 @@ fn command(command: Command) -> Result<Exit, Exit> {
         Command::Fit(args) => fit::run(*args),
         Command::Sweep(args) => study::sweep_command(args),
         Command::Optimize(args) => study::optimize_command(args),
+        Command::Serve(args) => hil::serve(*args),
+        Command::Control(args) => hil::control(args),
         Command::List => {
             let mut text = String::new();
             for (name, source) in BUILT_IN {

@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod batch;
+pub mod hil;
 pub mod output;
 pub mod plots;
 pub mod record;

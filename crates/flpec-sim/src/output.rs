@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use crate::plots::{write_plots, CyclePoint, PlotInput, SupplyBand};
 use crate::record::{EventsCsv, Memory, TraceCsv};
-use crate::run::{run, Observer, SimError};
+use crate::run::{controller_for, run_with, Observer, SimError};
 use crate::scenario::Scenario;
 use crate::summary::Summary;
 
@@ -81,6 +81,20 @@ pub fn run_to_dir(
     plots: bool,
     extra: &mut [&mut dyn Observer],
 ) -> Result<RunFiles, SimError> {
+    let controller = controller_for(scenario)?;
+    run_to_dir_with(scenario, controller, dir, plots, extra, &mut |_| {})
+}
+
+/// [`run_to_dir`] with any controller (the link of `flpec serve`); `amend` may add to the
+/// summary before it is written (the `hil` block).
+pub fn run_to_dir_with(
+    scenario: &Scenario,
+    controller: Box<dyn flpec_control::Controller>,
+    dir: &Path,
+    plots: bool,
+    extra: &mut [&mut dyn Observer],
+    amend: &mut dyn FnMut(&mut Summary),
+) -> Result<RunFiles, SimError> {
     prepare_dir(dir)?;
     let marker = serde_json::json!({
         "scenario": scenario.name,
@@ -99,7 +113,7 @@ pub fn run_to_dir(
         for r in extra.iter_mut() {
             observers.push(&mut **r);
         }
-        run(scenario, &mut observers)
+        run_with(scenario, controller, &mut observers)
     };
     let mut summary = match result {
         Ok(s) => s,
@@ -115,6 +129,7 @@ pub fn run_to_dir(
             return Err(e);
         }
     };
+    amend(&mut summary);
     let mut written = Vec::new();
     if plots {
         let cycles: Vec<CyclePoint> = summary

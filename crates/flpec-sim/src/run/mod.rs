@@ -37,7 +37,7 @@ pub fn controller_for(scenario: &Scenario) -> Result<Box<dyn Controller>, Scenar
         value: e.value.to_string(),
         allowed: e.to_string(),
     };
-    Ok(match scenario.controller_type() {
+    let controller: Box<dyn Controller> = match scenario.controller_type() {
         ControllerType::Iterative => Box::new(
             IterativeController::new(scenario.controller_config())
                 .map_err(config_error)?
@@ -63,7 +63,10 @@ pub fn controller_for(scenario: &Scenario) -> Result<Box<dyn Controller>, Scenar
                 })?,
             )
         }
-    })
+    };
+    // [hil] actuation_delay_samples (issue 28); at 0 the controller itself.
+    let delay = scenario.hil.actuation_delay_samples;
+    Ok(crate::hil::with_actuation_delay(controller, delay))
 }
 
 /// The plant a scenario describes, at `t = 0`, with the run's horizon set.

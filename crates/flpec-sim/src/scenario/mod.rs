@@ -25,8 +25,8 @@ mod validate;
 
 pub use error::ScenarioError;
 pub use schema::{
-    ControllerSettings, ControllerType, Faults, Kind, Schedule, SensorSettings, SimulationSettings,
-    MIN_DEFAULT_HYSTERESIS_PA,
+    ControllerSettings, ControllerType, Faults, HilSettings, Kind, Schedule, SensorSettings,
+    SimulationSettings, MAX_ACTUATION_DELAY_SAMPLES, MIN_DEFAULT_HYSTERESIS_PA,
 };
 
 use overrides::{apply_set, one_line};
@@ -166,6 +166,9 @@ pub struct Scenario {
     /// `[faults]`
     #[serde(default)]
     pub faults: Faults,
+    /// `[hil]`
+    #[serde(default, skip_serializing_if = "HilSettings::is_default")]
+    pub hil: HilSettings,
     /// The sections the file and the `--set` flags gave (for the warnings about sections a
     /// scenario's kind or controller ignores); not part of the file format.
     #[serde(skip)]
@@ -268,6 +271,7 @@ impl Scenario {
             sensors: Default::default(),
             controller: Default::default(),
             faults: Default::default(),
+            hil: Default::default(),
             sections_given: Vec::new(),
             load_profiles: Vec::new(),
         }

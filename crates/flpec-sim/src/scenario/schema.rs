@@ -303,3 +303,25 @@ impl Faults {
         matches!((self.pp_sensor_dropout_start_s, self.pp_sensor_dropout_end_s), (Some(a), Some(b)) if t_s >= a && t_s < b)
     }
 }
+
+/// `[hil]`: the plant-controller link of `flpec serve` / `flpec control` (`docs/HIL.md`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HilSettings {
+    /// Samples \[-\] between the sample a command answers and the sample instant it is first
+    /// held from, in the built-in run loop: 0 (default) applies the commands of sample `k`
+    /// from `t_k`, as the paper's loop does; 1 applies them from `t_(k+1)`, as a real-time
+    /// plant does (`flpec serve --realtime`), so that an offline run can be compared with
+    /// one. At most [`MAX_ACTUATION_DELAY_SAMPLES`]. Until then the commands are all off.
+    pub actuation_delay_samples: u32,
+}
+
+/// The largest `[hil] actuation_delay_samples` \[-\] (0.1 s at the paper's 10 kHz).
+pub const MAX_ACTUATION_DELAY_SAMPLES: u32 = 1000;
+
+impl HilSettings {
+    /// Whether every key has its default (the section is then left out of `to_toml`).
+    pub fn is_default(&self) -> bool {
+        *self == HilSettings::default()
+    }
+}

@@ -146,6 +146,7 @@ impl Scenario {
         self.validate_schedule()?;
         self.validate_sensors()?;
         self.validate_faults()?;
+        self.validate_hil()?;
         match self.controller_type() {
             ControllerType::Iterative => self.validate_controller()?,
             ControllerType::OnDemand => self.validate_on_demand()?,
@@ -330,6 +331,20 @@ impl Scenario {
                 ">= 0, with faults.pp_sensor_dropout_end_s after it (both or neither)",
             )),
         }
+    }
+
+    fn validate_hil(&self) -> Result<(), ScenarioError> {
+        let n = self.hil.actuation_delay_samples;
+        let max = super::MAX_ACTUATION_DELAY_SAMPLES;
+        if n > max {
+            return Err(ScenarioError::range(
+                "",
+                "hil.actuation_delay_samples",
+                n.to_string(),
+                format!("[0, {max}] samples"),
+            ));
+        }
+        Ok(())
     }
 
     fn validate_controller(&self) -> Result<(), ScenarioError> {

@@ -378,6 +378,7 @@ impl SummaryBuilder {
             converged_injection_duration_s: converged,
             pumped_mass_kg: pumped,
             performance,
+            hil: None,
         }
     }
 }

@@ -232,4 +232,8 @@ pub struct Summary {
     /// With a finite reservoir: how it was held and what the air cost.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub supply: Option<supply::SupplySummary>,
+    /// A run served over the link (`flpec serve`): what the link did and how long the plant
+    /// took per sample.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hil: Option<crate::hil::HilSummary>,
 }
