@@ -70,6 +70,12 @@ pub struct ControlArgs {
     /// The longest silence of the plant, before its first sample too [s].
     #[arg(long, value_name = "S", default_value_t = 5.0)]
     timeout_s: f64,
+    /// Ask for SCHED_FIFO at this priority (1-99; needs CAP_SYS_NICE), as a board's loop has.
+    #[arg(long, value_name = "P")]
+    fifo_priority: Option<i32>,
+    /// Lock the process's memory (mlockall).
+    #[arg(long)]
+    mlock: bool,
     /// No cycle lines on stdout.
     #[arg(long)]
     quiet: bool,
@@ -80,9 +86,17 @@ fn timeout(flag: &str, v: f64) -> Result<f64, Exit> {
     if v.is_finite() && v > 0.0 && v <= 86_400.0 {
         Ok(v)
     } else {
-        Err(Exit::Usage(format!(
-            "{flag} {v}: allowed (0, 86400] s"
-        )))
+        Err(Exit::Usage(format!("{flag} {v}: allowed (0, 86400] s")))
+    }
+}
+
+/// `--fifo-priority`, checked: 1 to 99.
+fn fifo_priority(p: Option<i32>) -> Result<Option<i32>, Exit> {
+    match p {
+        Some(p) if !(1..=99).contains(&p) => {
+            Err(Exit::Usage(format!("--fifo-priority {p}: allowed 1 to 99")))
+        }
+        p => Ok(p),
     }
 }
 
@@ -115,14 +129,7 @@ pub fn serve(args: ServeArgs) -> Result<Exit, Exit> {
         },
         timeout_s: timeout("--timeout-s", args.timeout_s)?,
         hello_timeout_s: timeout("--hello-timeout-s", args.hello_timeout_s)?,
-        fifo_priority: match args.fifo_priority {
-            Some(p) if !(1..=99).contains(&p) => {
-                return Err(Exit::Usage(format!(
-                    "--fifo-priority {p}: allowed 1 to 99"
-                )))
-            }
-            p => p,
-        },
+        fifo_priority: fifo_priority(args.fifo_priority)?,
         lock_memory: args.mlock,
     };
     let dir = args
@@ -131,15 +138,25 @@ pub fn serve(args: ServeArgs) -> Result<Exit, Exit> {
     let socket = hil::bind(&args.bind).map_err(hil_exit)?;
     let stop = interrupt_flag();
     if !args.quiet {
-        let local = socket.local_addr().map_or(args.bind.clone(), |a| a.to_string());
+        let local = socket
+            .local_addr()
+            .map_or(args.bind.clone(), |a| a.to_string());
         note(&format!(
             "flpec serve: {} plant of {} on {local}, waiting for a controller's hello",
             options.mode.as_str(),
             s.name
         ));
     }
-    let files = hil::serve(&s, socket, &options, &dir, !args.no_plots, &mut [], stop.clone())
-        .map_err(hil_exit)?;
+    let files = hil::serve(
+        &s,
+        socket,
+        &options,
+        &dir,
+        !args.no_plots,
+        &mut [],
+        stop.clone(),
+    )
+    .map_err(hil_exit)?;
     let sm = &files.summary;
     if let (false, Some(h)) = (args.quiet, &sm.hil) {
         let us = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.1}"));
@@ -186,8 +203,18 @@ pub fn control(args: ControlArgs) -> Result<Exit, Exit> {
     let options = ControlOptions {
         timeout_s: timeout("--timeout-s", args.timeout_s)?,
     };
+    let fifo = fifo_priority(args.fifo_priority)?;
     let mut controller = controller_for(&s).map_err(|e| Exit::Usage(e.to_string()))?;
     let socket = hil::connect(&args.plant).map_err(hil_exit)?;
+    if fifo.is_some() || args.mlock {
+        let setup = hil::clock::realtime_setup(fifo, args.mlock);
+        if !args.quiet {
+            note(&format!(
+                "flpec control: SCHED_FIFO {}, mlockall {}",
+                setup.sched_fifo, setup.mlockall
+            ));
+        }
+    }
     let stop = interrupt_flag();
     let mut failed_write = None;
     let quiet = args.quiet;
@@ -232,7 +259,17 @@ pub fn control(args: ControlArgs) -> Result<Exit, Exit> {
     );
     match report.ended {
         ControlEnd::LastSample => {
-            note(&format!("flpec control: {what}; the plant sent its last sample"));
+            let n = hil::sample_count(s.simulation.t_end_s, 1.0 / s.sensors.sample_rate_hz);
+            let k = report.last_seq.map_or(0, |k| k + 1);
+            if k < n {
+                return Err(Exit::Failed(format!(
+                    "{what}; the plant ended the run early, after sample {} of {n} (interrupted or timed out on its side)",
+                    k.saturating_sub(1)
+                )));
+            }
+            note(&format!(
+                "flpec control: {what}; the plant sent its last sample"
+            ));
             Ok(Exit::Ok)
         }
         ControlEnd::Interrupted => Err(Exit::Interrupted(format!("{what}; interrupted (SIGINT)"))),

@@ -53,6 +53,8 @@ pub struct ControlReport {
     pub stale: u64,
     /// Datagrams that are not a valid sample: dropped.
     pub dropped_malformed: u64,
+    /// The newest sample's `seq` (`None`: none came).
+    pub last_seq: Option<u64>,
     /// Why it ended.
     pub ended: ControlEnd,
 }
@@ -101,6 +103,7 @@ pub fn control(
         gaps: 0,
         stale: 0,
         dropped_malformed: 0,
+        last_seq: None,
         ended: ControlEnd::LastSample,
     };
     let hello = Command::hello().encode();
@@ -160,6 +163,7 @@ pub fn control(
             }
         };
         heard = Instant::now();
+        report.last_seq = report.last_seq.max(Some(s.seq));
         match last {
             Some((seq, answer)) if s.seq == seq => {
                 report.repeats += 1;

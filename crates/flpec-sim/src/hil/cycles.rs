@@ -119,7 +119,10 @@ mod tests {
         assert_eq!(first.resparks, 1);
         assert!((first.period_s.unwrap() - 15.0 * dt).abs() < 1e-15);
         let cur = t.current().unwrap();
-        assert_eq!((cur.index, cur.t_spark_s, cur.period_s), (1, 20.0 * dt, None));
+        assert_eq!(
+            (cur.index, cur.t_spark_s, cur.period_s),
+            (1, 20.0 * dt, None)
+        );
         assert!((cur.injection_duration_s - 2.0 * dt).abs() < 1e-15);
         assert_eq!(cur.resparks, 0);
     }

@@ -69,8 +69,8 @@ mod tests {
             Output {
                 commands: Commands {
                     injector_open: self.0 % 2 == 1,
-                    spark: self.0 % 3 == 0,
-                    exhaust_open: self.0 % 5 == 0,
+                    spark: self.0 % 3 == 2,
+                    exhaust_open: self.0 % 5 == 4,
                 },
                 ..Output::default()
             }

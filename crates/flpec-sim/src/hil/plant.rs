@@ -110,7 +110,7 @@ pub fn sample_count(t_end_s: f64, dt_s: f64) -> u64 {
 
 /// How often an unanswered sample is sent again in lockstep (a datagram may be lost).
 const RESEND: Duration = Duration::from_millis(100);
-/// The longest a blocking receive sleeps before the stop flag is looked at again.
+/// The longest wait for a datagram before the stop flag is looked at again.
 const SLICE: Duration = Duration::from_millis(50);
 
 /// The link's state, shared by the controller the run loop steps and the observer that stops
@@ -143,7 +143,6 @@ struct Link {
     send_late_us: Vec<f64>,
     round_trip_us: Vec<f64>,
     cycles: CommandCycles,
-    blocking: bool,
 }
 
 impl Link {
@@ -209,40 +208,21 @@ impl Link {
         Some((c.seq, commands))
     }
 
-    /// Receive one datagram, blocking for at most `wait` (`None`: do not block).
+    /// Receive one datagram, waiting for at most `wait` (`None`: do not wait). The socket is
+    /// non-blocking; the wait is [`readable`]'s, to the microsecond.
     fn receive_one(&mut self, wait: Option<Duration>) -> io::Result<Option<(u64, Commands)>> {
         let mut buf = [0u8; 2 * COMMAND_LEN + 80];
-        match wait {
-            Some(w) => {
-                if !self.blocking {
-                    self.socket.set_nonblocking(false)?;
-                    self.blocking = true;
-                }
-                self.socket
-                    .set_read_timeout(Some(w.max(Duration::from_micros(1))))?;
+        if let Some(w) = wait {
+            if !readable(&self.socket, w)? {
+                return Ok(None);
             }
-            None if self.blocking => {
-                self.socket.set_nonblocking(true)?;
-                self.blocking = false;
-            }
-            None => {}
         }
         match self.socket.recv_from(&mut buf) {
             Ok((n, from)) => {
                 let at = Instant::now();
                 Ok(self.receive(&buf[..n], from, at))
             }
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::WouldBlock
-                        | io::ErrorKind::TimedOut
-                        | io::ErrorKind::ConnectionRefused
-                        | io::ErrorKind::ConnectionReset
-                ) =>
-            {
-                Ok(None)
-            }
+            Err(e) if quiet(&e) => Ok(None),
             Err(e) => Err(e),
         }
     }
@@ -364,7 +344,11 @@ impl Link {
             }
         }
         let k = self.report.samples_sent;
-        let flags = if k + 1 >= self.n_samples { FLAG_LAST } else { 0 };
+        let flags = if k + 1 >= self.n_samples {
+            FLAG_LAST
+        } else {
+            0
+        };
         let commands = if self.stopped.is_some() {
             self.held
         } else {
@@ -418,7 +402,11 @@ impl Link {
             ] = percentiles(&mut self.send_late_us);
         }
         let [p50, p99, _, max] = percentiles(&mut self.round_trip_us);
-        (r.round_trip_p50_us, r.round_trip_p99_us, r.round_trip_max_us) = (p50, p99, max);
+        (
+            r.round_trip_p50_us,
+            r.round_trip_p99_us,
+            r.round_trip_max_us,
+        ) = (p50, p99, max);
         r.samples_per_s = if wall_s > 0.0 {
             r.samples_sent as f64 / wall_s
         } else {
@@ -468,6 +456,57 @@ impl Observer for StopRun {
     }
 }
 
+/// A receive that found nothing to read: no datagram yet, or the ICMP error a datagram sent
+/// to a closed port brought back (loopback), which is a lost datagram, not a failure.
+fn quiet(e: &io::Error) -> bool {
+    matches!(
+        e.kind(),
+        io::ErrorKind::WouldBlock
+            | io::ErrorKind::TimedOut
+            | io::ErrorKind::Interrupted
+            | io::ErrorKind::ConnectionRefused
+            | io::ErrorKind::ConnectionReset
+    )
+}
+
+/// Wait until `socket` has something to read or `wait` has passed; whether it has.
+/// `ppoll` on Linux: its timeout is a high-resolution timer (to the microsecond with the
+/// timer slack `realtime_setup` sets), where a socket's receive timeout (`SO_RCVTIMEO`) counts
+/// in scheduler ticks (4 ms at 250 Hz) and once made a 1 kHz plant 7 ms late every eighth
+/// sample. Elsewhere: a short sleep, then the caller tries to read.
+fn readable(socket: &UdpSocket, wait: Duration) -> io::Result<bool> {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::fd::AsRawFd;
+        let mut fd = libc::pollfd {
+            fd: socket.as_raw_fd(),
+            events: libc::POLLIN,
+            revents: 0,
+        };
+        let ts = libc::timespec {
+            tv_sec: wait.as_secs().min(86_400) as libc::time_t,
+            tv_nsec: wait.subsec_nanos() as libc::c_long,
+        };
+        // SAFETY: one valid pollfd, a valid timespec, no signal mask; both outlive the call.
+        let rc = unsafe { libc::ppoll(&mut fd, 1, &ts, std::ptr::null()) };
+        if rc < 0 {
+            let e = io::Error::last_os_error();
+            return if e.kind() == io::ErrorKind::Interrupted {
+                Ok(false)
+            } else {
+                Err(e)
+            };
+        }
+        Ok(rc > 0)
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        let _ = socket;
+        std::thread::sleep(wait.min(Duration::from_micros(200)));
+        Ok(true)
+    }
+}
+
 /// Wait for a controller's hello on `socket`; its address. Anything else that comes is
 /// counted in the returned report (as dropped), never answered.
 pub fn wait_for_hello(
@@ -486,9 +525,7 @@ pub fn wait_for_hello(
         }
         if start.elapsed().as_secs_f64() > timeout_s {
             return Err(HilError::NoHello {
-                local: socket
-                    .local_addr()
-                    .map_or("?".into(), |a| a.to_string()),
+                local: socket.local_addr().map_or("?".into(), |a| a.to_string()),
                 timeout_s,
             });
         }
@@ -498,14 +535,7 @@ pub fn wait_for_hello(
                 Ok(_) => early.dropped_unsent_seq += 1,
                 Err(_) => early.dropped_malformed += 1,
             },
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::WouldBlock
-                        | io::ErrorKind::TimedOut
-                        | io::ErrorKind::ConnectionRefused
-                        | io::ErrorKind::ConnectionReset
-                ) => {}
+            Err(e) if quiet(&e) => {}
             Err(e) => return Err(HilError::Io(e)),
         }
     }
@@ -532,6 +562,7 @@ pub fn serve(
         Mode::Realtime => realtime_setup(options.fifo_priority, options.lock_memory),
         Mode::Lockstep => realtime_setup(None, false),
     };
+    socket.set_nonblocking(true).map_err(HilError::Io)?;
     let capacity = n_samples.min(1 << 24) as usize;
     let link = Rc::new(RefCell::new(Link {
         socket,
@@ -561,7 +592,6 @@ pub fn serve(
         send_late_us: Vec::with_capacity(capacity),
         round_trip_us: Vec::with_capacity(capacity),
         cycles: CommandCycles::default(),
-        blocking: true,
     }));
     let mut guard = StopRun(link.clone());
     let mut observers: Vec<&mut dyn Observer> = vec![&mut guard];
