@@ -11,6 +11,7 @@
 
 mod fit;
 mod fmu;
+mod hil;
 mod replay;
 mod study;
 
@@ -88,6 +89,10 @@ enum Command {
     Fmu(fmu::FmuArgs),
     /// Run a controller over a sample stream (samples.csv); print the command stream.
     Replay(replay::ReplayArgs),
+    /// Serve a scenario's plant over UDP to a controller in another process (docs/HIL.md).
+    Serve(Box<hil::ServeArgs>),
+    /// Run a scenario's controller against a plant served over UDP (docs/HIL.md).
+    Control(hil::ControlArgs),
 }
 
 /// Set by SIGINT: the run stops at the next sample, its outputs marked incomplete.
@@ -194,6 +199,8 @@ fn command(command: Command) -> Result<Exit, Exit> {
         Command::Optimize(args) => study::optimize_command(args),
         Command::Fmu(args) => fmu::run(args),
         Command::Replay(args) => replay::run(args),
+        Command::Serve(args) => hil::serve(*args),
+        Command::Control(args) => hil::control(args),
         Command::List => {
             let mut text = String::new();
             for (name, source) in BUILT_IN {

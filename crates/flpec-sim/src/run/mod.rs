@@ -33,7 +33,7 @@ pub fn controller_for(scenario: &Scenario) -> Result<Box<dyn Controller>, Scenar
         value: e.value.to_string(),
         allowed: e.to_string(),
     };
-    Ok(match scenario.controller_type() {
+    let controller: Box<dyn Controller> = match scenario.controller_type() {
         // One path for the closed-loop controllers, shared with `flpec replay`.
         ControllerType::Iterative => Box::new(
             scenario
@@ -64,7 +64,10 @@ pub fn controller_for(scenario: &Scenario) -> Result<Box<dyn Controller>, Scenar
                 })?,
             )
         }
-    })
+    };
+    // [hil] actuation_delay_samples (issue 28); at 0 the controller itself.
+    let delay = scenario.hil.actuation_delay_samples;
+    Ok(crate::hil::with_actuation_delay(controller, delay))
 }
 
 /// The plant a scenario describes, at `t = 0`, with the run's horizon set.
