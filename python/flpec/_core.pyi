@@ -1,7 +1,7 @@
 """Type stubs of the Rust extension module ``flpec._core`` (python/src)."""
 
 import os
-from typing import Any, Dict, List, Optional, Tuple, Union, overload
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 __version__: str
 
@@ -109,19 +109,29 @@ class Study:
     def __init__(
         self,
         base: Scenario,
-        varies: List[str],
+        varies: Sequence[str],
         design: str,
-        seed: int = 0,
+        seed: int = 1,
         sensor_seed: Optional[str] = None,
+        sensitivity: bool = False,
+        replaced: Sequence[Tuple[int, Sequence[float]]] = ...,
     ) -> None: ...
     @property
     def columns(self) -> List[str]: ...
     @property
     def n_runs(self) -> int: ...
+    @property
+    def replaced(self) -> bool:
+        """Whether some key's values were replaced (the study runs by ``run_indices``)."""
+    def unit_points(self) -> List[List[float]]:
+        """The design coordinates in [0, 1] of every run, one per design dimension."""
     def describe(self) -> str:
         """The resolved study as JSON."""
-    def run(self, threads: int = 0) -> List[Tuple[Any, ...]]:
-        """Every run on local threads (GIL released), rows in run order."""
+    def run(
+        self, threads: int = 0, progress: Optional[Callable[[int, int, int], Any]] = None
+    ) -> List[Tuple[Any, ...]]:
+        """Every run on local threads (GIL released), rows in run order;
+        ``progress(done, failed, total)`` as runs finish."""
     def run_indices(self, indices: List[int]) -> List[Tuple[Any, ...]]:
         """The runs ``indices`` in this thread (a Dask task's batch)."""
     def failed_rows(self, indices: List[int], message: str) -> List[Tuple[Any, ...]]:
@@ -133,5 +143,19 @@ def run(
     controller: Optional[Any] = None,
     trace: bool = True,
     events: bool = True,
+    progress: Optional[Callable[[float, float], Any]] = None,
 ) -> Tuple[List[str], List[Column], List[Tuple[float, str, str]], str]:
-    """Columns, trace columns, events and the summary JSON of one run (GIL released)."""
+    """Columns, trace columns, events and the summary JSON of one run (GIL released);
+    ``progress(t_s, t_end_s)`` every 1000 samples and at the end."""
+def run_to_dir(
+    scenario: Scenario,
+    dir: Union[str, "os.PathLike[str]"],
+    plots: bool = True,
+    progress: Optional[Callable[[float, float], Any]] = None,
+) -> Tuple[str, int]:
+    """Run into a folder exactly as ``flpec run``: the summary JSON and the number of plots."""
+def sobol_indices(
+    fa: Sequence[float], fb: Sequence[float], fab: Sequence[Sequence[float]], seed: int
+) -> Optional[Tuple[List[float], List[float], List[float], List[float]]]:
+    """``(first, total, first_ci95, total_ci95)`` by the estimator of ``flpec sweep
+    --sensitivity``, or ``None`` without variance or with fewer than two base points."""

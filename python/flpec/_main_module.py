@@ -20,7 +20,8 @@ def forget_pseudo_file() -> None:
     main = sys.modules.get("__main__")
     name = getattr(main, "__file__", None)
     if (
-        isinstance(name, str)
+        main is not None
+        and isinstance(name, str)
         and name.startswith("<")
         and name.endswith(">")
         and not os.path.exists(name)

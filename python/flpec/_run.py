@@ -22,12 +22,14 @@ from typing import (
 
 import numpy as np
 
-from . import _core
+from . import _core, _overrides
 from ._core import Scenario
 from ._errors import SimulationError
+from ._progress import ProgressLike, reporter
 
-if TYPE_CHECKING:  # pandas is imported only when a DataFrame is asked for
+if TYPE_CHECKING:  # pandas and xarray are imported only when a frame is asked for
     import pandas as pd
+    import xarray as xr
 
 __all__ = [
     "Commands",
@@ -36,6 +38,7 @@ __all__ = [
     "Result",
     "ScenarioLike",
     "Trace",
+    "BOOLEAN_COLUMNS",
     "run",
     "scenario",
     "scenarios",
@@ -51,22 +54,29 @@ def scenarios() -> List[str]:
     return list(_core.built_in_scenarios())
 
 
-def scenario(source: ScenarioLike, /, **overrides: Any) -> Scenario:
+def scenario(
+    source: ScenarioLike, /, overrides: Optional[Mapping[str, Any]] = None, **keywords: Any
+) -> Scenario:
     """Load a scenario and apply overrides.
 
     Args:
         source: a built-in name (see :func:`scenarios`), a path to a scenario TOML file, or a
             :class:`Scenario` (the overrides then apply on top of its own).
-        **overrides: dotted keys and values, exactly as the CLI's ``--set KEY=VALUE``:
-            ``flpec.scenario("closed-loop", **{"piston.mass_kg": 0.6})``; ``__`` stands for a
-            dot, so ``piston__mass_kg=0.6`` is the same. Values are ``bool``, ``int``,
-            ``float``, ``str`` or lists of them.
+        overrides: dotted keys and values, exactly as the CLI's ``--set KEY=VALUE``, applied
+            in order: ``flpec.scenario("closed-loop", {"piston.mass_kg": 0.6})``. Values are
+            ``bool``, ``int``, ``float``, ``str`` or lists of them (numpy scalars and arrays
+            are taken as the Python values they hold).
+        **keywords: more overrides, with ``__`` for the dot: ``piston__mass_kg=0.6``.
 
     Raises:
         ScenarioError: the file cannot be read, a key is unknown, a value has the wrong type
-            or is out of range (``.key``, ``.value``, ``.allowed`` say which).
+            or is out of range (``.key``, ``.value``, ``.allowed`` say which; ``.origin`` names
+            the override that gave the value).
+        TypeError: a keyword that is not a scenario key.
     """
-    return Scenario.load(source, **overrides)
+    base = Scenario.load(source)
+    sets = _overrides.collect("flpec.scenario", base, overrides, keywords, ())
+    return base.with_(sets) if sets else base
 
 
 class Event(NamedTuple):
@@ -82,13 +92,35 @@ class Event(NamedTuple):
     """More, in words (may be empty)."""
 
 
+BOOLEAN_COLUMNS = ("injector_open", "exhaust_open", "spark")
+"""Trace columns that hold a command (0 or 1 in ``trace.csv``): booleans in
+:meth:`Trace.to_pandas` and :meth:`Trace.to_xarray`."""
+
+
+def _unit(name: str) -> str:
+    """The unit a column's name ends with (``pc_pa`` -> ``Pa``), or ``""``."""
+    units = {
+        "_s": "s", "_pa": "Pa", "_m3": "m^3", "_m": "m", "_m_s": "m/s", "_kg": "kg",
+        "_j": "J", "_k": "K", "_w": "W", "_hz": "Hz", "_kg_s": "kg/s", "_m3_s": "m^3/s",
+    }
+    for suffix in sorted(units, key=len, reverse=True):
+        if name.endswith(suffix):
+            return units[suffix]
+    return ""
+
+
 class Trace(Mapping[str, np.ndarray]):
-    """The trace of a run: one read-only float64 numpy array per column (``t_s`` first, units
-    in every name), as ``trace.csv`` has them. The arrays are views of the memory the Rust
-    run wrote (no copy).
+    """The trace of a run: one float64 numpy array per column (``t_s`` first, units in every
+    name), as ``trace.csv`` has them; ``trace["pp_pa"]`` or ``trace.pp_pa``.
+
+    Each array is a view of the memory the Rust run wrote: ``np.asarray(trace["pp_pa"])`` is
+    the same buffer, with no copy (its ``.base`` is the Rust column that owns it). The arrays
+    are read-only because every access returns that same buffer: writing into one would
+    change the recorded trace under every other holder of the result (and of the DataFrames
+    made from it later). ``trace["pp_pa"].copy()`` is a writable array of your own.
 
     >>> r = flpec.run("injection")                                    # doctest: +SKIP
-    >>> r.trace["pc_pa"].max()                                        # doctest: +SKIP
+    >>> r.trace.pc_pa.max()                                           # doctest: +SKIP
     """
 
     __slots__ = ("_data",)
@@ -100,6 +132,17 @@ class Trace(Mapping[str, np.ndarray]):
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self._data[name]
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        try:
+            return self._data[name]
+        except KeyError:
+            raise AttributeError(
+                f"the trace has no column {name!r}; its columns: {', '.join(self._data)}"
+            ) from None
+
+    def __dir__(self) -> List[str]:
+        return sorted(set(super().__dir__()) | set(self._data))
 
     def __iter__(self) -> Iterator[str]:
         return iter(self._data)
@@ -119,16 +162,46 @@ class Trace(Mapping[str, np.ndarray]):
         return 0 if first is None else len(first)
 
     def to_numpy(self) -> np.ndarray:
-        """All columns as one ``(n_rows, n_columns)`` array (a copy)."""
+        """All columns as one ``(n_rows, n_columns)`` float64 array (a copy)."""
         if not self._data:
             return np.empty((0, 0))
         return np.column_stack(list(self._data.values()))
 
+    def _typed(self) -> Dict[str, np.ndarray]:
+        return {
+            name: (values != 0.0) if name in BOOLEAN_COLUMNS else values
+            for name, values in self._data.items()
+            if name != "t_s"
+        }
+
     def to_pandas(self) -> "pd.DataFrame":
-        """The trace as a DataFrame, one column per trace column (a copy)."""
+        """The trace as a DataFrame indexed by time (``t_s`` [s]), one column per other trace
+        column; ``injector_open``, ``exhaust_open`` and ``spark`` as booleans (a copy)."""
         import pandas as pd
 
-        return pd.DataFrame(self._data)
+        index = pd.Index(np.array(self._data.get("t_s", [])), name="t_s")
+        return pd.DataFrame(self._typed(), index=index)
+
+    def to_xarray(self) -> "xr.Dataset":
+        """The trace as an ``xarray.Dataset`` on the dimension ``t_s`` [s], one variable per
+        column with its unit in ``attrs["units"]``; the commands as booleans (a copy).
+
+        Raises:
+            ImportError: xarray is not installed (``pip install xarray``).
+        """
+        try:
+            import xarray as xr
+        except ImportError as e:
+            raise ImportError(
+                "Trace.to_xarray() needs xarray, which is not installed: pip install xarray "
+                "(or use Trace.to_pandas())"
+            ) from e
+        t = np.array(self._data.get("t_s", []))
+        variables = {
+            name: ("t_s", values, {"units": "1" if name in BOOLEAN_COLUMNS else _unit(name)})
+            for name, values in self._typed().items()
+        }
+        return xr.Dataset(variables, coords={"t_s": ("t_s", t, {"units": "s"})})
 
     def __repr__(self) -> str:
         return f"<flpec.Trace {self.n_rows} rows x {len(self)} columns: {', '.join(self)}>"
@@ -163,6 +236,49 @@ class Result:
         import pandas as pd
 
         return pd.DataFrame(self.events, columns=list(Event._fields))
+
+    @property
+    def cycles(self) -> "pd.DataFrame":
+        """The controller's cycles (``summary["cycles"]``) as a DataFrame, one row per cycle
+        (spark to spark) indexed by the cycle's ``index``, its columns the keys of
+        ``summary.json`` with their units in their names (``t_spark_s``, ``period_s``,
+        ``injection_duration_s``, ``max_pp_pa``, ``pumped_mass_kg``, the energy breakdown
+        ``fuel_energy_j``, ``piston_work_j``, ...); a missing value (``null``) is NaN or None.
+        Empty for scenarios without a controller cycle (injection, open combustion). A new
+        frame on every access."""
+        import pandas as pd
+
+        rows = self.summary.get("cycles") or []
+        frame = pd.DataFrame.from_records(rows)
+        if "index" in frame:
+            frame = frame.set_index("index")
+        return frame
+
+    @property
+    def combustions(self) -> "pd.DataFrame":
+        """Every spark's combustion (``summary["combustion"]``) as a DataFrame, one row per
+        spark indexed from 0 (``spark``): ``t_spark_s``, ``charge_kg``, ``ec_j``,
+        ``heat_released_j``, ``peak_pc_pa``, ``t_peak_pc_s``, ``valve_liftoff_s``,
+        ``valve_seat_s``, ``max_valve_lift_m``. A new frame on every access."""
+        import pandas as pd
+
+        frame = pd.DataFrame.from_records(self.summary.get("combustion") or [])
+        frame.index.name = "spark"
+        return frame
+
+    @property
+    def supply(self) -> "Optional[pd.Series]":
+        """With a finite reservoir, the ``supply`` block of ``summary.json`` (how the
+        reservoir was held and what the air cost: ``reservoir_mean_pa``,
+        ``fraction_in_band``, ``net_air_made_kg``, ``fuel_energy_per_kg_delivered_j``, ...) as
+        a Series named by the scenario; ``None`` without a reservoir. It is one record per
+        run, not per cycle: ``pd.DataFrame([r1.supply, r2.supply])`` tabulates several runs."""
+        import pandas as pd
+
+        block = self.summary.get("supply")
+        if block is None:
+            return None
+        return pd.Series(block, name=self.summary.get("scenario"), dtype=object).infer_objects()
 
     def __repr__(self) -> str:
         state = "complete" if self.complete else f"incomplete ({self.failure})"
@@ -200,25 +316,28 @@ class Controller(Protocol):
         ...
 
 
-def _as_scenario(source: ScenarioLike, overrides: Mapping[str, Any]) -> Scenario:
-    return Scenario.load(source, **overrides)
+_RUN_OPTIONS = ("controller", "trace", "events", "check", "progress", "overrides")
 
 
 def run(
     scenario: ScenarioLike,
     /,
+    overrides: Optional[Mapping[str, Any]] = None,
     *,
     controller: Optional[Any] = None,
     trace: bool = True,
     events: bool = True,
     check: bool = True,
-    **overrides: Any,
+    progress: ProgressLike = False,
+    **keywords: Any,
 ) -> Result:
     """Simulate a scenario. The GIL is released while Rust runs, so Python threads running
     simulations run in parallel.
 
     Args:
         scenario: a :class:`Scenario`, a built-in name or a scenario file.
+        overrides: dotted keys and values applied to the scenario first, as the CLI's
+            ``--set``: ``flpec.run("closed-loop", {"piston.mass_kg": 0.6})``.
         controller: run this Python :class:`Controller` in the loop instead of the one the
             scenario chooses (``[controller] type``).
         trace: record the trace (``False`` saves memory in large studies).
@@ -226,18 +345,32 @@ def run(
         check: raise :class:`SimulationError` if the run stops before its end time (the
             partial result is its ``.result``); with ``False``, return it (``.complete`` is
             ``False``).
-        **overrides: dotted keys and values applied to the scenario (see :func:`scenario`).
+        progress: ``True`` for a progress bar of the simulated time (tqdm when installed,
+            else a line on stderr), or a callable ``progress(t_s, t_end_s)`` called every
+            0.1 s of simulated time at the default 10 kHz sampling and at the end (if it
+            raises, the run stops and the exception propagates).
+        **keywords: more overrides, with ``__`` for the dot (``piston__mass_kg=0.6``).
 
     Returns:
-        the trace, the events and the summary.
+        the trace, the events and the summary (and :attr:`Result.cycles`,
+        :attr:`Result.combustions`, :attr:`Result.supply` as pandas objects).
 
     Raises:
-        ScenarioError: bad scenario or override.
+        ScenarioError: bad scenario or override (the message names the override).
+        TypeError: a keyword that is neither an option above nor a scenario key.
         SimulationError: the run could not start, or (with ``check``) stopped part-way.
         Exception: whatever the Python controller raised (the run stops there).
     """
-    sc = _as_scenario(scenario, overrides)
-    names, columns, lines, summary_json = _core.run(sc, controller, trace, events)
+    base = Scenario.load(scenario)
+    sets = _overrides.collect("flpec.run", base, overrides, keywords, _RUN_OPTIONS)
+    sc = base.with_(sets) if sets else base
+    bar = reporter(progress, "ms", f"{sc.name} (simulated)", scale=1e3)
+    try:
+        names, columns, lines, summary_json = _core.run(
+            sc, controller, trace, events, bar if bar.active else None
+        )
+    finally:
+        bar.close()
     result = Result(
         scenario=sc,
         trace=Trace(names, columns),

@@ -16,7 +16,7 @@ use flpec_control::{Commands, Controller, Output, Sample};
 use flpec_sim::record::event_line;
 use flpec_sim::run::controller_for;
 use flpec_sim::{Observer, RunEvent, RunOptions, Scenario, SimError, Summary};
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyOSError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
@@ -99,28 +99,47 @@ impl Observer for Recorder {
 const SIGNAL_CHECK_SAMPLES: u32 = 1000;
 
 /// Ends a run early: when the Python controller has raised, or (on the main thread) when
-/// Python has a signal pending (Ctrl-C).
+/// Python has a signal pending (Ctrl-C); and reports progress to a Python callable
+/// `progress(t_s, t_end_s)` every [`SIGNAL_CHECK_SAMPLES`] samples and at the end (a callable
+/// that raises ends the run, and its exception is raised to the caller).
 struct Watch {
     controller_failed: Arc<AtomicBool>,
     check_signals: bool,
     samples: u32,
     interrupt: Option<PyErr>,
+    progress: Option<Py<PyAny>>,
+}
+
+impl Watch {
+    fn report(&mut self, t_s: f64, t_end_s: f64) -> io::Result<()> {
+        let Some(callback) = &self.progress else {
+            return Ok(());
+        };
+        if let Err(e) = Python::attach(|py| callback.bind(py).call1((t_s, t_end_s)).map(drop)) {
+            self.interrupt = Some(e);
+            return Err(io::Error::other("the progress callback raised"));
+        }
+        Ok(())
+    }
 }
 
 impl Observer for Watch {
     fn on_event(&mut self, event: &RunEvent<'_>) -> io::Result<()> {
-        if !matches!(event, RunEvent::Progress { .. }) {
+        let RunEvent::Progress { t_s, t_end_s } = *event else {
             return Ok(());
-        }
+        };
         if self.controller_failed.load(Ordering::Relaxed) {
             return Err(io::Error::other("the Python controller raised"));
         }
         self.samples = self.samples.wrapping_add(1);
-        if self.check_signals && self.samples % SIGNAL_CHECK_SAMPLES == 0 {
-            if let Err(e) = Python::attach(|py| py.check_signals()) {
-                self.interrupt = Some(e);
-                return Err(io::Error::other("interrupted"));
+        if self.samples % SIGNAL_CHECK_SAMPLES == 0 || t_s >= t_end_s {
+            if self.check_signals {
+                if let Err(e) = Python::attach(|py| py.check_signals()) {
+                    self.interrupt = Some(e);
+                    return Err(io::Error::other("interrupted"));
+                }
             }
+            self.report(t_s, t_end_s)?;
         }
         Ok(())
     }
@@ -237,13 +256,14 @@ pub(crate) fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
 
 /// Run `scenario` (with `controller` in the loop if given), the GIL released while Rust runs.
 #[pyfunction]
-#[pyo3(signature = (scenario, controller = None, trace = true, events = true))]
+#[pyo3(signature = (scenario, controller = None, trace = true, events = true, progress = None))]
 pub fn run(
     py: Python<'_>,
     scenario: PyRef<'_, PyScenario>,
     controller: Option<&Bound<'_, PyAny>>,
     trace: bool,
     events: bool,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<RunOutput> {
     let scenario: Scenario = scenario.scenario().clone();
     let controller = controller.map(PyController::new).transpose()?;
@@ -265,6 +285,7 @@ pub fn run(
         check_signals: on_main_thread(py)?,
         samples: 0,
         interrupt: None,
+        progress,
     };
     let outcome = py.detach(|| {
         catch_panic(|| -> Result<Summary, SimError> {
@@ -298,4 +319,42 @@ pub fn run(
         .map(|data| Column { data })
         .collect();
     Ok((recorder.columns, columns, recorder.lines, json))
+}
+
+/// Run `scenario` into the folder `dir` exactly as `flpec run` does (the same library call,
+/// [`flpec_sim::output::run_to_dir`]: `trace.csv`, `events.csv`, `summary.json` and, with
+/// `plots`, `plots/`), the GIL released; `progress(t_s, t_end_s)` as for [`run`]. Returns the
+/// summary JSON and the number of plot files. A folder that cannot be used raises `OSError`.
+#[pyfunction]
+#[pyo3(signature = (scenario, dir, plots = true, progress = None))]
+pub fn run_to_dir(
+    py: Python<'_>,
+    scenario: PyRef<'_, PyScenario>,
+    dir: std::path::PathBuf,
+    plots: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<(String, usize)> {
+    let scenario: Scenario = scenario.scenario().clone();
+    let mut watch = Watch {
+        controller_failed: Arc::new(AtomicBool::new(false)),
+        check_signals: on_main_thread(py)?,
+        samples: 0,
+        interrupt: None,
+        progress,
+    };
+    let outcome = py.detach(|| {
+        catch_panic(|| flpec_sim::output::run_to_dir(&scenario, &dir, plots, &mut [&mut watch]))
+    });
+    if let Some(e) = watch.interrupt.take() {
+        return Err(e);
+    }
+    let files = match outcome {
+        Err(panic) => return Err(panic_error(py, &panic)),
+        Ok(Err(e @ SimError::OutDir { .. })) => return Err(PyOSError::new_err(e.to_string())),
+        Ok(Err(e)) => return Err(sim_error(py, &e)),
+        Ok(Ok(files)) => files,
+    };
+    let json =
+        serde_json::to_string(&files.summary).map_err(|e| panic_error(py, &e.to_string()))?;
+    Ok((json, files.plots.len()))
 }

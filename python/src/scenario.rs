@@ -46,6 +46,56 @@ fn library_text(source: &str) -> Option<String> {
     ScenarioText::read(source).ok().map(|s| s.text)
 }
 
+/// The error with the override that set its key as its origin: the library validates the
+/// merged scenario and names the base file, but the user gave the value in an override (the
+/// last one that set the key, as that is the value that was checked).
+fn blame_override(e: ScenarioError, sets: &[String]) -> ScenarioError {
+    let flag_for = |key: &str| {
+        sets.iter()
+            .rev()
+            .find(|f| f.split_once('=').is_some_and(|(k, _)| k.trim() == key))
+            .cloned()
+    };
+    match e {
+        ScenarioError::Range {
+            origin,
+            key,
+            value,
+            allowed,
+        } if !origin.starts_with("--set ") => match flag_for(&key) {
+            Some(flag) => ScenarioError::Range {
+                origin: format!("--set {flag}"),
+                key,
+                value,
+                allowed,
+            },
+            None => ScenarioError::Range {
+                origin,
+                key,
+                value,
+                allowed,
+            },
+        },
+        ScenarioError::Key {
+            origin,
+            key,
+            message,
+        } if !origin.starts_with("--set ") => match flag_for(&key) {
+            Some(flag) => ScenarioError::Key {
+                origin: format!("--set {flag}"),
+                key,
+                message,
+            },
+            None => ScenarioError::Key {
+                origin,
+                key,
+                message,
+            },
+        },
+        other => other,
+    }
+}
+
 impl PyScenario {
     fn build(
         py: Python<'_>,
@@ -54,8 +104,8 @@ impl PyScenario {
         text: String,
         sets: Vec<String>,
     ) -> PyResult<PyScenario> {
-        let inner =
-            Scenario::from_toml(&origin, &text, &sets).map_err(|e| scenario_error(py, &e))?;
+        let inner = Scenario::from_toml(&origin, &text, &sets)
+            .map_err(|e| scenario_error(py, &blame_override(e, &sets)))?;
         Ok(PyScenario {
             source,
             origin,

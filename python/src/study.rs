@@ -5,7 +5,7 @@
 //! rebuilds the study from its pickled form computes the same points, and a row is the same
 //! whether it ran in this process or in another: only `wall_time_s` differs.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 use flpec_study::run::{evaluate_caught, points};
@@ -28,6 +28,8 @@ pub struct PyStudy {
     design: String,
     seed: u64,
     sensor_seed: Option<String>,
+    sensitivity: bool,
+    replaced: Vec<(usize, Vec<f64>)>,
     study: Study,
     model: EngineModel,
     points: Vec<(Point, String)>,
@@ -113,9 +115,16 @@ impl PyStudy {
     /// The study of `base` varying `varies` (`KEY=LO:HI`, `KEY=LO:HI:log`,
     /// `KEY=normal:MEAN:STD`, `faults.misfire_sparks=misfire:P`, ...) by `design` (`grid:N`,
     /// `lhs:N`, `sobol:N`, `mc:N`) with `seed`; `sensor_seed` `"common"` or `"per-run"`
-    /// (default: per-run for Monte Carlo, common otherwise).
+    /// (default: per-run for Monte Carlo, common otherwise); `sensitivity`: the Saltelli scheme
+    /// of `sobol:N` for Sobol indices (the CLI's `--sensitivity`). `replaced`: `(i, values)`
+    /// pairs giving varied key `i` one value per run instead of the one its range gives (a
+    /// distribution the library lacks, drawn in Python by its inverse CDF at
+    /// [`unit_points`](Self::unit_points)); such a study runs by [`run_indices`](Self::run_indices)
+    /// only, since [`flpec_study::sweep`] plans its own points.
     #[new]
-    #[pyo3(signature = (base, varies, design, seed = 0, sensor_seed = None))]
+    #[pyo3(signature = (base, varies, design, seed = 1, sensor_seed = None, sensitivity = false,
+                        replaced = Vec::new()))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         base: Py<PyScenario>,
@@ -123,6 +132,8 @@ impl PyStudy {
         design: String,
         seed: u64,
         sensor_seed: Option<String>,
+        sensitivity: bool,
+        replaced: Vec<(usize, Vec<f64>)>,
     ) -> PyResult<PyStudy> {
         let b = base.get();
         let source = b
@@ -130,6 +141,10 @@ impl PyStudy {
             .map_err(|e| PyOSError::new_err(format!("writing the base scenario: {e}")))?;
         let mut study = Study::from_flags(&source, b.sets(), &varies, &design, seed)
             .map_err(|e| study_error(py, &e))?;
+        if sensitivity {
+            study.sensitivity = true;
+            study.check().map_err(|e| study_error(py, &e))?;
+        }
         if let Some(s) = &sensor_seed {
             study.sensor_seed = match s.as_str() {
                 "common" => SensorSeed::Common,
@@ -149,13 +164,28 @@ impl PyStudy {
         }
         let model = EngineModel::new(&study).map_err(|e| study_error(py, &e))?;
         let columns = flpec_study::output::header(&study, model.metrics());
-        let points = points(&study);
+        let mut points = points(&study);
+        for (i, values) in &replaced {
+            if *i >= study.variables.len() || values.len() != points.len() {
+                return Err(PyIndexError::new_err(format!(
+                    "replaced values for key {i}: {} values for {} runs and {} keys",
+                    values.len(),
+                    points.len(),
+                    study.variables.len()
+                )));
+            }
+            for ((point, _), v) in points.iter_mut().zip(values) {
+                point.values[*i] = *v;
+            }
+        }
         Ok(PyStudy {
             base,
             varies,
             design,
             seed,
             sensor_seed,
+            sensitivity,
+            replaced,
             study,
             model,
             points,
@@ -168,6 +198,27 @@ impl PyStudy {
     #[getter]
     fn columns(&self) -> Vec<String> {
         self.columns.clone()
+    }
+
+    /// The design coordinates in \[0, 1\] of every run, one per design dimension (the varied
+    /// keys that are not fixed, in order): what a range or a distribution maps to its value.
+    fn unit_points(&self) -> Vec<Vec<f64>> {
+        self.study
+            .design
+            .plan(
+                self.study.dimensions(),
+                self.study.seed,
+                self.study.sensitivity,
+            )
+            .into_iter()
+            .map(|p| p.u)
+            .collect()
+    }
+
+    /// Whether some key's values were replaced (the study then runs by `run_indices` only).
+    #[getter]
+    fn replaced(&self) -> bool {
+        !self.replaced.is_empty()
     }
 
     /// Runs planned.
@@ -183,15 +234,36 @@ impl PyStudy {
 
     /// Every run, on `threads` threads (0: one per core), the GIL released; rows in run order.
     /// Called from the main thread, Ctrl-C stops the study (the runs under way finish) and
-    /// raises `KeyboardInterrupt`.
-    #[pyo3(signature = (threads = 0))]
-    fn run<'py>(&self, py: Python<'py>, threads: usize) -> PyResult<Vec<Bound<'py, PyTuple>>> {
+    /// raises `KeyboardInterrupt`. `progress(done, failed, total)`, if given, is called from
+    /// this thread whenever runs have finished (at most every 50 ms, and once at the end); if
+    /// it raises, the study stops as for Ctrl-C and its exception is raised.
+    #[pyo3(signature = (threads = 0, progress = None))]
+    fn run<'py>(
+        &self,
+        py: Python<'py>,
+        threads: usize,
+        progress: Option<Py<PyAny>>,
+    ) -> PyResult<Vec<Bound<'py, PyTuple>>> {
+        if !self.replaced.is_empty() {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "a study with replaced values runs by run_indices",
+            ));
+        }
         let cancel = AtomicBool::new(false);
+        let done = AtomicUsize::new(0);
+        let failed = AtomicUsize::new(0);
+        let total = self.points.len();
+        let count = |p: &flpec_study::Progress| {
+            // Worker threads report in any order: keep the largest counts seen.
+            done.fetch_max(p.done, Ordering::Relaxed);
+            failed.fetch_max(p.failed, Ordering::Relaxed);
+        };
         let options = RunOptions {
             jobs: threads,
             out_dir: None,
             plots: false,
             cancel: Some(&cancel),
+            progress: Some(&count),
             ..RunOptions::default()
         };
         let watch_signals = on_main_thread(py)?;
@@ -201,18 +273,35 @@ impl PyStudy {
                     catch_panic(|| flpec_study::sweep(&self.study, &self.model, &options))
                 });
                 let mut interrupt = None;
-                while watch_signals && !study.is_finished() {
+                let mut reported = None;
+                let mut report = |interrupt: &mut Option<PyErr>| {
+                    let Some(callback) = &progress else { return };
+                    let now = (done.load(Ordering::Relaxed), failed.load(Ordering::Relaxed));
+                    if interrupt.is_some() || reported == Some(now) {
+                        return;
+                    }
+                    reported = Some(now);
+                    if let Err(e) = Python::attach(|py| {
+                        callback.bind(py).call1((now.0, now.1, total)).map(drop)
+                    }) {
+                        cancel.store(true, Ordering::Relaxed);
+                        *interrupt = Some(e);
+                    }
+                };
+                while (watch_signals || progress.is_some()) && !study.is_finished() {
                     std::thread::sleep(SIGNAL_CHECK_INTERVAL);
-                    if interrupt.is_none() {
+                    if watch_signals && interrupt.is_none() {
                         if let Err(e) = Python::attach(|py| py.check_signals()) {
                             cancel.store(true, Ordering::Relaxed);
                             interrupt = Some(e);
                         }
                     }
+                    report(&mut interrupt);
                 }
                 let outcome = study
                     .join()
                     .unwrap_or_else(|_| Err("the study's thread panicked".to_string()));
+                report(&mut interrupt);
                 (outcome, interrupt)
             })
         });
@@ -296,6 +385,8 @@ impl PyStudy {
             s.design.clone(),
             s.seed,
             s.sensor_seed.clone(),
+            s.sensitivity,
+            s.replaced.clone(),
         );
         PyTuple::new(
             py,
@@ -315,4 +406,20 @@ impl PyStudy {
             self.points.len()
         )
     }
+}
+
+/// Sobol first- and total-order indices with bootstrap 95 % half-widths, by the estimator of
+/// `flpec sweep --sensitivity` ([`flpec_study::sensitivity::sobol_indices`]): `fa`, `fb` the
+/// metric at the Saltelli base points `A`, `B`, `fab[i]` at `A` with column `i` from `B`, and
+/// the study `seed` (which seeds the bootstrap). `None` without variance or with fewer than
+/// two base points; else `(first, total, first_ci95, total_ci95)`, one value per key.
+#[pyfunction]
+pub fn sobol_indices(
+    fa: Vec<f64>,
+    fb: Vec<f64>,
+    fab: Vec<Vec<f64>>,
+    seed: u64,
+) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> {
+    flpec_study::sensitivity::sobol_indices(&fa, &fb, &fab, seed)
+        .map(|i| (i.first, i.total, i.first_ci95, i.total_ci95))
 }

@@ -7,8 +7,19 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use pyo3::IntoPyObjectExt;
 
 /// A Python override value as TOML: `bool`, `int`, `float`, `str`, and lists or tuples of them;
-/// numpy scalars work through `__index__` and `__float__`.
+/// a numpy scalar or 0-d array as the Python scalar it holds (`.item()`), and a numpy array of
+/// one or more dimensions as a list (`.tolist()`), never as a number: `np.array([0.6])` for a
+/// number is refused by the scenario as a list where a number is wanted.
 pub fn to_toml(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    if obj.hasattr("ndim")? && obj.hasattr("tolist")? && obj.hasattr("item")? {
+        let ndim: usize = obj.getattr("ndim")?.extract()?;
+        let plain = if ndim == 0 {
+            obj.call_method0("item")?
+        } else {
+            obj.call_method0("tolist")?
+        };
+        return to_toml(key, &plain);
+    }
     if obj.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(obj.extract()?));
     }

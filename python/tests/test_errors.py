@@ -91,3 +91,54 @@ def test_exceptions_pickle_with_their_attributes():
     again = pickle.loads(pickle.dumps(e.value))
     assert (again.key, again.value, again.allowed) == (e.value.key, e.value.value, e.value.allowed)
     assert str(again) == str(e.value)
+
+
+def test_an_array_for_a_scalar_says_it_wants_a_scalar():
+    np = pytest.importorskip("numpy")
+    for call in (
+        lambda: flpec.run("closed-loop", {"piston.mass_kg": np.array([0.6])}),
+        lambda: flpec.scenario("closed-loop", piston__mass_kg=np.array([0.6])),
+        lambda: flpec.sweep("closed-loop", {"sensors.seed": (1, 2)},
+                            overrides={"piston.mass_kg": np.array([0.6])}),
+    ):
+        with pytest.raises(flpec.ScenarioError, match="takes a scalar") as e:
+            call()
+        assert e.value.key == "piston.mass_kg"
+        assert e.value.value == [0.6]
+        assert e.value.origin.startswith("override piston.mass_kg=")
+        assert "shape (1,)" in str(e.value)
+    # Through the Rust entry points too: an array is a list to the scenario, never a number.
+    with pytest.raises(flpec.ScenarioError, match="piston.mass_kg"):
+        flpec.Scenario.load("closed-loop", piston__mass_kg=np.array([0.6]))
+    # numpy scalars and 0-d arrays are scalars.
+    s = flpec.scenario("closed-loop", {"piston.mass_kg": np.float64(0.6),
+                                       "sensors.seed": np.int64(3),
+                                       "simulation.t_end_s": np.array(0.5)})
+    assert (s["piston.mass_kg"], s["sensors.seed"], s["simulation.t_end_s"]) == (0.6, 3, 0.5)
+    assert type(s["sensors.seed"]) is int
+
+
+def test_an_error_from_an_override_names_the_override():
+    cases = [
+        ({"piston.mass_kg": -1.0}, "piston.mass_kg"),
+        ({"simulation.rtol": 5.0}, "simulation.rtol"),
+        ({"simulation.max_step_s": 1e-5, "simulation.min_step_s": 5e-5},
+         "simulation.min_step_s"),
+    ]
+    for overrides, key in cases:
+        with pytest.raises(flpec.ScenarioError) as e:
+            flpec.run("closed-loop", overrides)
+        message = str(e.value)
+        assert "built-in scenario" not in message, message
+        assert message.startswith(f"override {key}="), message
+        assert e.value.origin.startswith(f"override {key}="), e.value.origin
+        assert e.value.key == key
+
+
+def test_overrides_is_a_dict():
+    with pytest.raises(TypeError, match="overrides is a dict"):
+        flpec.run("closed-loop", ["piston.mass_kg=0.6"])
+    with pytest.raises(TypeError, match="unexpected keyword argument 'mass'"):
+        flpec.run("closed-loop", mass=0.6)
+    # A top-level scenario key needs no dot.
+    assert flpec.scenario("closed-loop", description="mine").description == "mine"
