@@ -93,7 +93,7 @@ def main() -> None:
         "controller.small_gain_s_per_pa": (3e-8, 9e-8),
     }
     t0 = time.perf_counter()
-    saltelli = flpec.sweep("closed-loop", vary, design="sobol:40" if args.quick else "sobol:160",
+    saltelli = flpec.sweep("closed-loop", vary, design="sobol:80" if args.quick else "sobol:160",
                            sensitivity=True, overrides={"simulation.t_end_s": 0.5})
     indices = flpec.sobol_indices(saltelli, ["air_delivered_kg_per_s", "isothermal_efficiency"])
     print(f"Saltelli study: {len(saltelli)} runs in {time.perf_counter() - t0:.1f} s")

@@ -1,12 +1,24 @@
 """Type stubs of the Rust extension module ``flpec._core`` (python/src)."""
 
 import os
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, final
 
+__all__ = [
+    "Scenario",
+    "Column",
+    "Plant",
+    "Study",
+    "built_in_scenarios",
+    "run",
+    "run_to_dir",
+    "sobol_indices",
+    "__version__",
+]
 __version__: str
 
 _Source = Union["Scenario", str, "os.PathLike[str]"]
 
+@final
 class Scenario:
     """A validated scenario: a built-in or a file, with dotted-key overrides applied exactly as
     the CLI's ``--set KEY=VALUE``. Immutable; :meth:`with_` returns a new one. Pickles (to Dask
@@ -27,9 +39,9 @@ class Scenario:
         for ``.``)."""
     def get(self, key: str, default: Any = None) -> Any:
         """The value at dotted ``key`` (a section gives a dict), or ``default``."""
-    def __getitem__(self, key: str) -> Any:
+    def __getitem__(self, key: str, /) -> Any:
         """The value at dotted ``key``; ``KeyError`` if absent."""
-    def __contains__(self, key: str) -> bool: ...
+    def __contains__(self, key: str, /) -> bool: ...
     def to_dict(self) -> Dict[str, Any]:
         """Every value, sections as dicts."""
     def to_toml(self) -> str:
@@ -52,8 +64,9 @@ class Scenario:
     @property
     def t_end_s(self) -> float:
         """End time [s]."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
+@final
 class Column:
     """One trace column owned by Rust; ``numpy.asarray(column)`` views it without a copy."""
 
@@ -61,11 +74,12 @@ class Column:
     def __array_interface__(self) -> Dict[str, Any]: ...
     def __len__(self) -> int: ...
 
+@final
 class Plant:
     """The plant stepper: the engine, its integrator and its state, advanced from Python, with
     the scenario's sensors (noise, dropout) and faults (misfires)."""
 
-    def __init__(self, scenario: _Source, /, **overrides: Any) -> None: ...
+    def __new__(cls, scenario: _Source, /, **overrides: Any) -> Plant: ...
     def advance_to(self, t_s: float) -> None:
         """Integrate to ``t_s`` [s] (GIL released). ``SimulationError`` if it cannot."""
     def apply(
@@ -102,12 +116,13 @@ class Plant:
     @property
     def scenario(self) -> Scenario: ...
 
+@final
 class Study:
     """A design study of flpec-study over a base scenario, with its plan; pickles (to Dask
     workers) as its arguments."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         base: Scenario,
         varies: Sequence[str],
         design: str,
@@ -115,7 +130,7 @@ class Study:
         sensor_seed: Optional[str] = None,
         sensitivity: bool = False,
         replaced: Sequence[Tuple[int, Sequence[float]]] = ...,
-    ) -> None: ...
+    ) -> Study: ...
     @property
     def columns(self) -> List[str]: ...
     @property

@@ -100,8 +100,9 @@ const SIGNAL_CHECK_SAMPLES: u32 = 1000;
 
 /// Ends a run early: when the Python controller has raised, or (on the main thread) when
 /// Python has a signal pending (Ctrl-C); and reports progress to a Python callable
-/// `progress(t_s, t_end_s)` every [`SIGNAL_CHECK_SAMPLES`] samples and at the end (a callable
-/// that raises ends the run, and its exception is raised to the caller).
+/// `progress(t_s, t_end_s)` every [`SIGNAL_CHECK_SAMPLES`] samples and once at the end, with the
+/// time reached (a callable that raises ends the run, and its exception is raised to the
+/// caller).
 struct Watch {
     controller_failed: Arc<AtomicBool>,
     check_signals: bool,
@@ -132,7 +133,7 @@ impl Observer for Watch {
             return Err(io::Error::other("the Python controller raised"));
         }
         self.samples = self.samples.wrapping_add(1);
-        if self.samples % SIGNAL_CHECK_SAMPLES == 0 || t_s >= t_end_s {
+        if self.samples % SIGNAL_CHECK_SAMPLES == 0 {
             if self.check_signals {
                 if let Err(e) = Python::attach(|py| py.check_signals()) {
                     self.interrupt = Some(e);
@@ -142,6 +143,15 @@ impl Observer for Watch {
             self.report(t_s, t_end_s)?;
         }
         Ok(())
+    }
+
+    /// The last report: the time the run reached (the last sample is one period before the
+    /// end time, which is integrated to after it).
+    fn finish(&mut self, summary: &Summary) -> io::Result<()> {
+        if self.interrupt.is_some() {
+            return Ok(());
+        }
+        self.report(summary.t_reached_s, summary.t_end_s)
     }
 }
 

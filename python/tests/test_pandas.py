@@ -40,8 +40,13 @@ def test_cycles_are_a_frame_of_the_summarys_cycles(closed_loop):
     # A null (the last cycle's period, still running) is NaN, and the column stays numeric.
     assert np.isnan(cycles["period_s"].iloc[-1])
     assert cycles["period_s"].dtype == np.float64
-    # The per-cycle deliveries add up to the run's (summary.json says each window tiles the run).
-    assert cycles["pumped_mass_kg"].sum() == pytest.approx(r.summary["pumped_mass_kg"], rel=1e-9)
+    # The energy windows tile the run, so their air adds up to the run's delivery; the cycle
+    # still running at the end has no pumped_mass_kg yet (NaN, as the period).
+    assert cycles["air_delivered_kg"].sum() == pytest.approx(r.summary["pumped_mass_kg"],
+                                                             rel=1e-12)
+    assert np.isnan(cycles["pumped_mass_kg"].iloc[-1])
+    done = cycles.iloc[1:-1]
+    np.testing.assert_allclose(done["pumped_mass_kg"], done["air_delivered_kg"], rtol=1e-12)
 
 
 def test_combustions_one_row_per_spark(closed_loop):
@@ -62,9 +67,18 @@ def test_no_cycles_without_a_controller_cycle():
 def test_supply_with_a_reservoir():
     r = flpec.run(REPO / "scenarios" / "air-supply.toml", {"simulation.t_end_s": 0.5})
     assert isinstance(r.supply, pd.Series)
-    assert r.supply.to_dict() == r.summary["supply"]
+    # The block's keys in order; a null of summary.json (a statistic with no sample yet) is NaN.
+    block = r.summary["supply"]
+    assert list(r.supply.index) == list(block)
+    assert block["reservoir_mean_pa"] is None and np.isnan(r.supply["reservoir_mean_pa"])
+    for key, value in block.items():
+        if value is None:
+            assert pd.isna(r.supply[key]), key
+        else:
+            assert r.supply[key] == value, key
+    assert r.supply.dtype == np.float64
     assert r.supply.name == r.summary["scenario"]
-    assert r.supply["reservoir_mean_pa"] == r.summary["supply"]["reservoir_mean_pa"]
+    assert r.supply["pumped_kg"] > 0
     assert "p_reservoir_sensor_pa" in r.trace
 
 

@@ -50,8 +50,8 @@ def test_trace_columns_are_read_only_views_of_the_rust_memory():
     assert r.trace.columns[0] == "t_s"
     assert r.trace.n_rows == len(pc) == 451
     np.testing.assert_allclose(np.diff(r.trace["t_s"]), 1e-4, rtol=1e-9)
-    df = r.trace.to_pandas()
-    assert list(df.columns) == r.trace.columns and len(df) == r.trace.n_rows
+    df = r.trace.to_pandas()  # indexed by t_s, the other columns in order
+    assert list(df.columns) == r.trace.columns[1:] and len(df) == r.trace.n_rows
     assert r.trace.to_numpy().shape == (451, len(r.trace))
 
 

@@ -15,7 +15,7 @@ HERE = Path(__file__).resolve().parents[1]
 def test_stubs_match_the_extension():
     pytest.importorskip("mypy")
     done = subprocess.run(
-        [sys.executable, "-m", "mypy.stubtest", "flpec._core", "--ignore-missing-stub"],
+        [sys.executable, "-m", "mypy.stubtest", "flpec._core"],
         capture_output=True, text=True,
     )
     assert done.returncode == 0, done.stdout + done.stderr

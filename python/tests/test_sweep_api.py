@@ -42,8 +42,8 @@ def same_table(py, cli):
             np.testing.assert_allclose(py[column], cli[column].astype(float), rtol=1e-9,
                                        equal_nan=True, err_msg=column)
         else:
-            assert list(py[column].fillna("").astype(str)) == list(
-                cli[column].fillna("").astype(str)), column
+            text = lambda c: list(c.astype(object).where(c.notna(), "").astype(str))
+            assert text(py[column]) == text(cli[column]), column
 
 
 def test_defaults_are_the_clis(flpec_cli, tmp_path):
@@ -69,7 +69,8 @@ def test_a_scipy_normal_is_the_clis_normal_monte_carlo(flpec_cli, tmp_path):
 def test_scipy_uniform_lognormal_and_loguniform_map_onto_the_librarys():
     stats = pytest.importorskip("scipy.stats")
     cases = [
-        (stats.uniform(0.4, 0.2), (0.4, 0.6)),
+        # Ends exact in binary: uniform's loc + scale is the range's upper end to the bit.
+        (stats.uniform(0.375, 0.25), (0.375, 0.625)),
         (stats.loguniform(0.4, 0.6), (0.4, 0.6, "log")),
         (stats.lognorm(0.05, scale=0.5), "lognormal:0.5:0.05"),
     ]
@@ -172,12 +173,12 @@ def test_vary_must_be_a_mapping():
 
 def test_sobol_indices_are_the_clis(flpec_cli, tmp_path):
     vary = {"piston.mass_kg": (0.4, 0.6), "simulation.t_end_s": (0.15, 0.25)}
-    df = flpec.sweep("closed-loop", vary, design="sobol:16", sensitivity=True)
+    df = flpec.sweep("closed-loop", vary, design="sobol:64", sensitivity=True)
     assert list(df["block"][:4]) == ["A", "B", "AB1", "AB2"]
     out = tmp_path / "sobol"
     subprocess.run(
         [flpec_cli, "sweep", "closed-loop", "--vary", "piston.mass_kg=0.4:0.6", "--vary",
-         "simulation.t_end_s=0.15:0.25", "--design", "sobol:16", "--sensitivity", "--out",
+         "simulation.t_end_s=0.15:0.25", "--design", "sobol:64", "--sensitivity", "--out",
          str(out), "--no-plots", "--quiet"],
         check=True,
     )
@@ -185,7 +186,7 @@ def test_sobol_indices_are_the_clis(flpec_cli, tmp_path):
     indices = flpec.sobol_indices(df)
     assert set(indices.columns) == {"S1", "S1_ci95", "ST", "ST_ci95", "base_points"}
     checked = 0
-    for entry in study["sensitivity"]:
+    for entry in study["sensitivity"].values():  # by metric
         for i, key in enumerate(entry["keys"]):
             row = indices.loc[(entry["metric"], key)]
             assert row["base_points"] == entry["base_points"]
