@@ -39,8 +39,9 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="smaller studies (CI)")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    pd.set_option("display.width", 100)
-    pd.set_option("display.precision", 4)
+    pd.set_option("display.width", 120)
+    pd.set_option("display.max_columns", None)
+    pd.set_option("display.float_format", "{:.4g}".format)
 
     # 1. One run: the summary is a dict, its cycles a DataFrame.
     r = flpec.run("closed-loop")
@@ -60,6 +61,7 @@ def main() -> None:
     cycles = r.cycles
     (cycles["injection_duration_s"] * 1e3).plot(ax=ax, marker="o", label="injection T_d")
     ax.set_xlabel("cycle")
+    ax.xaxis.get_major_locator().set_params(integer=True)
     ax.set_ylabel("injection duration [ms]")
     ax2 = ax.twinx()
     (cycles["pumped_mass_kg"] * 1e3).plot(ax=ax2, marker="s", color="C1", label="air delivered")
@@ -78,7 +80,7 @@ def main() -> None:
     fig, ax = plt.subplots(figsize=FIGSIZE_IN, dpi=DPI)
     ok = table[table["status"] == "ok"]
     ax.plot(ok["piston.mass_kg"], ok["air_delivered_kg_per_s"] * 1e3, "o-")
-    ax.set_xlabel("piston.mass_kg [kg]")
+    ax.set_xlabel("piston mass (piston.mass_kg) [kg]")
     ax.set_ylabel("air delivered [g/s]")
     ax2 = ax.twinx()
     ax2.plot(ok["piston.mass_kg"], ok["isothermal_efficiency"] * 100, "s--", color="C1")
@@ -103,7 +105,7 @@ def main() -> None:
     x = np.arange(len(s))
     ax.bar(x - 0.2, s["S1"], 0.4, yerr=s["S1_ci95"], label="first order S1", capsize=3)
     ax.bar(x + 0.2, s["ST"], 0.4, yerr=s["ST_ci95"], label="total ST", capsize=3)
-    ax.set_xticks(x, s.index)
+    ax.set_xticks(x, [key.replace(".", ".\n", 1) for key in s.index])
     ax.set_ylabel("share of the variance [-]")
     ax.set_title("Sobol indices of the air delivered")
     ax.legend()
