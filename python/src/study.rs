@@ -408,18 +408,16 @@ impl PyStudy {
     }
 }
 
+/// `(first, total, first_ci95, total_ci95)`, one value per varied key.
+type Indices = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+
 /// Sobol first- and total-order indices with bootstrap 95 % half-widths, by the estimator of
 /// `flpec sweep --sensitivity` ([`flpec_study::sensitivity::sobol_indices`]): `fa`, `fb` the
 /// metric at the Saltelli base points `A`, `B`, `fab[i]` at `A` with column `i` from `B`, and
 /// the study `seed` (which seeds the bootstrap). `None` without variance or with fewer than
 /// two base points; else `(first, total, first_ci95, total_ci95)`, one value per key.
 #[pyfunction]
-pub fn sobol_indices(
-    fa: Vec<f64>,
-    fb: Vec<f64>,
-    fab: Vec<Vec<f64>>,
-    seed: u64,
-) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> {
+pub fn sobol_indices(fa: Vec<f64>, fb: Vec<f64>, fab: Vec<Vec<f64>>, seed: u64) -> Option<Indices> {
     flpec_study::sensitivity::sobol_indices(&fa, &fb, &fab, seed)
         .map(|i| (i.first, i.total, i.first_ci95, i.total_ci95))
 }

@@ -162,3 +162,21 @@ def test_run_progress_that_raises_stops_the_run():
         flpec.run("closed-loop", SHORT, progress=stop)
     with pytest.raises(TypeError, match="progress"):
         flpec.run("closed-loop", SHORT, progress="yes")
+
+
+def test_run_progress_without_tqdm_is_a_line_on_stderr(capsys, monkeypatch):
+    real_import = builtins.__import__
+
+    def no_tqdm(name, *args, **kwargs):
+        if name == "tqdm" or name.startswith("tqdm."):
+            raise ImportError("No module named 'tqdm'")
+        return real_import(name, *args, **kwargs)
+
+    for name in [m for m in sys.modules if m == "tqdm" or m.startswith("tqdm.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setattr(builtins, "__import__", no_tqdm)
+    flpec.run("closed-loop", SHORT, progress=True)
+    err = capsys.readouterr().err
+    # One line rewritten in place (carriage returns), ending at the time reached.
+    assert err.endswith("closed-loop (simulated): 300/300 ms (100 %)\n"), err[-200:]
+    assert err.count("\r") >= 3 and err.count("\n") == 1
