@@ -9,6 +9,7 @@ import json
 import math
 import numbers
 import os
+import re
 from typing import (
     TYPE_CHECKING,
     Any,
@@ -215,12 +216,37 @@ def _plan(
     studies = []
     for combo in itertools.product(*listed.values()):
         scenario = base.with_(dict(zip(listed, combo))) if combo else base
-        study = _core.Study(scenario, flags, design, seed, sensor_seed, sensitivity)
+        try:
+            study = _core.Study(scenario, flags, design, seed, sensor_seed, sensitivity)
+        except ScenarioError as e:
+            _name_the_key(e, vary, design)
+            raise
         if drawn:
             study = _with_drawn_values(scenario, flags, design, seed, sensor_seed, sensitivity,
                                        study, drawn)
         studies.append((combo, study))
     return _Plan(list(listed), studies, drawn)
+
+
+def _name_the_key(e: ScenarioError, vary: Mapping[str, Any], design: str) -> None:
+    """Fill in ``.key`` and ``.value`` of a study error whose message names them in words
+    only (``vary KEY: ...``, ``design SPEC: ...``): the library checks the flags as text."""
+    if e.key is not None:
+        return
+    message = str(e)
+    for key in vary:
+        if message.startswith((f"vary {key}:", f"vary {key}=")):
+            value = _overrides.plain(vary[key])
+            e.key, e.value = key, list(value) if isinstance(value, tuple) else value
+            if e.allowed is None and ": allowed " in message:
+                e.allowed = message.rsplit(": allowed ", 1)[1]
+            return
+    if message.startswith("design "):
+        e.key, e.value = "design", design
+        least = re.search(r"at least .*= (\d+) samples", message)
+        if e.allowed is None:
+            e.allowed = (f"sobol:N with N >= {least.group(1)}" if least
+                         else "grid:N, grid:NxM.., lhs:N, sobol:N, mc:N")
 
 
 def _is_fixed(flag: str) -> bool:

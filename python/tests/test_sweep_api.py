@@ -202,3 +202,21 @@ def test_sobol_indices_are_the_clis(flpec_cli, tmp_path):
     with pytest.raises(ValueError, match="sensitivity=True"):
         flpec.sobol_indices(flpec.sweep("closed-loop", {"piston.mass_kg": (0.4, 0.6)},
                                         design="grid:2", overrides=SHORT))
+
+
+def test_a_bad_vary_or_design_names_its_key():
+    cases = [
+        ({"piston.mass_kg": (-1, 0.6)}, {}, "piston.mass_kg", [-1, 0.6], "> 0 and finite"),
+        ({"piston.mas_kg": (0.4, 0.6)}, {}, "piston.mas_kg", [0.4, 0.6], None),
+        ({"piston.mass_kg": "normal:0.5"}, {}, "piston.mass_kg", "normal:0.5", None),
+        ({"piston.mass_kg": (0.4, 0.6)}, {"design": "grd:3"}, "design", "grd:3", "lhs:N"),
+        ({"piston.mass_kg": (0.4, 0.6)}, {"design": "sobol:8", "sensitivity": True}, "design",
+         "sobol:8", "sobol:N with N >= 48"),
+    ]
+    for vary, options, key, value, allowed in cases:
+        with pytest.raises(flpec.ScenarioError) as e:
+            flpec.sweep("closed-loop", vary, **options)
+        assert (e.value.key, e.value.value) == (key, value), str(e.value)
+        assert key in str(e.value)
+        if allowed is not None:
+            assert allowed in e.value.allowed
