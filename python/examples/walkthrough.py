@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 from scipy import optimize  # noqa: E402
 
 import flpec  # noqa: E402
@@ -61,7 +62,7 @@ def main() -> None:
     cycles = r.cycles
     (cycles["injection_duration_s"] * 1e3).plot(ax=ax, marker="o", label="injection T_d")
     ax.set_xlabel("cycle")
-    ax.xaxis.get_major_locator().set_params(integer=True)
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("injection duration [ms]")
     ax2 = ax.twinx()
     (cycles["pumped_mass_kg"] * 1e3).plot(ax=ax2, marker="s", color="C1", label="air delivered")
