@@ -126,14 +126,27 @@ class Trace(Mapping[str, np.ndarray]):
     __slots__ = ("_data",)
 
     def __init__(self, names: Sequence[str], columns: Sequence[Any]) -> None:
-        self._data: Dict[str, np.ndarray] = {
-            name: np.asarray(column) for name, column in zip(names, columns)
-        }
+        self._data: Dict[str, np.ndarray] = {}
+        for name, column in zip(names, columns):
+            values = np.asarray(column)
+            if values.flags["WRITEABLE"]:  # an unpickled copy: read-only as the original
+                values.flags["WRITEABLE"] = False
+            self._data[name] = values
+
+    def __reduce__(self) -> Tuple[Any, ...]:
+        # Pickled (to a Dask worker, to a file) as plain numpy arrays: the Rust columns stay
+        # in this process; the copy is read-only too.
+        return (Trace, (list(self._data), [np.array(v) for v in self._data.values()]))
+
+    def __copy__(self) -> "Trace":
+        return self  # immutable, as a tuple: a copy is the same trace
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self._data[name]
 
     def __getattr__(self, name: str) -> np.ndarray:
+        if name.startswith("_"):  # not a column: copy and pickle look these up before _data
+            raise AttributeError(name)
         try:
             return self._data[name]
         except KeyError:

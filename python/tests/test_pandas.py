@@ -180,3 +180,23 @@ def test_run_progress_without_tqdm_is_a_line_on_stderr(capsys, monkeypatch):
     # One line rewritten in place (carriage returns), ending at the time reached.
     assert err.endswith("closed-loop (simulated): 300/300 ms (100 %)\n"), err[-200:]
     assert err.count("\r") >= 3 and err.count("\n") == 1
+
+
+def test_a_result_pickles_and_copies(closed_loop):
+    import copy
+    import pickle
+
+    r = closed_loop
+    again = pickle.loads(pickle.dumps(r))
+    assert again.trace.columns == r.trace.columns
+    for name in r.trace:
+        np.testing.assert_array_equal(again.trace[name], r.trace[name])
+        assert not again.trace[name].flags["WRITEABLE"]
+    assert again.summary == r.summary and again.events == r.events
+    assert again.scenario == r.scenario
+    pd.testing.assert_frame_equal(again.cycles, r.cycles)
+    shallow, deep = copy.copy(r.trace), copy.deepcopy(r.trace)
+    assert shallow.pp_pa is r.trace.pp_pa
+    np.testing.assert_array_equal(deep.pp_pa, r.trace.pp_pa)
+    with pytest.raises(AttributeError):
+        r.trace._not_a_column
