@@ -44,7 +44,8 @@ DEFAULT_SEED = 1
 
 VarySpec = Union[Tuple[float, float], Tuple[float, float, str], Sequence[Any], str, float, Any]
 """How one key varies: ``(lo, hi)`` (uniform, or the grid's ends), ``(lo, hi, "log")``; a
-list or 1-D numpy array of explicit values (each value crossed with the design); a
+list or 1-D numpy array of explicit values (crossed with the design; with lists only, every
+combination once); a
 ``scipy.stats`` frozen distribution (``norm(0.5, 0.02)``, ``lognorm``, ``uniform``,
 ``loguniform`` map onto the library's own; any other is drawn by its inverse CDF ``ppf`` at
 the design's coordinates); a spelling of the CLI's ``--vary`` (``"normal:0.9:0.02"``,
@@ -93,6 +94,10 @@ class _Ppf:
             )
         return f"{self.key}={lo!r}:{hi!r}"
 
+    def values_at(self, u: np.ndarray) -> List[float]:
+        # Keep the inverse CDF finite at the unit interval's ends, as the library does.
+        return [float(v) for v in self.spec.ppf(np.clip(u, 1e-12, 1 - 1e-12))]
+
     def describe(self) -> Dict[str, Any]:
         return {
             "key": self.key,
@@ -101,6 +106,45 @@ class _Ppf:
             "kwds": {k: float(v) for k, v in self.spec.kwds.items()},
             "draw": "value",
         }
+
+
+class _Values:
+    """A key's explicit values as one dimension of a grid (when every key is given by a list):
+    the grid's ``i``-th level is the ``i``-th value, in the order given."""
+
+    def __init__(self, key: str, values: List[Any], integer: bool) -> None:
+        self.key, self.values, self.integer = key, values, integer
+
+    def flag(self) -> str:
+        """A range over the values for the library to plan a grid with (and to check the key
+        with); its levels are replaced by the values."""
+        lo, hi = _number(min(self.values)), _number(max(self.values))
+        return f"{self.key}={lo}:{hi}" + (":int" if self.integer else "")
+
+    def values_at(self, u: np.ndarray) -> List[float]:
+        n = len(self.values)
+        return [float(self.values[int(round(x * (n - 1)))]) for x in u]
+
+    def describe(self) -> Dict[str, Any]:
+        return {"key": self.key, "distribution": "values", "values": self.values,
+                "draw": "value", "integer": self.integer}
+
+
+def _gridded(base: Scenario, key: str, values: List[Any]) -> Optional[_Values]:
+    """The list ``values`` of ``key`` as a grid dimension, if it can be one: at least two
+    numbers, not all equal (bools and strings are crossed instead)."""
+    numeric = all(
+        isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) for v in values
+    )
+    if len(values) < 2 or not numeric or min(values) == max(values):
+        return None
+    integer = isinstance(base.get(key), int) and not isinstance(base.get(key), bool)
+    if integer and not all(float(v).is_integer() for v in values):
+        raise ScenarioError(
+            f"vary {key}: {key} takes integers, not {values!r}", key=key, value=values,
+            allowed="integers", origin="sweep",
+        )
+    return _Values(key, [int(v) if integer else float(v) for v in values], integer)
 
 
 def _scipy_flag(key: str, spec: Any) -> Union[str, _Ppf]:
@@ -178,7 +222,7 @@ class _Plan:
     """One study per combination of the listed values (in order, the last key fastest)."""
 
     def __init__(self, listed: List[str], studies: List[Tuple[Tuple[Any, ...], Any]],
-                 drawn: List[Tuple[int, _Ppf]]) -> None:
+                 drawn: List[Tuple[int, Union[_Ppf, _Values]]]) -> None:
         self.listed, self.studies, self.drawn = listed, studies, drawn
 
     @property
@@ -187,12 +231,13 @@ class _Plan:
 
 
 def _plan(
-    base: Scenario, vary: Mapping[str, Any], design: str, seed: int,
+    base: Scenario, vary: Mapping[str, Any], design: Optional[str], seed: int,
     sensor_seed: Optional[str], sensitivity: bool,
 ) -> _Plan:
     flags: List[str] = []
     listed: Dict[str, List[Any]] = {}
-    drawn: List[Tuple[int, _Ppf]] = []  # (design dimension, distribution)
+    # (design dimension, what gives the key its value run by run)
+    drawn: List[Tuple[int, Union[_Ppf, _Values]]] = []
     dims = 0
     for key, spec in vary.items():
         if not isinstance(key, str):
@@ -213,6 +258,34 @@ def _plan(
             f"values ({', '.join(listed)})", key="sensitivity", value=True,
             allowed="no list-valued vary with sensitivity=True", origin="sweep",
         )
+    if not flags and listed:
+        # Lists only: every combination once, a grid whose levels are the values (the last
+        # key fastest, as for lists crossed with a design).
+        if design is not None:
+            raise ScenarioError(
+                f"design {design}: with lists of values only, the study is every combination "
+                "of them; a design applies to ranges and distributions",
+                key="design", value=design, allowed="design=None with lists only",
+                origin="sweep",
+            )
+        for key in list(listed):
+            values = _gridded(base, key, listed[key])
+            if values is not None:
+                drawn.append((dims, values))
+                flags.append(values.flag())
+                dims += 1
+                del listed[key]
+        if not drawn:
+            raise ScenarioError(
+                f"vary: {', '.join(listed)}: lists of one value, of booleans or of strings "
+                "are crossed with the other keys; give at least one list of two or more "
+                "numbers, or a range", key=next(iter(listed)), value=next(iter(listed.values())),
+                allowed="a list of two or more numbers, or a range", origin="sweep",
+            )
+        design = "grid:" + "x".join(str(len(v.values)) for _, v in drawn
+                                    if isinstance(v, _Values))
+    if design is None:
+        design = DEFAULT_DESIGN
     studies = []
     for combo in itertools.product(*listed.values()):
         scenario = base.with_(dict(zip(listed, combo))) if combo else base
@@ -261,11 +334,8 @@ def _variable_index(flags: List[str], key: str) -> int:
 
 def _with_drawn_values(scenario, flags, design, seed, sensor_seed, sensitivity, study, drawn):
     u = np.asarray(study.unit_points(), dtype=float)
-    replaced = []
-    for dim, ppf in drawn:
-        # Keep the inverse CDF finite at the unit interval's ends, as the library does.
-        values = ppf.spec.ppf(np.clip(u[:, dim], 1e-12, 1 - 1e-12))
-        replaced.append((_variable_index(flags, ppf.key), [float(v) for v in values]))
+    replaced = [(_variable_index(flags, spec.key), spec.values_at(u[:, dim]))
+                for dim, spec in drawn]
     return _core.Study(scenario, flags, design, seed, sensor_seed, sensitivity, replaced)
 
 
@@ -355,7 +425,7 @@ def sweep(
     vary: Mapping[str, VarySpec],
     *,
     overrides: Optional[Mapping[str, Any]] = None,
-    design: str = DEFAULT_DESIGN,
+    design: Optional[str] = None,
     seed: int = DEFAULT_SEED,
     sensor_seed: Optional[str] = None,
     sensitivity: bool = False,
@@ -368,7 +438,7 @@ def sweep(
     """Run a design study: one simulation per design point, one row per run.
 
     The study is the one ``flpec sweep`` runs for the same keys, design and seed (the same
-    defaults: ``design="grid:5"``, ``seed=1``), so the table equals its ``results.csv``.
+    defaults: ``grid:5``, ``seed=1``), so the table equals its ``results.csv``.
 
     Args:
         base: the base scenario (a :class:`Scenario`, a built-in name or a file).
@@ -377,12 +447,16 @@ def sweep(
             distribution (``{"piston.mass_kg": scipy.stats.norm(0.5, 0.02)}``) with
             ``design="mc:N"`` is a Monte Carlo study. A list or 1-D array of explicit values
             is crossed with the design: the design runs once per value (for several lists,
-            per combination, the last key fastest), and the index runs on across them.
+            per combination, the last key fastest), and the index runs on across them. With
+            lists only (``{"piston.mass_kg": np.linspace(0.4, 0.6, 5)}``) the study is every
+            combination once, the last key fastest: a grid whose levels are the values, in
+            the order given (a list of strings or booleans is crossed with it).
         overrides: dotted keys applied to the base scenario first
             (``{"simulation.t_end_s": 0.5}``); ``**keywords`` with ``__`` for the dot add more.
         design: ``grid:N`` (``N`` levels per key, ends included; ``grid:NxM`` per key),
             ``lhs:N`` (Latin hypercube), ``sobol:N`` (scrambled Sobol), ``mc:N`` (Monte Carlo,
-            with distributions an uncertainty study).
+            with distributions an uncertainty study); default (``None``) ``grid:5``, the CLI's,
+            and with lists only their combinations (a design then raises).
         seed: the study seed; each run's seed follows from it and the run's index alone, so
             the rows do not depend on the threads, the workers or the batches.
         sensor_seed: ``"common"`` (every run keeps the scenario's sensor noise) or

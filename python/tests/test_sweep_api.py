@@ -220,3 +220,42 @@ def test_a_bad_vary_or_design_names_its_key():
         assert key in str(e.value)
         if allowed is not None:
             assert allowed in e.value.allowed
+
+
+def test_lists_alone_run_every_combination_once(dask_client):
+    # A list of numbers alone is a grid whose levels are the values, in the order given: the
+    # rows equal the range's grid where the values are its levels.
+    listed = flpec.sweep("closed-loop", {"piston.mass_kg": np.array([0.4, 0.5, 0.6])},
+                         overrides=SHORT)
+    ranged = flpec.sweep("closed-loop", {"piston.mass_kg": (0.4, 0.6)}, design="grid:3",
+                         overrides=SHORT)
+    assert list(listed["piston.mass_kg"]) == [0.4, 0.5, 0.6]
+    assert without_wall(listed).equals(without_wall(ranged))
+    assert listed.attrs["study"]["variables"][0]["values"] == [0.4, 0.5, 0.6]
+    # An integer key takes integers; several lists: the last key fastest; a list of strings
+    # is crossed with the rest; on Dask the same table.
+    vary = {"name": ["a", "b"], "sensors.seed": [3, 1], "piston.mass_kg": [0.4, 0.6]}
+    both = flpec.sweep("closed-loop", vary, overrides=SHORT)
+    assert list(both["name"]) == ["a"] * 4 + ["b"] * 4
+    assert list(both["sensors.seed"]) == [3, 3, 1, 1] * 2
+    assert list(both["piston.mass_kg"]) == [0.4, 0.6] * 4
+    assert list(both["index"]) == list(range(8)) and (both["status"] == "ok").all()
+    seeded = flpec.sweep("closed-loop", {"sensors.seed": "1:3:int", "piston.mass_kg": (0.4, 0.6)},
+                         design="grid:3x2", overrides=SHORT)
+    mine = flpec.sweep("closed-loop", {"sensors.seed": [1, 2, 3], "piston.mass_kg": [0.4, 0.6]},
+                       overrides=SHORT)
+    assert without_wall(seeded).equals(without_wall(mine))
+    on_dask = flpec.sweep("closed-loop", vary, overrides=SHORT, client=dask_client)
+    assert without_wall(on_dask).equals(without_wall(both))
+
+
+def test_lists_alone_refuse_a_design_and_need_a_number():
+    with pytest.raises(flpec.ScenarioError, match="every combination") as e:
+        flpec.sweep("closed-loop", {"piston.mass_kg": [0.4, 0.6]}, design="lhs:4")
+    assert e.value.key == "design"
+    with pytest.raises(flpec.ScenarioError, match="two or more numbers") as e:
+        flpec.sweep("closed-loop", {"name": ["a", "b"]})
+    assert e.value.key == "name"
+    with pytest.raises(flpec.ScenarioError, match="sensors.seed takes integers") as e:
+        flpec.sweep("closed-loop", {"sensors.seed": [1.5, 2.0]})
+    assert (e.value.key, e.value.value) == ("sensors.seed", [1.5, 2.0])
