@@ -406,16 +406,25 @@ def _on_threads(study: Any, threads: int, report: Callable[[int], None]) -> List
     threads (each batch releases the GIL while it runs)."""
     workers = threads or os.cpu_count() or 1
     n = study.n_runs
-    size = max(1, math.ceil(n / (4 * workers)))
+    # At least four batches per thread for balance, and at most 8 runs each so that Ctrl-C
+    # waits for no more than 8 runs per thread (a batch runs to its end once started).
+    size = max(1, min(8, math.ceil(n / (4 * workers))))
     batches = [list(range(s, min(s + size, n))) for s in range(0, n, size)]
     rows: List[tuple] = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as pool:
         futures = {pool.submit(study.run_indices, b): len(b) for b in batches}
         done = 0
-        for future in concurrent.futures.as_completed(futures):
-            rows.extend(future.result())
-            done += futures[future]
-            report(done)
+        try:
+            for future in concurrent.futures.as_completed(futures):
+                rows.extend(future.result())
+                done += futures[future]
+                report(done)
+        except BaseException:
+            # Ctrl-C, or a progress callback that raised: the batches not started are
+            # dropped (those under way finish), and the exception propagates.
+            for future in futures:
+                future.cancel()
+            raise
     return rows
 
 

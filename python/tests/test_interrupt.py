@@ -45,3 +45,17 @@ def test_ctrl_c_stops_a_local_sweep():
         flpec.sweep("closed-loop", vary={"piston.mass_kg": (0.4, 0.6)}, design="grid:400")
     timer.join()
     assert time.perf_counter() - t0 < 10.0
+
+
+@pytest.mark.skipif(not hasattr(signal, "SIGINT"), reason="no SIGINT")
+def test_ctrl_c_stops_a_sweep_of_listed_values():
+    np = pytest.importorskip("numpy")
+    # Lists of values (and distributions drawn by ppf) run as batches on Python threads.
+    flpec.sweep("closed-loop", vary={"piston.mass_kg": [0.4, 0.6]},
+                **{"simulation.t_end_s": 0.01})
+    timer = interrupt_in(0.3)
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        flpec.sweep("closed-loop", vary={"piston.mass_kg": np.linspace(0.4, 0.6, 400)})
+    timer.join()
+    assert time.perf_counter() - t0 < 10.0
