@@ -36,7 +36,7 @@ def main() -> None:
     parser.add_argument("overrides", nargs="*", metavar="KEY=VALUE")
     args = parser.parse_args()
 
-    result = flpec.run("closed-loop", **dict(map(parse_override, args.overrides)))
+    result = flpec.run("closed-loop", dict(map(parse_override, args.overrides)))
     trace, cycles = result.trace, result.summary["cycles"]
     t_ms = trace["t_s"] * 1e3
     ps_mpa = result.scenario.get("supply.pressure_pa") / 1e6
