@@ -25,8 +25,11 @@ class Scenario:
     workers) as its base text and overrides."""
 
     @staticmethod
-    def load(source: _Source, /, **overrides: Any) -> Scenario:
-        """A built-in scenario by name, or a scenario file, with ``overrides`` applied."""
+    def load(
+        source: _Source, overrides: Optional[Dict[str, Any]] = None, /, **kwargs: Any
+    ) -> Scenario:
+        """A built-in scenario by name, or a scenario file, with ``overrides`` (a dict of dotted
+        keys) and then the keywords (``__`` for ``.``) applied."""
     @staticmethod
     def from_toml(text: str, /, origin: str = "<string>", **overrides: Any) -> Scenario:
         """Scenario TOML text (``origin`` names it in errors), with ``overrides`` applied."""
@@ -79,7 +82,9 @@ class Plant:
     """The plant stepper: the engine, its integrator and its state, advanced from Python, with
     the scenario's sensors (noise, dropout) and faults (misfires)."""
 
-    def __new__(cls, scenario: _Source, /, **overrides: Any) -> Plant: ...
+    def __new__(
+        cls, scenario: _Source, overrides: Optional[Dict[str, Any]] = None, /, **kwargs: Any
+    ) -> Plant: ...
     def advance_to(self, t_s: float) -> None:
         """Integrate to ``t_s`` [s] (GIL released). ``SimulationError`` if it cannot."""
     def apply(

@@ -37,16 +37,18 @@ impl PyPlant {
 
 #[pymethods]
 impl PyPlant {
-    /// The plant of `scenario` (a `Scenario`, a built-in name or a path, with `overrides`) at
-    /// `t = 0`: at rest, every actuator off, the horizon at the scenario's end time.
+    /// The plant of `scenario` (a `Scenario`, a built-in name or a path, with `overrides`, a
+    /// dict of dotted keys, then the keywords) at `t = 0`: at rest, every actuator off, the
+    /// horizon at the scenario's end time.
     #[new]
-    #[pyo3(signature = (scenario, /, **overrides))]
+    #[pyo3(signature = (scenario, overrides = None, /, **kwargs))]
     fn new(
         py: Python<'_>,
         scenario: &Bound<'_, PyAny>,
         overrides: Option<&Bound<'_, PyDict>>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyPlant> {
-        let resolved = PyScenario::resolve(py, scenario, overrides)?;
+        let resolved = PyScenario::resolve(py, scenario, overrides, kwargs)?;
         let s = resolved.scenario();
         let plant = match catch_panic(|| plant_for(s)) {
             Ok(Ok(p)) => p,

@@ -194,8 +194,10 @@ impl PyScenario {
         py: Python<'_>,
         source: &Bound<'_, PyAny>,
         overrides: Option<&Bound<'_, PyDict>>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyScenario> {
-        let flags = values::override_flags(overrides)?;
+        let mut flags = values::override_flags(overrides)?;
+        flags.extend(values::override_flags(kwargs)?);
         if let Ok(s) = source.extract::<PyRef<'_, PyScenario>>() {
             return s.with_flags(py, flags);
         }
@@ -228,15 +230,17 @@ impl PyScenario {
 
 #[pymethods]
 impl PyScenario {
-    /// Load a built-in scenario by name, or a scenario file, and apply `overrides`.
+    /// Load a built-in scenario by name, or a scenario file, and apply `overrides` (a dict of
+    /// dotted keys), then the keywords (`__` for `.`).
     #[staticmethod]
-    #[pyo3(signature = (source, /, **overrides))]
+    #[pyo3(signature = (source, overrides = None, /, **kwargs))]
     fn load(
         py: Python<'_>,
         source: &Bound<'_, PyAny>,
         overrides: Option<&Bound<'_, PyDict>>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyScenario> {
-        PyScenario::resolve(py, source, overrides)
+        PyScenario::resolve(py, source, overrides, kwargs)
     }
 
     /// Parse scenario text (`origin` names it in error messages) and apply `overrides`.

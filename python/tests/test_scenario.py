@@ -27,6 +27,22 @@ def test_dotted_and_double_underscore_overrides_are_the_same():
     assert a != flpec.scenario("closed-loop")
 
 
+def test_every_entry_point_takes_the_dict_first():
+    want = flpec.scenario("closed-loop", {"piston.mass_kg": 0.6, "simulation.t_end_s": 0.2})
+    assert want.overrides == ("piston.mass_kg=0.6", "simulation.t_end_s=0.2")
+    assert flpec.Scenario.load("closed-loop", {"piston.mass_kg": 0.6},
+                               simulation__t_end_s=0.2) == want
+    assert flpec.scenario("closed-loop").with_({"piston.mass_kg": 0.6},
+                                               simulation__t_end_s=0.2) == want
+    plant = flpec.Plant("closed-loop", {"piston.mass_kg": 0.6}, simulation__t_end_s=0.2)
+    assert plant.scenario == want and plant.t_end_s == 0.2
+    # The dict comes first, the keywords after it: the last one that sets a key wins.
+    last = flpec.Scenario.load("closed-loop", {"piston.mass_kg": 0.5}, piston__mass_kg=0.6)
+    assert last["piston.mass_kg"] == 0.6
+    with pytest.raises(TypeError):
+        flpec.Plant("closed-loop", ["piston.mass_kg=0.6"])
+
+
 def test_with_adds_overrides_on_top():
     base = flpec.scenario("closed-loop", **{"piston.mass_kg": 0.6})
     s = base.with_({"simulation.t_end_s": 0.2}, sensors__seed=7)
