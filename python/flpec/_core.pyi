@@ -1,20 +1,35 @@
 """Type stubs of the Rust extension module ``flpec._core`` (python/src)."""
 
 import os
-from typing import Any, Dict, List, Optional, Tuple, Union, overload
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, final
 
+__all__ = [
+    "Scenario",
+    "Column",
+    "Plant",
+    "Study",
+    "built_in_scenarios",
+    "run",
+    "run_to_dir",
+    "sobol_indices",
+    "__version__",
+]
 __version__: str
 
 _Source = Union["Scenario", str, "os.PathLike[str]"]
 
+@final
 class Scenario:
     """A validated scenario: a built-in or a file, with dotted-key overrides applied exactly as
     the CLI's ``--set KEY=VALUE``. Immutable; :meth:`with_` returns a new one. Pickles (to Dask
     workers) as its base text and overrides."""
 
     @staticmethod
-    def load(source: _Source, /, **overrides: Any) -> Scenario:
-        """A built-in scenario by name, or a scenario file, with ``overrides`` applied."""
+    def load(
+        source: _Source, overrides: Optional[Dict[str, Any]] = None, /, **kwargs: Any
+    ) -> Scenario:
+        """A built-in scenario by name, or a scenario file, with ``overrides`` (a dict of dotted
+        keys) and then the keywords (``__`` for ``.``) applied."""
     @staticmethod
     def from_toml(text: str, /, origin: str = "<string>", **overrides: Any) -> Scenario:
         """Scenario TOML text (``origin`` names it in errors), with ``overrides`` applied."""
@@ -27,9 +42,9 @@ class Scenario:
         for ``.``)."""
     def get(self, key: str, default: Any = None) -> Any:
         """The value at dotted ``key`` (a section gives a dict), or ``default``."""
-    def __getitem__(self, key: str) -> Any:
+    def __getitem__(self, key: str, /) -> Any:
         """The value at dotted ``key``; ``KeyError`` if absent."""
-    def __contains__(self, key: str) -> bool: ...
+    def __contains__(self, key: str, /) -> bool: ...
     def to_dict(self) -> Dict[str, Any]:
         """Every value, sections as dicts."""
     def to_toml(self) -> str:
@@ -52,8 +67,9 @@ class Scenario:
     @property
     def t_end_s(self) -> float:
         """End time [s]."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
+@final
 class Column:
     """One trace column owned by Rust; ``numpy.asarray(column)`` views it without a copy."""
 
@@ -61,11 +77,14 @@ class Column:
     def __array_interface__(self) -> Dict[str, Any]: ...
     def __len__(self) -> int: ...
 
+@final
 class Plant:
     """The plant stepper: the engine, its integrator and its state, advanced from Python, with
     the scenario's sensors (noise, dropout) and faults (misfires)."""
 
-    def __init__(self, scenario: _Source, /, **overrides: Any) -> None: ...
+    def __new__(
+        cls, scenario: _Source, overrides: Optional[Dict[str, Any]] = None, /, **kwargs: Any
+    ) -> Plant: ...
     def advance_to(self, t_s: float) -> None:
         """Integrate to ``t_s`` [s] (GIL released). ``SimulationError`` if it cannot."""
     def apply(
@@ -102,26 +121,37 @@ class Plant:
     @property
     def scenario(self) -> Scenario: ...
 
+@final
 class Study:
     """A design study of flpec-study over a base scenario, with its plan; pickles (to Dask
     workers) as its arguments."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         base: Scenario,
-        varies: List[str],
+        varies: Sequence[str],
         design: str,
-        seed: int = 0,
+        seed: int = 1,
         sensor_seed: Optional[str] = None,
-    ) -> None: ...
+        sensitivity: bool = False,
+        replaced: Sequence[Tuple[int, Sequence[float]]] = ...,
+    ) -> Study: ...
     @property
     def columns(self) -> List[str]: ...
     @property
     def n_runs(self) -> int: ...
+    @property
+    def replaced(self) -> bool:
+        """Whether some key's values were replaced (the study runs by ``run_indices``)."""
+    def unit_points(self) -> List[List[float]]:
+        """The design coordinates in [0, 1] of every run, one per design dimension."""
     def describe(self) -> str:
         """The resolved study as JSON."""
-    def run(self, threads: int = 0) -> List[Tuple[Any, ...]]:
-        """Every run on local threads (GIL released), rows in run order."""
+    def run(
+        self, threads: int = 0, progress: Optional[Callable[[int, int, int], Any]] = None
+    ) -> List[Tuple[Any, ...]]:
+        """Every run on local threads (GIL released), rows in run order;
+        ``progress(done, failed, total)`` as runs finish."""
     def run_indices(self, indices: List[int]) -> List[Tuple[Any, ...]]:
         """The runs ``indices`` in this thread (a Dask task's batch)."""
     def failed_rows(self, indices: List[int], message: str) -> List[Tuple[Any, ...]]:
@@ -133,5 +163,19 @@ def run(
     controller: Optional[Any] = None,
     trace: bool = True,
     events: bool = True,
+    progress: Optional[Callable[[float, float], Any]] = None,
 ) -> Tuple[List[str], List[Column], List[Tuple[float, str, str]], str]:
-    """Columns, trace columns, events and the summary JSON of one run (GIL released)."""
+    """Columns, trace columns, events and the summary JSON of one run (GIL released);
+    ``progress(t_s, t_end_s)`` every 1000 samples and at the end."""
+def run_to_dir(
+    scenario: Scenario,
+    dir: Union[str, "os.PathLike[str]"],
+    plots: bool = True,
+    progress: Optional[Callable[[float, float], Any]] = None,
+) -> Tuple[str, int]:
+    """Run into a folder exactly as ``flpec run``: the summary JSON and the number of plots."""
+def sobol_indices(
+    fa: Sequence[float], fb: Sequence[float], fab: Sequence[Sequence[float]], seed: int
+) -> Optional[Tuple[List[float], List[float], List[float], List[float]]]:
+    """``(first, total, first_ci95, total_ci95)`` by the estimator of ``flpec sweep
+    --sensitivity``, or ``None`` without variance or with fewer than two base points."""
