@@ -10,6 +10,7 @@
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
 mod fit;
+mod report;
 mod study;
 
 use std::io::{IsTerminal, Write};
@@ -53,6 +54,9 @@ enum Command {
         /// No progress bar and no report on stdout.
         #[arg(long)]
         quiet: bool,
+        /// Also write DIR/report.html (interactive, self-contained) and DIR/scenario.toml.
+        #[arg(long)]
+        report: bool,
     },
     /// Load and validate a scenario; print it fully resolved.
     Check {
@@ -78,6 +82,8 @@ enum Command {
     Sweep(study::SweepArgs),
     /// Maximise or minimise a metric over keys within bounds, subject to constraints.
     Optimize(study::OptimizeArgs),
+    /// Write one self-contained interactive HTML report of a run, sweep, optimize or fit folder.
+    Report(report::ReportArgs),
 }
 
 /// Set by SIGINT: the run stops at the next sample, its outputs marked incomplete.
@@ -182,6 +188,7 @@ fn command(command: Command) -> Result<Exit, Exit> {
         Command::Fit(args) => fit::run(*args),
         Command::Sweep(args) => study::sweep_command(args),
         Command::Optimize(args) => study::optimize_command(args),
+        Command::Report(args) => report::command(args),
         Command::List => {
             let mut text = String::new();
             for (name, source) in BUILT_IN {
@@ -210,7 +217,8 @@ fn command(command: Command) -> Result<Exit, Exit> {
             sets,
             no_plots,
             quiet,
-        } => run(&scenario, out_dir, &sets, no_plots, quiet),
+            report,
+        } => run(&scenario, out_dir, &sets, no_plots, quiet, report),
     }
 }
 
@@ -238,6 +246,7 @@ fn run(
     sets: &[String],
     no_plots: bool,
     quiet: bool,
+    report: bool,
 ) -> Result<Exit, Exit> {
     let s = load(scenario, sets)?;
     let dir = out_dir.unwrap_or_else(|| PathBuf::from("out").join(s.file_name()));
@@ -274,6 +283,17 @@ fn run(
     }
     for w in &sm.warnings {
         note(&format!("flpec: warning: {w}"));
+    }
+    if report {
+        let provenance = flpec_report::RunProvenance {
+            scenario: scenario.to_string(),
+            sets: sets.to_vec(),
+            resolved_toml: s.to_toml(),
+        };
+        let (file, bytes) = report::after_run(&dir, &provenance)?;
+        if !quiet {
+            out(&format!("report: {} ({:.2} MB)\n", file.display(), bytes as f64 / 1e6))?;
+        }
     }
     match &sm.failure {
         Some(f) if INTERRUPTED.load(Ordering::Relaxed) => Err(Exit::Interrupted(format!(
