@@ -34,6 +34,10 @@
     if (a >= 1e6 || a < 1e-3) return x.toExponential(5).replace(/\.?0+e/, "e");
     return String(Number(x.toPrecision(6)));
   }
+  /** Axis tick labels: as fmt, but exponent form from 1e5 up (pressures read as 2e6, not 2000000). */
+  function tickValues(u, vals) {
+    return vals.map((x) => (x != null && x !== 0 && Math.abs(x) >= 1e5 ? x.toExponential(3).replace(/\.?0+e/, "e").replace("e+", "e") : fmt(x)));
+  }
   function b64bytes(b64) {
     const s = atob(b64);
     const bytes = new Uint8Array(s.length);
@@ -372,15 +376,17 @@
           value: (u, v) => fmt(v),
         });
       });
+      // Every plot has a right axis of the same width (empty when the group has one unit), so
+      // that one instant stands at the same pixel column in every plot.
       const axes = [
         { label: "t [s]", size: 40 },
-        { label: units[0] ? "[" + units[0] + "]" : "", scale: "y", size: 70, values: (u, vals) => vals.map(fmt) },
+        { label: units[0] ? "[" + units[0] + "]" : "", scale: "y", size: 70, values: tickValues },
+        units[1]
+          ? { label: "[" + units[1] + "]", scale: "y2", side: 1, size: 70, grid: { show: false }, values: tickValues }
+          : { scale: "y", side: 1, size: 70, grid: { show: false }, ticks: { show: false }, values: () => [] },
       ];
       const scales = { x: { time: false } };
-      if (units[1]) {
-        axes.push({ label: "[" + units[1] + "]", scale: "y2", side: 1, size: 70, grid: { show: false }, values: (u, vals) => vals.map(fmt) });
-        scales.y2 = { auto: true };
-      }
+      if (units[1]) scales.y2 = { auto: true };
       const holder = el("div", { class: "plot", id: "plot-" + g.id });
       if (g.id === "pressures") {
         main.append(el("div", { class: "legend-note" },
@@ -468,7 +474,7 @@
       title: "Energy per cycle [J]",
       width: plotWidth(), height: 260,
       scales: { x: { time: false } },
-      axes: [{ label: "cycle index" }, { label: "[J]", size: 60, values: (u, v) => v.map(fmt) }],
+      axes: [{ label: "cycle index" }, { label: "[J]", size: 60, values: tickValues }],
       series: [{ label: "cycle" }].concat(terms.map((k, i) => ({
         label: k, stroke: COLORS[i % COLORS.length], width: 1.25,
         points: { show: cycles.length < 60, size: 4 }, value: (u, v) => fmt(v),
@@ -607,7 +613,7 @@
       const ord = rows.map((_, i) => i);
       api.plots = [new uPlot({
         title: "Objective per evaluation", width: plotWidth(), height: 240, scales: { x: { time: false } },
-        axes: [{ label: "evaluation (all starts, in order)" }, { label: (meta.problem || {}).metric || "objective", size: 80, values: (u, v) => v.map(fmt) }],
+        axes: [{ label: "evaluation (all starts, in order)" }, { label: (meta.problem || {}).metric || "objective", size: 80, values: tickValues }],
         series: [{ label: "row" }, { label: "objective", stroke: COLORS[0], paths: () => null, points: { show: true, size: 6, fill: COLORS[0] }, value: (u, v) => fmt(v) },
           { label: "best so far", stroke: COLORS[1], width: 1.5, value: (u, v) => fmt(v) }],
       }, [ord, ord.map((i) => num(rows[i].objective)), ord.map((i) => num(rows[i].best_so_far))], holder)];
@@ -736,7 +742,7 @@
         plots.push(new uPlot({
           title: s, width: plotWidth(), height: 260, scales: { x: { time: false } },
           cursor: { sync: { key: "flpec-fit" } }, hooks: { setScale: [sync] },
-          axes: [{ label: "t [s]" }, { label: "[" + unit + "]", size: 70, values: (u, v) => v.map(fmt) }],
+          axes: [{ label: "t [s]" }, { label: "[" + unit + "]", size: 70, values: tickValues }],
           series: [{ label: "t [s]", value: (u, v) => (v == null ? "" : v.toFixed(6)) },
             { label: "start", stroke: "#888", dash: [6, 4], width: 1.25, spanGaps: true, value: (u, v) => fmt(v) },
             { label: "fitted", stroke: COLORS[0], width: 1.5, spanGaps: true, value: (u, v) => fmt(v) },
@@ -748,7 +754,7 @@
         plots.push(new uPlot({
           title: "Residual of " + s + " (model \u2212 data)", width: plotWidth(), height: 200, scales: { x: { time: false } },
           cursor: { sync: { key: "flpec-fit" } }, hooks: { setScale: [sync] },
-          axes: [{ label: "t [s]" }, { label: "[" + unit + "]", size: 70, values: (u, v) => v.map(fmt) }],
+          axes: [{ label: "t [s]" }, { label: "[" + unit + "]", size: 70, values: tickValues }],
           series: [{ label: "t [s]", value: (u, v) => (v == null ? "" : v.toFixed(6)) },
             { label: "at start", stroke: "#888", width: 1, points: { show: true, size: 3, fill: "#888" }, value: (u, v) => fmt(v) },
             { label: "fitted", stroke: COLORS[0], width: 1, points: { show: true, size: 3, fill: COLORS[0] }, value: (u, v) => fmt(v) }],

@@ -161,6 +161,7 @@ def run_report_checks(p, name, run_dirs, shots, overlay=False):
     check(all(abs(a - t0) < 1e-12 and abs(b - t1) < 1e-12 for a, b in r),
           f"{name}: a zoom by script on one plot sets every plot's x range ({len(r)} plots)")
     # A mouse drag on the pressures plot.
+    p.page.locator("#plot-pressures").scroll_into_view_if_needed()
     box = p.page.locator("#plot-pressures .u-over").bounding_box()
     y = box["y"] + box["height"] / 2
     p.page.mouse.move(box["x"] + 0.2 * box["width"], y)
@@ -198,8 +199,8 @@ def run_report_checks(p, name, run_dirs, shots, overlay=False):
         check(all(x == r3[0] for x in r3) and r3[0][0] < ts < r3[0][1] and width < 0.5 * (T1 - T0),
               f"{name}: clicking cycle row {k} moves every plot to it (spark {ts:.6f} s in {r3[0]})")
         # Sorting: a header click sorts the rows by that column, a second click reverses.
-        keys = list(cycles[0].keys())
-        column = keys.index("t_spark_s")
+        heads = p.js("() => [...document.querySelectorAll('#cycles thead th')].map((h) => h.textContent)")
+        column = heads.index("t_spark_s")
         head = p.page.locator("#cycles thead th").nth(column)
         head.click()
         head.click()
