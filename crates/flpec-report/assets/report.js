@@ -383,7 +383,7 @@
         { label: units[0] ? "[" + units[0] + "]" : "", scale: "y", size: 70, values: tickValues },
         units[1]
           ? { label: "[" + units[1] + "]", scale: "y2", side: 1, size: 70, grid: { show: false }, values: tickValues }
-          : { scale: "y", side: 1, size: 70, grid: { show: false }, ticks: { show: false }, values: () => [] },
+          : { label: " ", scale: "y", side: 1, size: 70, grid: { show: false }, ticks: { show: false }, values: () => [] },
       ];
       const scales = { x: { time: false } };
       if (units[1]) scales.y2 = { auto: true };
@@ -444,7 +444,13 @@
   function cycleTable(s, sB) {
     const cycles = s.cycles;
     if (!cycles || !cycles.length) return;
-    const keys = Object.keys(cycles[0]).filter((k) => typeof cycles[0][k] !== "object" || cycles[0][k] === null);
+    // The order summary.json writes them in (the page receives its keys sorted); others after.
+    const first = ["index", "t_spark_s", "period_s", "injection_duration_s", "max_pp_pa", "pe_at_pump_end_pa", "pumped", "pumped_mass_kg",
+      "next_injection_s", "t_end_of_stroke_s", "recovery", "peak_pc_pa", "misfire", "resparks", "sparks", "energy_window_start_s", "energy_window_end_s",
+      "fuel_energy_j", "charge_kg", "heat_released_j", "piston_work_j", "exhaust_enthalpy_out_j", "charge_enthalpy_in_j", "chamber_energy_change_j",
+      "impact_losses_j", "damping_losses_j", "pump_work_j", "air_delivered_kg", "air_delivered_enthalpy_j"];
+    const keys = Object.keys(cycles[0]).filter((k) => typeof cycles[0][k] !== "object" || cycles[0][k] === null)
+      .sort((a, b) => (first.includes(a) ? first.indexOf(a) : first.length) - (first.includes(b) ? first.indexOf(b) : first.length));
     const columns = keys.map((k) => ({ label: k, value: (c) => c[k] }));
     const table = sortableTable(columns, cycles, {
       id: "cycles",
@@ -606,6 +612,7 @@
     [sx, sy, sm].forEach((s) => s.addEventListener("change", drawScatter));
     drawScatter();
     api.drawScatter = drawScatter;
+    api.scatterPoints = () => drawn.length;
 
     if (st.kind === "optimize" && numeric.includes("best_so_far")) {
       const holder = el("div", { class: "plot", id: "plot-convergence" });
@@ -619,18 +626,29 @@
       }, [ord, ord.map((i) => num(rows[i].objective)), ord.map((i) => num(rows[i].best_so_far))], holder)];
     }
 
-    // Sobol indices.
+    // Sobol indices: one row per metric, per varied key the first-order and total index with
+    // its 95 % half-width; a metric constant over the design has none.
     if (meta.sensitivity) {
-      const box = el("div", { class: "cards", id: "sobol" });
-      for (const [metric, s] of Object.entries(meta.sensitivity)) {
-        const body = el("tbody");
-        s.keys.forEach((k, i) => body.append(el("tr", {}, el("td", { text: k }),
-          el("td", { class: "num", text: fmt(s.first[i]) + " \u00b1 " + fmt(s.first_ci95[i]) }, el("span", { class: "bar", style: "width:" + Math.round(60 * Math.min(1, Math.max(0, s.first[i]))) + "px" })),
-          el("td", { class: "num", text: fmt(s.total[i]) + " \u00b1 " + fmt(s.total_ci95[i]) }, el("span", { class: "bar", style: "width:" + Math.round(60 * Math.min(1, Math.max(0, s.total[i]))) + "px" })))));
-        box.append(el("div", { class: "card" }, el("h3", { text: metric }),
-          el("table", { class: "kv" }, el("thead", {}, el("tr", {}, el("th", { text: "key" }), el("th", { text: "first order S\u2081 (\u00b1 95 %)" }), el("th", { text: "total S\u209c (\u00b1 95 %)" }))), body)));
+      const entries = Object.entries(meta.sensitivity);
+      const keys = (entries[0] && entries[0][1].keys) || [];
+      const cell = (v, ci) => {
+        if (typeof v !== "number") return el("td", { class: "num note", text: "\u2013" });
+        const resolved = typeof ci === "number" && ci < Math.abs(v);
+        return el("td", { class: "num" + (resolved ? "" : " unresolved"), title: "\u00b1 " + fmt(ci) + " (95 %)" + (resolved ? "" : ": not resolved by this design") },
+          el("span", { class: "bar", style: "width:" + Math.round(50 * Math.min(1, Math.max(0, v))) + "px" }), fmt(v) + " \u00b1 " + fmt(ci));
+      };
+      const head = el("tr", {}, el("th", { text: "metric" }));
+      keys.forEach((k) => head.append(el("th", { text: "S\u2081 " + k }), el("th", { text: "S\u209c " + k })));
+      const body = el("tbody");
+      for (const [metric, x] of entries) {
+        const tr = el("tr", {}, el("td", { text: metric }));
+        if (!x.first) tr.append(el("td", { class: "note", colspan: 2 * keys.length, text: "constant over the design: no index" }));
+        else keys.forEach((k, i) => tr.append(cell(x.first[i], x.first_ci95 && x.first_ci95[i]), cell(x.total[i], x.total_ci95 && x.total_ci95[i])));
+        body.append(tr);
       }
-      main.append(el("h2", { text: "Sobol indices" }), el("div", { class: "note", text: (Object.values(meta.sensitivity)[0] || {}).base_points + " base points (Saltelli); an index whose interval is wider than itself is not resolved by this design." }), box);
+      main.append(el("h2", { text: "Sobol indices" }),
+        el("div", { class: "note", text: ((entries[0] || [])[1] || {}).base_points + " base points (Saltelli scheme). S\u2081: first order, S\u209c: total, each \u00b1 its 95 % half-width; greyed where the interval is wider than the index (not resolved by this design)." }),
+        el("div", { class: "scroll" }, el("table", { class: "kv", id: "sobol" }, el("thead", {}, head), body)));
     }
 
     // Design table.

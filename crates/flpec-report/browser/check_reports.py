@@ -217,12 +217,64 @@ def run_report_checks(p, name, run_dirs, shots, overlay=False):
             p.page.screenshot(path=str(shots / f"{name}-cycle.png"))
 
 
+def study_checks(p, d, shots):
+    meta = json.loads((d / "study.json").read_text())
+    with open(d / "results.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    p.common_checks("sweep", shots, min_plots=1)
+    shown = p.js("() => document.querySelectorAll('#design tbody tr').length")
+    check(shown == len(rows), f"sweep: the design table shows every row of results.csv ({shown} of {len(rows)})")
+    heads = p.js("() => [...document.querySelectorAll('#design thead th')].map((h) => h.textContent)")
+    k = heads.index("piston.mass_kg")
+    p.page.locator("#design thead th").nth(k).click()
+    first = p.js(f"() => document.querySelector('#design tbody tr').children[{k}].title")
+    check(float(first) == min(float(r["piston.mass_kg"]) for r in rows), f"sweep: a header click sorts the design table ({first})")
+    p.page.fill("#design-filter", "piston.mass_kg>0.5")
+    shown = p.js("() => document.querySelectorAll('#design tbody tr').length")
+    want = sum(float(r["piston.mass_kg"]) > 0.5 for r in rows)
+    check(shown == want, f"sweep: the filter piston.mass_kg>0.5 keeps {want} rows ({shown})")
+    p.page.fill("#design-filter", "")
+    p.page.select_option("#scatter-metric", "isothermal_efficiency")
+    drawn = p.js("() => flpecReport.scatterPoints()")
+    check(drawn == len(rows), f"sweep: the scatter draws every run ({drawn})")
+    sens = meta.get("sensitivity", {})
+    cells = p.js("() => [...document.querySelectorAll('#sobol tbody tr')].map((r) => [...r.children].map((c) => c.textContent))")
+    bad = []
+    for row in cells:
+        x = sens.get(row[0], {})
+        if "first" not in x:
+            bad += [] if "no index" in row[1] else [row[0]]
+            continue
+        for i in range(len(x["keys"])):
+            for j, name in ((1 + 2 * i, "first"), (2 + 2 * i, "total")):
+                v = float(row[j].split(" \u00b1 ")[0])
+                if not math.isclose(v, x[name][i], rel_tol=5e-6):
+                    bad.append((row[0], name, i, v, x[name][i]))
+    check(len(cells) == len(sens) and not bad, f"sweep: the Sobol indices shown equal study.json's ({len(cells)} metrics) {bad[:3]}")
+
+
+def fit_checks(p, d, shots):
+    fit = json.loads((d / "fit.json").read_text())
+    p.common_checks("fit", shots, min_plots=2)
+    cells = p.js("() => [...document.querySelectorAll('#parameters tbody tr')].map((r) => [...r.children].map((c) => c.title || c.textContent))")
+    bad = [(c[0], c[2]) for c, q in zip(cells, fit["parameters"]) if c[0] != q["key"] or float(c[2]) != q["value"] or float(c[3]) != q["std_error"]]
+    check(len(cells) == len(fit["parameters"]) and not bad, f"fit: the parameter table equals fit.json's ({len(cells)} rows) {bad}")
+    n = p.js("() => flpecReport.plots[0].data[3].filter((v) => v != null).length")
+    check(n == fit["rows"], f"fit: every data row is drawn ({n} of {fit['rows']})")
+    t0, t1 = fit["window_s"][0] + 0.01, fit["window_s"][0] + 0.02
+    p.js("([a, b]) => flpecReport.plots[0].setScale('x', {min: a, max: b})", [t0, t1])
+    p.settle()
+    r = p.ranges()
+    check(all(abs(a - t0) < 1e-12 and abs(b - t1) < 1e-12 for a, b in r), f"fit: a zoom on one plot moves all {len(r)}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--flpec", required=True, type=Path)
     ap.add_argument("--work", required=True, type=Path)
     ap.add_argument("--shots", required=True, type=Path)
     ap.add_argument("--chromium", default="/usr/bin/chromium")
+    ap.add_argument("--repo", type=Path, default=Path(__file__).resolve().parents[3], help="the flpec checkout (for data/fit)")
     ap.add_argument("--t-end-s", type=float, default=0.5, help="duration of the runs [s]")
     a = ap.parse_args()
     w = a.work
@@ -245,6 +297,11 @@ def main():
     (w / "empty").mkdir()
     (w / "empty" / "notes.txt").write_text("not a run\n")
 
+    flpec(a.flpec, "sweep", "closed-loop", "--vary", "piston.mass_kg=0.35:0.7", "--vary", "supply.pressure_pa=550e3:800e3",
+          "--design", "sobol:64", "--sensitivity", "--set", "simulation.t_end_s=0.1", "--out", w / "sweep", "--no-plots", "--quiet")
+    flpec(a.flpec, "report", w / "sweep", "--quiet")
+    flpec(a.flpec, "fit", "--file", a.repo / "data/fit/injection.fit.toml", "--out", w / "fit", "--no-plots", "--quiet")
+    flpec(a.flpec, "report", w / "fit", "--quiet")
     flpec(a.flpec, "report", w / "closed-loop", w / "closed-loop-heavy", "--out", w / "overlay.html", "--quiet")
     flpec(a.flpec, "report", w / "cut", "--quiet")
     p = flpec(a.flpec, "report", w / "empty", status=2)
@@ -289,6 +346,10 @@ def main():
             r, g, b = [int(x) for x in banner[1][banner[1].index("(") + 1: -1].split(",")[:3]]
             check(r > 150 and g < 60 and b < 60 and banner[2] < 200, f"cut: the banner is red and at the top ({banner[1]}, {banner[2]:.0f} px)")
 
+        print("study report", flush=True)
+        study_checks(Page(browser, w / "sweep" / "report.html"), w / "sweep", a.shots)
+        print("fit report", flush=True)
+        fit_checks(Page(browser, w / "fit" / "report.html"), w / "fit", a.shots)
         browser.close()
 
     print(f"{len(FAILURES)} failed" if FAILURES else "all passed", flush=True)
