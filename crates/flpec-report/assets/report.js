@@ -42,14 +42,27 @@
     const s = atob(b64);
     const bytes = new Uint8Array(s.length);
     for (let i = 0; i < s.length; i++) bytes[i] = s.charCodeAt(i);
+    return bytes;
+  }
+  /** One packed column (Rust's table::pack): base64, zlib (the browser's own inflater), unshuffle. */
+  async function inflate(b64, width) {
+    const stream = new Blob([b64bytes(b64)]).stream().pipeThrough(new DecompressionStream("deflate"));
+    const shuffled = new Uint8Array(await new Response(stream).arrayBuffer());
+    const n = shuffled.length / width;
+    const bytes = new Uint8Array(shuffled.length);
+    for (let j = 0; j < width; j++) {
+      const base = j * n;
+      for (let i = 0; i < n; i++) bytes[i * width + j] = shuffled[base + i];
+    }
     return bytes.buffer;
   }
   /** Packed columns (Rust's pack_columns) -> {names, t, cols: {name: Float32Array}}. */
-  function unpack(p) {
+  async function unpack(p) {
     if (!p || !p.rows) return null;
-    const t = new Float64Array(b64bytes(p.t_s));
+    const t = new Float64Array(await inflate(p.t_s, 8));
     const cols = {};
-    p.names.slice(1).forEach((n, i) => { cols[n] = new Float32Array(b64bytes(p.columns[i])); });
+    const arrays = await Promise.all(p.columns.map((c) => inflate(c, 4)));
+    p.names.slice(1).forEach((n, i) => { cols[n] = new Float32Array(arrays[i]); });
     return { names: p.names.slice(1), t, cols };
   }
   function lowerBound(t, x) {
@@ -193,10 +206,10 @@
     return "0/1";
   }
 
-  function runReport() {
+  async function runReport() {
     const runs = DATA.runs;
     const labels = runs.length > 1 ? ["A", "B"] : [""];
-    const traces = runs.map((r) => unpack(r.trace));
+    const traces = await Promise.all(runs.map((r) => unpack(r.trace)));
     const problems = [];
     runs.forEach((r, i) => r.problems.forEach((p) => problems.push((runs.length > 1 ? labels[i] + " (" + r.dir + "): " : "") + p)));
     problemsBanner(problems);
@@ -690,7 +703,7 @@
   }
 
   // ---------------------------------------------------------------- fit report
-  function fitReport() {
+  async function fitReport() {
     const F = DATA.fit, fit = F.fit;
     problemsBanner(F.problems);
     const info = el("div", { class: "cards" });
@@ -739,7 +752,7 @@
     const tr = F.traces;
     api.plots = [];
     if (tr) {
-      const start = unpack(tr.start), fitted = unpack(tr.fitted), data = unpack(tr.data);
+      const [start, fitted, data] = await Promise.all([unpack(tr.start), unpack(tr.fitted), unpack(tr.data)]);
       main.append(el("h2", { text: "Traces: data, start and fitted" }), el("div", { class: "note", text: "Data file: " + tr.data_file + ". The model re-simulated from fitted.toml at the start values and at the fitted values." }));
       const plots = [];
       let syncing = false;
@@ -785,13 +798,15 @@
   }
 
   // ---------------------------------------------------------------- dispatch
-  try {
-    if (DATA.kind === "run") runReport();
-    else if (DATA.kind === "study") studyReport();
-    else if (DATA.kind === "fit") fitReport();
-    api.ready = true;
-  } catch (e) {
-    banner.append(el("div", { class: "banner-bad", text: "The report could not be drawn: " + e }));
-    throw e;
-  }
+  (async () => {
+    try {
+      if (DATA.kind === "run") await runReport();
+      else if (DATA.kind === "study") studyReport();
+      else if (DATA.kind === "fit") await fitReport();
+      api.ready = true;
+    } catch (e) {
+      banner.append(el("div", { class: "banner-bad", text: "The report could not be drawn: " + e }));
+      throw e;
+    }
+  })();
 })();

@@ -6,9 +6,12 @@
 //! `optimize.json`) or `flpec fit` ([`FolderKind::Fit`]: `fit.json`, `fitted.toml`).
 //! [`render`] reads one folder (or two run folders, overlaid) and returns one HTML document
 //! that holds everything it needs: the vendored uPlot script and styles, the report's own
-//! script and styles (`assets/`), and the data as JSON, the trace's columns as base64
-//! little-endian binary (time as 64-bit, the other columns as 32-bit floats: 7 significant
-//! digits). It names no external URL and opens from `file://` with no network.
+//! script and styles (`assets/`), and the data as JSON, the trace's columns as little-endian
+//! binary (time as 64-bit, the other columns as 32-bit floats: 7 significant digits),
+//! byte-shuffled and zlib-compressed in base64 (the page inflates them with the browser's
+//! `DecompressionStream`). The page draws every written sample when zoomed in and a
+//! min/max decimation per pixel column when zoomed out. It names no external URL and opens
+//! from `file://` with no network.
 //!
 //! ```no_run
 //! use std::path::Path;

@@ -70,29 +70,48 @@ pub(crate) fn cell(field: &str) -> Value {
     }
 }
 
-/// Base64 of the values as little-endian IEEE 754 doubles (`Float64Array` in the page).
+/// The page's packing of one numeric column: the values' little-endian IEEE 754 bytes,
+/// shuffled (every value's first byte, then every value's second byte, ...: smooth signals
+/// then hold long runs of equal high bytes), compressed with zlib (RFC 1950, which the
+/// browser's `DecompressionStream("deflate")` reads), in base64. Lossless for the width
+/// given; a 10 s trace at 0.1 ms compresses to about a fifth of its binary size.
+fn pack(bytes_le: Vec<u8>, width: usize) -> String {
+    let n = bytes_le.len() / width;
+    let mut shuffled = vec![0u8; bytes_le.len()];
+    for (i, value) in bytes_le.chunks_exact(width).enumerate() {
+        for (j, byte) in value.iter().enumerate() {
+            shuffled[j * n + i] = *byte;
+        }
+    }
+    let compressed = miniz_oxide::deflate::compress_to_vec_zlib(&shuffled, 6);
+    base64::engine::general_purpose::STANDARD.encode(compressed)
+}
+
+/// The values as 64-bit floats (`Float64Array` in the page), packed as [`pack`] says.
 pub(crate) fn pack_f64(values: &[f64]) -> String {
-    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
-    base64::engine::general_purpose::STANDARD.encode(bytes)
+    pack(values.iter().flat_map(|v| v.to_le_bytes()).collect(), 8)
 }
 
-/// Base64 of the values as little-endian IEEE 754 singles (`Float32Array`): 7 significant
-/// digits, NaN kept.
+/// The values as 32-bit floats (`Float32Array`): 7 significant digits, NaN kept; packed as
+/// [`pack`] says.
 pub(crate) fn pack_f32(values: &[f64]) -> String {
-    let bytes: Vec<u8> = values
-        .iter()
-        .flat_map(|v| (*v as f32).to_le_bytes())
-        .collect();
-    base64::engine::general_purpose::STANDARD.encode(bytes)
+    pack(
+        values
+            .iter()
+            .flat_map(|v| (*v as f32).to_le_bytes())
+            .collect(),
+        4,
+    )
 }
 
-/// Numeric columns for the page: `{"names": [...], "rows": n, "t_s": f64 base64,
-/// "columns": [f32 base64, ...]}`, the first column being the time.
+/// Numeric columns for the page: `{"names": [...], "rows": n, "t_s": f64 packed,
+/// "columns": [f32 packed, ...]}`, the first column being the time.
 pub(crate) fn pack_columns(names: &[String], columns: &[Vec<f64>]) -> Value {
     let rows = columns.first().map_or(0, Vec::len);
     json!({
         "names": names,
         "rows": rows,
+        "encoding": "le-shuffle-zlib-base64",
         "t_s": columns.first().map(|c| pack_f64(c)).unwrap_or_default(),
         "columns": columns.iter().skip(1).map(|c| pack_f32(c)).collect::<Vec<_>>(),
     })
@@ -102,23 +121,43 @@ pub(crate) fn pack_columns(names: &[String], columns: &[Vec<f64>]) -> Value {
 mod tests {
     use super::*;
 
-    #[test]
-    fn packs_round_trip_through_base64() {
-        let v = [0.0, 1.5, -2.25e5, f64::NAN];
-        let bytes = base64::engine::general_purpose::STANDARD
-            .decode(pack_f64(&v))
+    /// The page's unpacking, in Rust: base64, zlib, unshuffle.
+    fn unpack(text: &str, width: usize) -> Vec<u8> {
+        let z = base64::engine::general_purpose::STANDARD
+            .decode(text)
             .unwrap();
-        let back: Vec<f64> = bytes
+        let shuffled = miniz_oxide::inflate::decompress_to_vec_zlib(&z).unwrap();
+        let n = shuffled.len() / width;
+        (0..shuffled.len())
+            .map(|k| shuffled[(k % width) * n + k / width])
+            .collect()
+    }
+
+    #[test]
+    fn packs_round_trip() {
+        let v = [0.0, 1.5, -2.25e5, f64::NAN, 1.0 / 3.0];
+        let back: Vec<f64> = unpack(&pack_f64(&v), 8)
             .chunks(8)
             .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
             .collect();
+        assert_eq!(back.len(), 5);
         assert_eq!(&back[..3], &v[..3]);
         assert!(back[3].is_nan());
-        let bytes = base64::engine::general_purpose::STANDARD
-            .decode(pack_f32(&v))
-            .unwrap();
-        assert_eq!(bytes.len(), 16);
-        assert_eq!(f32::from_le_bytes(bytes[8..12].try_into().unwrap()), -2.25e5);
+        assert_eq!(back[4], 1.0 / 3.0);
+        let back: Vec<f32> = unpack(&pack_f32(&v), 4)
+            .chunks(4)
+            .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        assert_eq!(back.len(), 5);
+        assert_eq!(back[2], -2.25e5);
+        assert!(back[3].is_nan());
+        assert_eq!(back[4], (1.0f64 / 3.0) as f32);
+    }
+
+    #[test]
+    fn a_constant_column_packs_to_almost_nothing() {
+        let v = vec![101_325.0; 100_000];
+        assert!(pack_f32(&v).len() < 2_000, "{}", pack_f32(&v).len());
     }
 
     #[test]
