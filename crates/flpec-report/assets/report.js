@@ -216,6 +216,22 @@
     const summaries = runs.map((r) => r.summary || {});
     const s0 = summaries[0];
 
+    // Headline: the numbers a reader looks for first (each also in its table below).
+    const HEADLINE = [
+      ["performance/spark_rate_hz", "spark rate [Hz]"], ["pumped_mass_kg", "pumped mass [kg]"],
+      ["performance/isothermal_efficiency", "isothermal efficiency"], ["supply/fraction_in_band", "time in band"],
+      ["supply/unmet_kg", "unmet demand [kg]"], ["mass_balance/relative", "mass residual (relative)"],
+      ["energy_balance/relative", "first-law residual (relative)"], ["t_reached_s", "reached [s]"],
+    ];
+    const strip = el("div", { class: "headline", id: "headline" });
+    for (const [path, label] of HEADLINE) {
+      const vals = summaries.map((s) => get(s, path));
+      if (vals.every((v) => v === undefined || v === null)) continue;
+      strip.append(el("div", { class: "stat" }, el("div", { class: "label", text: label }),
+        ...vals.map((v, r) => el("div", { class: "value num", "data-path": path, "data-run": r, title: v == null ? null : String(v), text: (labels[r] ? labels[r] + " " : "") + fmt(v) }))));
+    }
+    main.append(strip);
+
     // Provenance.
     const prov = el("div", { class: "cards" });
     runs.forEach((r, i) => {

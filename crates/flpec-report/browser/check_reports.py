@@ -122,6 +122,7 @@ class Page:
         )
         compared, bad = 0, []
         for path, run, title, text in cells:
+            text = text.split(" ")[-1]  # the headline prefixes "A " / "B " in an overlay
             value = truth[run]
             for k in [p for p in path.split("/") if p]:
                 value = value.get(k) if isinstance(value, dict) else None
