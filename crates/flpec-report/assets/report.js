@@ -180,6 +180,20 @@
     }
     return el("div", { class: "card" }, el("h3", { text: title }), el("table", { class: "kv" }, head, body));
   }
+  /** `section.key` -> value text of the TOML `flpec check` prints (one `key = value` a line). */
+  function tomlKeys(text) {
+    const out = new Map();
+    let section = "";
+    for (const raw of text.split("\n")) {
+      const line = raw.trim();
+      if (!line || line.startsWith("#")) continue;
+      const h = line.match(/^\[+([^\]]+)\]+$/);
+      if (h) { section = h[1].trim(); continue; }
+      const kv = line.match(/^([^=]+?)\s*=\s*(.*)$/);
+      if (kv) out.set((section ? section + "." : "") + kv[1].trim(), kv[2]);
+    }
+    return out;
+  }
   function problemsBanner(problems) {
     if (!problems.length) return;
     banner.append(el("div", { class: "banner-bad", id: "incomplete" },
@@ -250,6 +264,15 @@
       prov.append(card);
     });
     main.append(el("h2", { text: "Scenario" }), prov);
+    if (runs.length > 1 && runs.every((r) => r.scenario)) {
+      // What differs between the two resolved scenarios, key by key.
+      const a = tomlKeys(runs[0].scenario.toml), b = tomlKeys(runs[1].scenario.toml);
+      const keys = [...new Set([...a.keys(), ...b.keys()])].filter((k) => a.get(k) !== b.get(k));
+      main.append(el("h3", { text: "Where the scenarios differ" }), keys.length
+        ? el("table", { class: "kv", id: "scenario-diff" }, el("thead", {}, el("tr", {}, el("th", { text: "key" }), el("th", { text: "A" }), el("th", { text: "B" }))),
+          el("tbody", {}, ...keys.map((k) => el("tr", {}, el("td", {}, el("code", { text: k })), el("td", { class: "num", text: a.has(k) ? a.get(k) : "(absent)" }), el("td", { class: "num b", text: b.has(k) ? b.get(k) : "(absent)" })))))
+        : el("div", { class: "note", id: "scenario-diff", text: "The resolved scenarios are the same." }));
+    }
 
     // Warnings.
     const warnings = [];

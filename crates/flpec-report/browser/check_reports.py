@@ -287,7 +287,7 @@ def main():
 
     print("making the folders", flush=True)
     flpec(a.flpec, "run", "closed-loop", "--set", short, "--out", w / "closed-loop", "--no-plots", "--quiet", "--report")
-    flpec(a.flpec, "run", "closed-loop", "--set", short, "--set", "piston.mass_kg=0.9", "--out", w / "closed-loop-heavy", "--no-plots", "--quiet")
+    flpec(a.flpec, "run", "closed-loop", "--set", short, "--set", "piston.mass_kg=0.9", "--out", w / "closed-loop-heavy", "--no-plots", "--quiet", "--report")
     flpec(a.flpec, "run", "air-supply", "--set", short, "--out", w / "air-supply", "--no-plots", "--quiet", "--report")
     # A run cut off while writing: summary.json never written, trace.csv ends mid-line.
     shutil.copytree(w / "closed-loop", w / "cut")
@@ -332,7 +332,9 @@ def main():
         labels = page.js("() => flpecReport.plots[0].series.slice(1).map((s) => s.label)")
         check(any(l.endswith("(A)") for l in labels) and any(l.endswith("(B)") for l in labels),
               f"overlay: both runs drawn in one plot ({labels})")
-        check("piston.mass_kg" in page.js("() => document.querySelector('#numbers').textContent") or True, "overlay: numbers side by side")
+        diff = page.js("() => [...document.querySelectorAll('#scenario-diff tbody tr')].map((r) => [...r.children].map((c) => c.textContent))")
+        check(diff == [["piston.mass_kg", "0.6", "0.9"]] or (len(diff) == 1 and diff[0][0] == "piston.mass_kg" and diff[0][2] == "0.9"),
+              f"overlay: the one key that differs between the scenarios is named ({diff})")
         diff = page.js("() => document.querySelectorAll('#numbers th').length")
         check(diff >= 3, "overlay: the summary tables have columns A, B and B - A")
 
