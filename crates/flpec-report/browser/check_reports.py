@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Browser tests of `flpec report` (issue 26), in Debian's chromium driven by Playwright.
 
-Makes the folders with the `flpec` binary given (closed-loop and air-supply runs shortened,
-one run overlaid on another, a run cut short, a small sweep with Sobol indices, the injection
-fit), writes their reports, opens each from file:// with the network refused, and checks:
+Makes the folders with the `flpec` binary given (closed-loop, 1 s, and air-supply, 10 s, at
+their own durations unless --t-end-s shortens them; closed-loop for 10 s at 0.1 ms, the size
+bar; one run overlaid on another, a run cut short, a small sweep with Sobol indices, the
+injection fit), writes their reports, opens each from file:// with the network refused, and checks:
 no console error, no request leaves the page, the plots are drawn (series pixels on every
 canvas), a zoom by script on one plot moves every linked plot, a mouse drag does the same,
 zoomed in the plot holds every written sample of trace.csv (values equal to the file's), a
@@ -276,19 +277,22 @@ def main():
     ap.add_argument("--shots", required=True, type=Path)
     ap.add_argument("--chromium", default="/usr/bin/chromium")
     ap.add_argument("--repo", type=Path, default=Path(__file__).resolve().parents[3], help="the flpec checkout (for data/fit)")
-    ap.add_argument("--t-end-s", type=float, default=0.5, help="duration of the runs [s]")
+    ap.add_argument("--t-end-s", type=float, default=None,
+                    help="shorten the runs to this duration [s] (default: each scenario's own, 1 s and 10 s)")
     a = ap.parse_args()
     w = a.work
     if w.exists():
         shutil.rmtree(w)
     w.mkdir(parents=True)
     a.shots.mkdir(parents=True, exist_ok=True)
-    short = f"simulation.t_end_s={a.t_end_s}"
+    short = ["--set", f"simulation.t_end_s={a.t_end_s}"] if a.t_end_s else []
 
     print("making the folders", flush=True)
-    flpec(a.flpec, "run", "closed-loop", "--set", short, "--out", w / "closed-loop", "--no-plots", "--quiet", "--report")
-    flpec(a.flpec, "run", "closed-loop", "--set", short, "--set", "piston.mass_kg=0.9", "--out", w / "closed-loop-heavy", "--no-plots", "--quiet", "--report")
-    flpec(a.flpec, "run", "air-supply", "--set", short, "--out", w / "air-supply", "--no-plots", "--quiet", "--report")
+    flpec(a.flpec, "run", "closed-loop", *short, "--out", w / "closed-loop", "--no-plots", "--quiet", "--report")
+    flpec(a.flpec, "run", "closed-loop", *short, "--set", "piston.mass_kg=0.9", "--out", w / "closed-loop-heavy", "--no-plots", "--quiet", "--report")
+    if not a.t_end_s:
+        flpec(a.flpec, "run", "closed-loop", "--set", "simulation.t_end_s=10", "--out", w / "closed-loop-10s", "--no-plots", "--quiet", "--report")
+    flpec(a.flpec, "run", "air-supply", *short, "--out", w / "air-supply", "--no-plots", "--quiet", "--report")
     # A run cut off while writing: summary.json never written, trace.csv ends mid-line.
     shutil.copytree(w / "closed-loop", w / "cut")
     (w / "cut" / "summary.json").unlink()
@@ -313,15 +317,17 @@ def main():
 
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=a.chromium, args=["--no-sandbox"])
-        for name in ["closed-loop", "air-supply"]:
+        for name in ["closed-loop", "air-supply"] + ([] if a.t_end_s else ["closed-loop-10s"]):
             print(f"{name} report", flush=True)
             html = w / name / "report.html"
             size = html.stat().st_size
-            check(size < 5e6, f"{name}: report size {size / 1e6:.2f} MB")
+            rows = sum(1 for _ in open(w / name / "trace.csv")) - 1
+            check(size < 5e6, f"{name}: report size {size / 1e6:.2f} MB for {rows} rows of trace.csv (bar 5 MB)")
             page = Page(browser, html)
             run_report_checks(page, name, [w / name], a.shots)
-            scenario = page.js("() => document.querySelector('#main').textContent")
-            check(short in scenario, f"{name}: the report names the override --set {short}")
+            if short:
+                scenario = page.js("() => document.querySelector('#main').textContent")
+                check("--set " + short[1] in scenario, f"{name}: the report names the override --set {short[1]}")
             if name == "air-supply":
                 check(page.js("() => !!document.getElementById('plot-energy')"), f"{name}: energy per cycle is plotted (finite reservoir)")
                 check("reservoir" in page.js("() => flpecReport.plotIds"), f"{name}: the reservoir is plotted")
@@ -332,6 +338,8 @@ def main():
         labels = page.js("() => flpecReport.plots[0].series.slice(1).map((s) => s.label)")
         check(any(l.endswith("(A)") for l in labels) and any(l.endswith("(B)") for l in labels),
               f"overlay: both runs drawn in one plot ({labels})")
+        check("--set piston.mass_kg=0.9" in page.js("() => document.querySelector('#main').textContent"),
+              "overlay: B's override --set piston.mass_kg=0.9 is shown")
         diff = page.js("() => [...document.querySelectorAll('#scenario-diff tbody tr')].map((r) => [...r.children].map((c) => c.textContent))")
         check(diff == [["piston.mass_kg", "0.6", "0.9"]] or (len(diff) == 1 and diff[0][0] == "piston.mass_kg" and diff[0][2] == "0.9"),
               f"overlay: the one key that differs between the scenarios is named ({diff})")
