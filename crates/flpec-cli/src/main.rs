@@ -292,7 +292,11 @@ fn run(
         };
         let (file, bytes) = report::after_run(&dir, &provenance)?;
         if !quiet {
-            out(&format!("report: {} ({:.2} MB)\n", file.display(), bytes as f64 / 1e6))?;
+            out(&format!(
+                "report: {} ({:.2} MB)\n",
+                file.display(),
+                bytes as f64 / 1e6
+            ))?;
         }
     }
     match &sm.failure {

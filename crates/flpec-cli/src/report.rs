@@ -46,7 +46,11 @@ pub fn command(args: ReportArgs) -> Result<Exit, Exit> {
     let file = args.out.unwrap_or_else(|| args.dir.join("report.html"));
     let bytes = flpec_report::write(&dirs, None, &file).map_err(exit_of)?;
     if !args.quiet {
-        out(&format!("report: {} ({:.2} MB)\n", file.display(), bytes as f64 / 1e6))?;
+        out(&format!(
+            "report: {} ({:.2} MB)\n",
+            file.display(),
+            bytes as f64 / 1e6
+        ))?;
     }
     Ok(Exit::Ok)
 }

@@ -36,9 +36,16 @@ fn run_with_report_writes_one_self_contained_file_and_the_scenario() {
         "--no-plots",
         "--report",
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("report.html") && stdout.contains(" MB)"), "{stdout}");
+    assert!(
+        stdout.contains("report.html") && stdout.contains(" MB)"),
+        "{stdout}"
+    );
     let scenario = std::fs::read_to_string(d.join("scenario.toml")).unwrap();
     assert!(scenario.starts_with("# flpec run closed-loop\n# --set simulation.t_end_s=0.06\n"));
     assert!(scenario.contains("t_end_s = 0.06"), "{scenario}");
@@ -52,10 +59,17 @@ fn run_with_report_writes_one_self_contained_file_and_the_scenario() {
     // `flpec report` rewrites it elsewhere from the folder alone.
     let other = d.join("again.html");
     let out = flpec(&["report", s(&d), "--out", s(&other), "--quiet"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(out.stdout.is_empty());
     let again = std::fs::read_to_string(&other).unwrap();
-    assert!(again.contains("simulation.t_end_s=0.06"), "scenario.toml read back");
+    assert!(
+        again.contains("simulation.t_end_s=0.06"),
+        "scenario.toml read back"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 

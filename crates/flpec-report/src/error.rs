@@ -15,7 +15,9 @@ pub enum ReportError {
         found: String,
     },
     /// Two folders were given that cannot be overlaid.
-    #[error("{a} and {b}: only two run folders can be overlaid (got a {kind_a} and a {kind_b} folder)")]
+    #[error(
+        "{a} and {b}: only two run folders can be overlaid (got a {kind_a} and a {kind_b} folder)"
+    )]
     NotTwoRuns {
         /// The first folder.
         a: PathBuf,
@@ -48,7 +50,7 @@ pub enum ReportError {
         /// The fit.json.
         path: PathBuf,
         /// Why.
-        source: flpec_fit::FitError,
+        source: Box<flpec_fit::FitError>,
     },
 }
 

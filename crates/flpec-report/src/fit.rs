@@ -67,16 +67,30 @@ fn traces(
     fit: &Value,
 ) -> Result<Value, ReportError> {
     let bad = |key: &str| ReportError::format(fit_path, format!("{key} is missing or malformed"));
-    let parameters = fit["parameters"].as_array().ok_or_else(|| bad("parameters"))?;
+    let parameters = fit["parameters"]
+        .as_array()
+        .ok_or_else(|| bad("parameters"))?;
     let mut param = Vec::new();
     let (mut start, mut value) = (Vec::new(), Vec::new());
     for p in parameters {
         let key = p["key"].as_str().ok_or_else(|| bad("parameters[].key"))?;
-        let lo = p["bounds"][0].as_f64().ok_or_else(|| bad("parameters[].bounds"))?;
-        let hi = p["bounds"][1].as_f64().ok_or_else(|| bad("parameters[].bounds"))?;
+        let lo = p["bounds"][0]
+            .as_f64()
+            .ok_or_else(|| bad("parameters[].bounds"))?;
+        let hi = p["bounds"][1]
+            .as_f64()
+            .ok_or_else(|| bad("parameters[].bounds"))?;
         param.push(format!("{key}={lo:e}:{hi:e}"));
-        start.push(p["start"].as_f64().ok_or_else(|| bad("parameters[].start"))?);
-        value.push(p["value"].as_f64().ok_or_else(|| bad("parameters[].value"))?);
+        start.push(
+            p["start"]
+                .as_f64()
+                .ok_or_else(|| bad("parameters[].start"))?,
+        );
+        value.push(
+            p["value"]
+                .as_f64()
+                .ok_or_else(|| bad("parameters[].value"))?,
+        );
     }
     let signal: Vec<String> = fit["signals"]
         .as_array()
@@ -98,7 +112,7 @@ fn traces(
     };
     let fail = |source| ReportError::Fit {
         path: fit_path.to_path_buf(),
-        source,
+        source: Box::new(source),
     };
     let problem = Problem::new(&spec).map_err(fail)?;
     let keep = |c: flpec_sim::plots::Columns| {

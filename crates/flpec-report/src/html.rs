@@ -59,11 +59,16 @@ mod tests {
 
     #[test]
     fn the_document_names_no_external_url_and_cannot_be_closed_by_its_data() {
-        let html = document(&json!({"kind": "run", "title": "a<b", "runs": [{"x": "</script><b>"}]}));
+        let html =
+            document(&json!({"kind": "run", "title": "a<b", "runs": [{"x": "</script><b>"}]}));
         for scheme in ["http://", "https://", "//cdn", "src=\"http"] {
             assert!(!html.contains(scheme), "{scheme} found in the report");
         }
-        assert_eq!(html.matches("</script>").count(), 3, "uPlot, data, report script");
+        assert_eq!(
+            html.matches("</script>").count(),
+            3,
+            "uPlot, data, report script"
+        );
         assert!(html.contains("<title>flpec report: a&lt;b</title>"));
         assert!(!html.contains("@DATA@") && !html.contains("/*@"));
     }

@@ -74,7 +74,9 @@ pub(crate) fn read(dir: &Path, provenance: Option<&RunProvenance>) -> Result<Val
                 v
             }
             Err(e) => {
-                problems.push(format!("summary.json is not valid JSON ({e}): a run still writing, or cut short"));
+                problems.push(format!(
+                    "summary.json is not valid JSON ({e}): a run still writing, or cut short"
+                ));
                 Value::Null
             }
         }
@@ -145,9 +147,8 @@ pub(crate) fn read(dir: &Path, provenance: Option<&RunProvenance>) -> Result<Val
         )),
         None => None,
     };
-    let scenario = provenance.map(|p| {
-        json!({"argument": p.scenario, "sets": p.sets, "toml": p.resolved_toml})
-    });
+    let scenario = provenance
+        .map(|p| json!({"argument": p.scenario, "sets": p.sets, "toml": p.resolved_toml}));
     Ok(json!({
         "dir": dir.display().to_string(),
         "summary": summary,

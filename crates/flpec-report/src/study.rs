@@ -37,7 +37,9 @@ pub(crate) fn read(dir: &Path, kind: FolderKind) -> Result<Value, ReportError> {
     let (csv, cut) = read_csv(&table_path)?;
     let mut problems = Vec::new();
     if cut {
-        problems.push(format!("the last line of {table_name} is cut short and was left out"));
+        problems.push(format!(
+            "the last line of {table_name} is cut short and was left out"
+        ));
     }
     if meta.get("complete") == Some(&Value::Bool(false)) {
         problems.push(format!("{meta_name} marks the study incomplete"));
