@@ -13,6 +13,7 @@ mod fit;
 mod fmu;
 mod hil;
 mod replay;
+mod report;
 mod study;
 
 use std::io::{IsTerminal, Write};
@@ -60,6 +61,9 @@ enum Command {
         /// commands.csv (what it returned), one line per sample.
         #[arg(long)]
         record_samples: bool,
+        /// Also write DIR/report.html (interactive, self-contained) and DIR/scenario.toml.
+        #[arg(long)]
+        report: bool,
     },
     /// Load and validate a scenario; print it fully resolved.
     Check {
@@ -93,6 +97,8 @@ enum Command {
     Serve(Box<hil::ServeArgs>),
     /// Run a scenario's controller against a plant served over UDP (docs/HIL.md).
     Control(hil::ControlArgs),
+    /// Write one self-contained interactive HTML report of a run, sweep, optimize or fit folder.
+    Report(report::ReportArgs),
 }
 
 /// Set by SIGINT: the run stops at the next sample, its outputs marked incomplete.
@@ -201,6 +207,7 @@ fn command(command: Command) -> Result<Exit, Exit> {
         Command::Replay(args) => replay::run(args),
         Command::Serve(args) => hil::serve(*args),
         Command::Control(args) => hil::control(args),
+        Command::Report(args) => report::command(args),
         Command::List => {
             let mut text = String::new();
             for (name, source) in BUILT_IN {
@@ -230,7 +237,16 @@ fn command(command: Command) -> Result<Exit, Exit> {
             no_plots,
             quiet,
             record_samples,
-        } => run(&scenario, out_dir, &sets, no_plots, quiet, record_samples),
+            report,
+        } => run(
+            &scenario,
+            out_dir,
+            &sets,
+            no_plots,
+            quiet,
+            record_samples,
+            report,
+        ),
     }
 }
 
@@ -259,6 +275,7 @@ fn run(
     no_plots: bool,
     quiet: bool,
     record_samples: bool,
+    report: bool,
 ) -> Result<Exit, Exit> {
     let s = load(scenario, sets)?;
     let dir = out_dir.unwrap_or_else(|| PathBuf::from("out").join(s.file_name()));
@@ -300,6 +317,21 @@ fn run(
     }
     for w in &sm.warnings {
         note(&format!("flpec: warning: {w}"));
+    }
+    if report {
+        let provenance = flpec_report::RunProvenance {
+            scenario: scenario.to_string(),
+            sets: sets.to_vec(),
+            resolved_toml: s.to_toml(),
+        };
+        let (file, bytes) = report::after_run(&dir, &provenance)?;
+        if !quiet {
+            out(&format!(
+                "report: {} ({:.2} MB)\n",
+                file.display(),
+                bytes as f64 / 1e6
+            ))?;
+        }
     }
     match &sm.failure {
         Some(f) if INTERRUPTED.load(Ordering::Relaxed) => Err(Exit::Interrupted(format!(
