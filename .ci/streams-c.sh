@@ -11,6 +11,8 @@ command -v cbindgen >/dev/null 2>&1 || need+=(cbindgen)
 command -v cc >/dev/null 2>&1 || need+=(gcc libc6-dev)
 command -v objdump >/dev/null 2>&1 || need+=(binutils)
 if [[ ${#need[@]} -gt 0 ]]; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq   # a fresh machine may have no package lists yet
   apt-get install -y -q "${need[@]}" >/dev/null
 fi
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$PWD/target}
