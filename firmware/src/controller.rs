@@ -4,39 +4,19 @@
 //! that controller.
 
 use flpec_control::{
-    AnyController, Commands, Config, Controller, ControllerKind, PulsePauseConfig, Sample,
-    SetError, Settings, SupplyPressureSource,
+    AnyController, Commands, Controller, ControllerKind, Sample, SetError, Settings,
+    SupplyPressureSource,
 };
 
 /// At most this many settings on the command line.
 pub const MAX_SETTINGS: usize = 32;
 
-/// The detection hysteresis the built-in scenarios derive \[Pa\]: 3 x the standard deviation
-/// of their pump sensor's noise (2000 Pa white, 1 kHz second-order Butterworth, 10 kHz) after
-/// the filter, 2777.2604265968457 Pa, as bits since it is computed on the host. CI
-/// (`.ci/firmware.sh`) compares the image with `flpec replay` on recorded streams, which fails
-/// if these defaults drift from the scenarios.
-const SCENARIO_HYSTERESIS_PA: f64 = f64::from_bits(0x40A5_B285_56A2_88EC);
-
-/// The settings the built-in scenario gives `kind`: `closed-loop` for the iterative controller
-/// (the crate's defaults but for the derived hysteresis; a fixed supply at 653 kPa), and
-/// `air-supply` for the on-demand one (band 20 kPa around 620 kPa, the derived hysteresis).
+/// The settings the built-in scenario gives `kind` ([`Settings::built_in`]: `closed-loop`
+/// for the iterative controller, `air-supply` for the on-demand one), as `flpec replay` and the
+/// C interface start from. CI (`.ci/firmware.sh`) also compares the image with `flpec replay`
+/// on recorded streams.
 pub fn defaults(kind: ControllerKind) -> Settings {
-    match kind {
-        ControllerKind::Iterative => Settings::Iterative {
-            config: Config {
-                detection_hysteresis_pa: SCENARIO_HYSTERESIS_PA,
-                ..Config::default()
-            },
-            supply_pressure_source: SupplyPressureSource::Fixed,
-        },
-        ControllerKind::OnDemand => Settings::OnDemand(PulsePauseConfig {
-            set_point_pa: 620_000.0,
-            band_pa: 20_000.0,
-            detection_hysteresis_pa: SCENARIO_HYSTERESIS_PA,
-            ..PulsePauseConfig::default()
-        }),
-    }
+    Settings::built_in(kind)
 }
 
 /// The controller named `name` (`iterative`, `on-demand`).

@@ -317,6 +317,13 @@ impl PulsePauseConfig {
     }
 }
 
+/// The detection hysteresis the built-in scenarios derive \[Pa\]: 3 x the standard deviation
+/// of their `P_p` sensor noise (2000 Pa white, 1 kHz second-order Butterworth, sampled at
+/// 10 kHz) after the filter (`flpec_sim::sensors::filtered_noise_std_pa`): computed, not typed,
+/// so written in full (the shortest text that reads back to its bits, `0x40A5_B285_56A2_88EC`).
+#[allow(clippy::excessive_precision)] // every digit is needed for the exact bits
+const SCENARIO_HYSTERESIS_PA: f64 = 2777.2604265968457;
+
 /// A closed-loop controller's complete settings, for one chosen at run time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Settings {
@@ -341,6 +348,33 @@ impl Settings {
                 supply_pressure_source: SupplyPressureSource::Fixed,
             },
             ControllerKind::OnDemand => Settings::OnDemand(PulsePauseConfig::default()),
+        }
+    }
+
+    /// The settings the built-in scenario gives `kind`, bit for bit: `closed-loop` for the
+    /// iterative controller, `air-supply` for the on-demand one (the defaults of
+    /// `flpec replay`, of the C interface and of the firmware, so that all three run the same
+    /// controller without a `--set`). Written out here because the scenarios are TOML read by
+    /// `flpec-sim`, which a microcontroller does not carry; `flpec-control-c`'s test
+    /// `tests/defaults.rs` checks them against the scenarios field for field.
+    pub fn built_in(kind: ControllerKind) -> Settings {
+        match kind {
+            // closed-loop: the crate's defaults but for the derived hysteresis; an infinite
+            // supply at supply.pressure_pa = 653 kPa, so P_s is the fixed value.
+            ControllerKind::Iterative => Settings::Iterative {
+                config: Config {
+                    detection_hysteresis_pa: SCENARIO_HYSTERESIS_PA,
+                    ..Config::default()
+                },
+                supply_pressure_source: SupplyPressureSource::Fixed,
+            },
+            // air-supply: set_point_pa = 620 kPa, band_pa = 20 kPa, the derived hysteresis.
+            ControllerKind::OnDemand => Settings::OnDemand(PulsePauseConfig {
+                set_point_pa: 620_000.0,
+                band_pa: 20_000.0,
+                detection_hysteresis_pa: SCENARIO_HYSTERESIS_PA,
+                ..PulsePauseConfig::default()
+            }),
         }
     }
 
@@ -444,6 +478,11 @@ mod tests {
     use std::vec::Vec;
 
     const KINDS: [ControllerKind; 2] = [ControllerKind::Iterative, ControllerKind::OnDemand];
+
+    #[test]
+    fn the_scenario_hysteresis_has_the_bits_the_host_computes() {
+        assert_eq!(SCENARIO_HYSTERESIS_PA.to_bits(), 0x40A5_B285_56A2_88EC);
+    }
 
     fn message(e: SetError) -> String {
         e.to_string()
