@@ -265,19 +265,20 @@ impl MovingAverage {
 
     /// Adds a finite sample and returns the average.
     pub fn push(&mut self, x: f64) -> f64 {
-        // `next < window <= MAX_WINDOW_SAMPLES` and `filled <= window` hold by construction
-        // (`for_window`); written with `get_mut`, a compare and `take` rather than an index, a
-        // `%` and a slice, so that no bounds-check or division-by-zero panic path is compiled
-        // into the sample step (`firmware/check-no-panic`). The same values as the indexed form.
+        // Written without indexing or `%`, so that the sample step has no panic path
+        // (`window` is 1..=MAX_WINDOW_SAMPLES by construction, which the compiler cannot see).
         if let Some(slot) = self.buffer.get_mut(self.next) {
             *slot = x;
         }
-        let next = self.next + 1;
-        self.next = if next >= self.window { 0 } else { next };
+        self.next += 1;
+        if self.next >= self.window {
+            self.next = 0;
+        }
         if self.filled < self.window {
             self.filled += 1;
         }
-        // Summed afresh each time (at most 16 terms): no drift over a long run.
+        // Summed afresh each time (at most 16 terms, oldest slot first): no drift over a long
+        // run.
         let sum: f64 = self.buffer.iter().take(self.filled).sum();
         sum / self.filled as f64
     }

@@ -5,19 +5,19 @@
 use crate::controller::{MAX_TIME_S, PRESSURE_LIMIT_PA};
 use crate::detect::{MovingAverage, DETECTION_WINDOW_S};
 
-/// `x` limited to `[lo, hi]`: [`f64::clamp`] without its assertion (`lo <= hi`, neither NaN),
-/// whose panic path would otherwise be compiled into the sample step (`firmware/check-no-panic`
-/// looks for it). The result is `f64::clamp`'s wherever that assertion holds, which validated
-/// settings guarantee; where it does not, `hi` wins and nothing panics.
-pub(crate) fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
-    let mut x = x;
-    if x < lo {
-        x = lo;
+/// `x` limited to `[lo, hi]`: `f64::clamp` without its panic when `lo > hi` (the settings'
+/// validation orders every pair this is used with, but the compiler cannot see that, and the
+/// sample step must have no panic path: docs/C-API.md). Bit for bit `x.clamp(lo, hi)` when
+/// `lo <= hi`, a NaN `x` included (it is returned as it is).
+pub(crate) fn limit(x: f64, lo: f64, hi: f64) -> f64 {
+    let mut y = x;
+    if y < lo {
+        y = lo;
     }
-    if x > hi {
-        x = hi;
+    if y > hi {
+        y = hi;
     }
-    x
+    y
 }
 
 /// A finite reading clamped to [`PRESSURE_LIMIT_PA`] \[Pa\]; `None` for a missing one.
@@ -146,10 +146,10 @@ impl HeldLevel {
 
 #[cfg(test)]
 mod tests {
-    use super::clamp;
+    use super::limit;
 
     #[test]
-    fn clamp_is_f64_clamp_wherever_that_one_is_defined() {
+    fn limit_is_f64_clamp_wherever_that_one_is_defined() {
         let values = [
             f64::NEG_INFINITY,
             -1e10,
@@ -170,16 +170,16 @@ mod tests {
                     continue;
                 }
                 for &x in &values {
-                    let (a, b) = (clamp(x, lo, hi), x.clamp(lo, hi));
+                    let (a, b) = (limit(x, lo, hi), x.clamp(lo, hi));
                     assert!(
                         a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
-                        "clamp({x}, {lo}, {hi}) = {a}, f64::clamp gives {b}"
+                        "limit({x}, {lo}, {hi}) = {a}, f64::clamp gives {b}"
                     );
                 }
             }
         }
         // Where f64::clamp would panic, this one returns a bound.
-        assert_eq!(clamp(0.5, 1.0, 0.0), 0.0);
-        assert_eq!(clamp(0.5, f64::NAN, 0.1), 0.1);
+        assert_eq!(limit(0.5, 1.0, 0.0), 0.0);
+        assert_eq!(limit(0.5, f64::NAN, 0.1), 0.1);
     }
 }
