@@ -143,3 +143,43 @@ impl HeldLevel {
         self.last.map(|(level, _)| level)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::limit;
+
+    #[test]
+    fn limit_is_f64_clamp_wherever_that_one_is_defined() {
+        let values = [
+            f64::NEG_INFINITY,
+            -1e10,
+            -1.0,
+            -0.0,
+            0.0,
+            5e-324,
+            0.005,
+            0.04,
+            0.08,
+            1.0,
+            f64::INFINITY,
+            f64::NAN,
+        ];
+        for &lo in &values[..values.len() - 1] {
+            for &hi in &values[..values.len() - 1] {
+                if lo > hi {
+                    continue;
+                }
+                for &x in &values {
+                    let (a, b) = (limit(x, lo, hi), x.clamp(lo, hi));
+                    assert!(
+                        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                        "limit({x}, {lo}, {hi}) = {a}, f64::clamp gives {b}"
+                    );
+                }
+            }
+        }
+        // Where f64::clamp would panic, this one returns a bound.
+        assert_eq!(limit(0.5, 1.0, 0.0), 0.0);
+        assert_eq!(limit(0.5, f64::NAN, 0.1), 0.1);
+    }
+}

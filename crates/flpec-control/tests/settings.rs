@@ -293,3 +293,16 @@ fn any_controller_steps_as_the_one_it_holds() {
         }
     }
 }
+
+#[test]
+fn the_built_in_hysteresis_has_the_bits_the_host_computes() {
+    // 3 x the filtered noise of the scenarios' pump sensor, as flpec-sim computes it
+    // (flpec-control-c's tests/defaults.rs compares every field with the scenarios).
+    for kind in [ControllerKind::Iterative, ControllerKind::OnDemand] {
+        let h = match Settings::built_in(kind) {
+            Settings::Iterative { config, .. } => config.detection_hysteresis_pa,
+            Settings::OnDemand(config) => config.detection_hysteresis_pa,
+        };
+        assert_eq!(h.to_bits(), 0x40A5_B285_56A2_88EC, "{}", kind.as_str());
+    }
+}
