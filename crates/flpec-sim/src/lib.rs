@@ -12,6 +12,7 @@ pub mod hil;
 pub mod output;
 pub mod plots;
 pub mod record;
+pub mod replay;
 pub mod run;
 pub mod scenario;
 pub mod sensors;
