@@ -10,8 +10,8 @@
 #![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
 
 mod fit;
-mod hil;
 mod fmu;
+mod hil;
 mod replay;
 mod study;
 

@@ -231,3 +231,104 @@ fn bad_addresses_and_flags_are_usage_errors() {
         stderr(&o)
     );
 }
+
+/// The recorded streams of `flpec run --record-samples` (docs/STREAMS.md), over the link: a
+/// test client that answers each sample with the recorded command receives the recorded
+/// samples bit for bit, and the served trace is the recorded one.
+#[test]
+fn a_client_replaying_the_recorded_commands_receives_the_recorded_samples_and_trace() {
+    let (rec, served) = (
+        fresh_dir("hil", "rec", false),
+        fresh_dir("hil", "rec-served", false),
+    );
+    let short = ["--set", "simulation.t_end_s=0.1"];
+    let o = flpec(
+        &[
+            &[
+                "run",
+                "closed-loop",
+                "--quiet",
+                "--no-plots",
+                "--record-samples",
+                "--out",
+            ][..],
+            &[rec.to_str().unwrap()],
+            &short,
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = |name: &str| -> Vec<Vec<f64>> {
+        std::fs::read_to_string(rec.join(name))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| {
+                l.split(',')
+                    .map(|v| {
+                        if v.is_empty() {
+                            f64::NAN
+                        } else {
+                            v.parse().unwrap()
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let (samples, commands) = (rows("samples.csv"), rows("commands.csv"));
+    assert_eq!(samples.len(), 1000);
+    assert_eq!(commands.len(), 1000);
+    let port = free_port();
+    let plant = serve(port, &served, &short);
+    let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    socket.connect(("127.0.0.1", port)).unwrap();
+    socket
+        .set_read_timeout(Some(Duration::from_millis(200)))
+        .unwrap();
+    let hello = flpec_link::Command::hello().encode();
+    let mut buf = [0u8; 128];
+    let start = Instant::now();
+    let mut answered = 0;
+    loop {
+        assert!(start.elapsed() < Duration::from_secs(60), "bounded");
+        if answered == 0 {
+            let _ = socket.send(&hello);
+        }
+        let Ok(n) = socket.recv(&mut buf) else {
+            continue;
+        };
+        let s = flpec_link::Sample::decode(&buf[..n]).unwrap();
+        let k = s.seq as usize;
+        let got = [s.t_s, s.pc_pa, s.pe_pa, s.pp_pa, s.ps_pa];
+        for (g, r) in got.iter().zip(&samples[k]) {
+            assert!(
+                g.to_bits() == r.to_bits() || (g.is_nan() && r.is_nan()),
+                "sample {k}: {got:?} against {:?}",
+                samples[k]
+            );
+        }
+        let c = &commands[k];
+        assert_eq!(c[0].to_bits(), s.t_s.to_bits());
+        let answer = flpec_link::Command {
+            flags: 0,
+            seq: s.seq,
+            injector_open: c[1] == 1.0,
+            exhaust_open: c[2] == 1.0,
+            spark: c[3] == 1.0,
+        };
+        socket.send(&answer.encode()).unwrap();
+        answered += 1;
+        if s.is_last() {
+            break;
+        }
+    }
+    let p = wait(plant, Duration::from_secs(30));
+    assert!(p.status.success(), "{}", stderr(&p));
+    assert_eq!(answered, 1000);
+    let read = |d: &Path| std::fs::read(d.join("trace.csv")).unwrap();
+    assert!(
+        read(&served) == read(&rec),
+        "the served trace differs from the recorded one"
+    );
+}
