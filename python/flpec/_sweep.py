@@ -258,8 +258,8 @@ def _plan(
             f"values ({', '.join(listed)})", key="sensitivity", value=True,
             allowed="no list-valued vary with sensitivity=True", origin="sweep",
         )
-    if not flags and listed:
-        # Lists only: every combination once, a grid whose levels are the values (the last
+    if dims == 0 and listed:
+        # Lists only (and numbers held fixed): every combination once, a grid whose levels are the values (the last
         # key fastest, as for lists crossed with a design).
         if design is not None:
             raise ScenarioError(

@@ -245,6 +245,11 @@ def test_lists_alone_run_every_combination_once(dask_client):
     mine = flpec.sweep("closed-loop", {"sensors.seed": [1, 2, 3], "piston.mass_kg": [0.4, 0.6]},
                        overrides=SHORT)
     assert without_wall(seeded).equals(without_wall(mine))
+    # A number held fixed beside the lists takes no dimension.
+    fixed = flpec.sweep("closed-loop", {"supply.pressure_pa": 6.2e5, "piston.mass_kg": [0.4, 0.6]},
+                        overrides=SHORT)
+    assert list(fixed["supply.pressure_pa"]) == [6.2e5, 6.2e5]
+    assert list(fixed["piston.mass_kg"]) == [0.4, 0.6]
     on_dask = flpec.sweep("closed-loop", vary, overrides=SHORT, client=dask_client)
     assert without_wall(on_dask).equals(without_wall(both))
 
