@@ -6,7 +6,7 @@
 //! those attributes. [`PyController`] implements [`Controller`] over it: it attaches to the
 //! interpreter for each sample only, so other Python threads run in between. If the callback
 //! raises, the controller holds every actuator off from then on, the run stops at the next
-//! sample (the [`Watch`] observer ends it), and the exception is raised to the caller.
+//! sample (the `Watch` observer ends it), and the exception is raised to the caller.
 
 use std::io;
 use std::sync::atomic::{AtomicBool, Ordering};
