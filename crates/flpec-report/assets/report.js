@@ -583,7 +583,8 @@
     const choices = st.inputs.concat(numeric.filter((c) => !st.inputs.includes(c)));
     const sel = (id, list, v) => { const s = el("select", { id }); list.forEach((c) => s.append(el("option", { value: c, text: c }))); s.value = v; return s; };
     const sx = sel("scatter-x", choices, st.inputs[0] || choices[0]);
-    const sy = sel("scatter-y", choices, st.inputs[1] || choices[1] || choices[0]);
+    // One varied key: the metric against it (y), coloured by the metric too.
+    const sy = sel("scatter-y", choices, st.inputs[1] || (st.inputs.length === 1 && metrics[0]) || choices[1] || choices[0]);
     const sm = sel("scatter-metric", metrics.length ? metrics : numeric, metrics[0] || numeric[0]);
     const canvas = el("canvas", { class: "scatter", id: "scatter", width: 640, height: 440 });
     const readout = el("div", { class: "note", id: "scatter-readout", text: "Hover a point for its row." });

@@ -305,6 +305,9 @@ def main():
     flpec(a.flpec, "sweep", "closed-loop", "--vary", "piston.mass_kg=0.35:0.7", "--vary", "supply.pressure_pa=550e3:800e3",
           "--design", "sobol:64", "--sensitivity", "--set", "simulation.t_end_s=0.1", "--out", w / "sweep", "--no-plots", "--quiet")
     flpec(a.flpec, "report", w / "sweep", "--quiet")
+    flpec(a.flpec, "optimize", "closed-loop", "--vary", "piston.mass_kg=0.35:0.9", "--maximize", "isothermal_efficiency",
+          "--budget", "16", "--set", "simulation.t_end_s=0.2", "--out", w / "optimize", "--quiet")
+    flpec(a.flpec, "report", w / "optimize", "--quiet")
     flpec(a.flpec, "fit", "--file", a.repo / "data/fit/injection.fit.toml", "--out", w / "fit", "--no-plots", "--quiet")
     flpec(a.flpec, "report", w / "fit", "--quiet")
     flpec(a.flpec, "report", w / "closed-loop", w / "closed-loop-heavy", "--out", w / "overlay.html", "--quiet")
@@ -359,6 +362,15 @@ def main():
 
         print("study report", flush=True)
         study_checks(Page(browser, w / "sweep" / "report.html"), w / "sweep", a.shots)
+        print("optimize report", flush=True)
+        page = Page(browser, w / "optimize" / "report.html")
+        page.common_checks("optimize", a.shots, min_plots=2)
+        with open(w / "optimize" / "history.csv", newline="") as f:
+            history = list(csv.DictReader(f))
+        n = page.js("() => flpecReport.plots[0].data[1].filter((v) => v != null).length")
+        check(n == sum(1 for r in history if r.get("objective", "") not in ("", "nan")),
+              f"optimize: the convergence plot has every evaluation's objective ({n} of {len(history)} rows)")
+        check(page.js("() => document.querySelectorAll('#design tbody tr').length") == len(history), "optimize: history.csv in the table")
         print("fit report", flush=True)
         fit_checks(Page(browser, w / "fit" / "report.html"), w / "fit", a.shots)
         browser.close()
