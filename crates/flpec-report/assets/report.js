@@ -250,7 +250,7 @@
     const prov = el("div", { class: "cards" });
     runs.forEach((r, i) => {
       const s = summaries[i];
-      const card = el("div", { class: "card" }, el("h3", { text: (labels[i] ? labels[i] + ": " : "") + (s.scenario || "(unnamed)") }));
+      const card = el("div", { class: "card" }, el("h3", { text: (labels[i] ? labels[i] + ": " : "") + (s.scenario || (r.scenario && r.scenario.argument) || "(unnamed)") }));
       card.append(el("div", {}, "Folder: ", el("code", { text: r.dir })));
       if (s.kind) card.append(el("div", { text: "Kind: " + s.kind }));
       if (r.scenario) {
@@ -290,7 +290,8 @@
     add(kvTable("Mass balance [kg]", summaries.map((s) => s.mass_balance), "mass_balance", labels));
     add(kvTable("Energy balance [J]", summaries.map((s) => s.energy_balance), "energy_balance", labels));
     add(kvTable("Solver", summaries.map((s) => s.solver), "solver", labels));
-    main.append(el("h2", { text: "Summary" }), nums);
+    main.append(el("h2", { text: "Summary" }), nums.childElementCount ? nums
+      : el("div", { class: "note", text: "No summary: summary.json is missing or unreadable (see the banner at the top)." }));
 
     if (traces.some((t) => t)) timePlots(runs, traces, summaries, labels);
     cycleTable(summaries[0], runs.length > 1 ? summaries[1] : null);
