@@ -592,7 +592,7 @@
     main.append(el("h2", { text: "Inputs against a metric" }),
       el("div", { class: "controls" }, el("label", {}, "x ", sx), el("label", {}, "y ", sy), el("label", {}, "colour ", sm)),
       el("div", { class: "heat" }, canvas), readout);
-    let drawn = [];
+    let drawn = [], nearest = 144;
     function drawScatter() {
       const ctx = canvas.getContext("2d");
       const W = canvas.width, H = canvas.height, L = 80, R = 110, T = 16, B = 50;
@@ -613,22 +613,24 @@
       const ax = axis(pos(xs)), ay = axis(pos(ys));
       const mv = ms.filter((v) => typeof v === "number" && isFinite(v));
       const mlo = Math.min(...mv), mhi = Math.max(...mv);
-      const px = (v) => L + (ax.f(v) - ax.lo) / (ax.hi - ax.lo) * (W - L - R);
-      const py = (v) => H - B - (ay.f(v) - ay.lo) / (ay.hi - ay.lo) * (H - T - B);
-      // A full grid over the two inputs is drawn as cells (a heat map), anything else as points.
+      // A full grid over the two inputs is drawn as cells (a heat map) with one equal column
+      // per level of x and one row per level of y (so log-spaced levels too), ticks at the
+      // levels; anything else as points on continuous axes.
       const ux = [...new Set(pos(xs))].sort((a, b) => a - b), uy = [...new Set(pos(ys))].sort((a, b) => a - b);
       const grid = ux.length * uy.length === ok.filter(Boolean).length && ux.length > 1 && uy.length > 1;
+      api.scatterMode = grid ? "heat map" : "points";
+      const PW = W - L - R, PH = H - T - B, cw = PW / ux.length, chh = PH / uy.length;
+      const px = grid ? (v) => L + (ux.indexOf(v) + 0.5) * cw : (v) => L + (ax.f(v) - ax.lo) / (ax.hi - ax.lo) * PW;
+      const py = grid ? (v) => H - B - (uy.indexOf(v) + 0.5) * chh : (v) => H - B - (ay.f(v) - ay.lo) / (ay.hi - ay.lo) * PH;
       drawn = [];
+      nearest = grid ? Infinity : 144;
       rows.forEach((r, i) => {
         if (!ok[i]) return;
         const m = ms[i];
         ctx.fillStyle = typeof m === "number" && isFinite(m) ? viridis(mhi > mlo ? (m - mlo) / (mhi - mlo) : 0.5) : "#bbb";
         const x = px(xs[i]), y = py(ys[i]);
         if (grid) {
-          const ix = ux.indexOf(xs[i]), iy = uy.indexOf(ys[i]);
-          const half = (arr, k, p) => { const a = arr[Math.max(0, k - 1)], b = arr[Math.min(arr.length - 1, k + 1)]; return Math.abs(p(b) - p(a)) / ((k > 0 && k < arr.length - 1) ? 4 : 2); };
-          const hx = half(ux, ix, px), hy = half(uy, iy, py);
-          ctx.fillRect(x - hx, y - hy, 2 * hx + 0.5, 2 * hy + 0.5);
+          ctx.fillRect(Math.floor(x - cw / 2), Math.floor(y - chh / 2), Math.ceil(cw), Math.ceil(chh));
         } else {
           ctx.beginPath(); ctx.arc(x, y, 5, 0, 2 * Math.PI); ctx.fill();
           ctx.strokeStyle = "rgba(0,0,0,0.35)"; ctx.stroke();
@@ -637,15 +639,17 @@
       });
       // Axes.
       ctx.strokeStyle = "#333"; ctx.fillStyle = "#222"; ctx.font = "12px sans-serif"; ctx.lineWidth = 1;
-      ctx.strokeRect(L, T, W - L - R, H - T - B);
+      ctx.strokeRect(L, T, PW, PH);
       const ticks = (a, n) => { const out = []; for (let k = 0; k <= n; k++) out.push(a.lo + (a.hi - a.lo) * k / n); return out; };
       ctx.textAlign = "center";
-      ticks(ax, 5).forEach((v) => { const x = L + (v - ax.lo) / (ax.hi - ax.lo) * (W - L - R); ctx.fillText(fmt(ax.lg ? 10 ** v : v), x, H - B + 16); });
-      ctx.fillText(sx.value + (ax.lg ? " (log)" : ""), L + (W - L - R) / 2, H - 12);
+      if (grid) ux.forEach((v) => ctx.fillText(fmt(v), px(v), H - B + 16));
+      else ticks(ax, 5).forEach((v) => { const x = L + (v - ax.lo) / (ax.hi - ax.lo) * PW; ctx.fillText(fmt(ax.lg ? 10 ** v : v), x, H - B + 16); });
+      ctx.fillText(sx.value + (!grid && ax.lg ? " (log)" : ""), L + PW / 2, H - 12);
       ctx.textAlign = "right";
-      ticks(ay, 5).forEach((v) => { const y = H - B - (v - ay.lo) / (ay.hi - ay.lo) * (H - T - B); ctx.fillText(fmt(ay.lg ? 10 ** v : v), L - 6, y + 4); });
-      ctx.save(); ctx.translate(16, T + (H - T - B) / 2); ctx.rotate(-Math.PI / 2); ctx.textAlign = "center";
-      ctx.fillText(sy.value + (ay.lg ? " (log)" : ""), 0, 0); ctx.restore();
+      if (grid) uy.forEach((v) => ctx.fillText(fmt(v), L - 6, py(v) + 4));
+      else ticks(ay, 5).forEach((v) => { const y = H - B - (v - ay.lo) / (ay.hi - ay.lo) * PH; ctx.fillText(fmt(ay.lg ? 10 ** v : v), L - 6, y + 4); });
+      ctx.save(); ctx.translate(16, T + PH / 2); ctx.rotate(-Math.PI / 2); ctx.textAlign = "center";
+      ctx.fillText(sy.value + (!grid && ay.lg ? " (log)" : ""), 0, 0); ctx.restore();
       // Colour bar.
       const cx = W - R + 24, ch = H - T - B;
       for (let k = 0; k < ch; k++) { ctx.fillStyle = viridis(1 - k / ch); ctx.fillRect(cx, T + k, 16, 1); }
@@ -657,7 +661,7 @@
     canvas.addEventListener("mousemove", (e) => {
       const b = canvas.getBoundingClientRect();
       const x = (e.clientX - b.left) * canvas.width / b.width, y = (e.clientY - b.top) * canvas.height / b.height;
-      let best = null, bd = 144;
+      let best = null, bd = nearest;
       for (const [px, py, i] of drawn) { const d = (px - x) ** 2 + (py - y) ** 2; if (d < bd) { bd = d; best = i; } }
       if (best == null) return;
       const r = rows[best];

@@ -305,6 +305,9 @@ def main():
     flpec(a.flpec, "sweep", "closed-loop", "--vary", "piston.mass_kg=0.35:0.7", "--vary", "supply.pressure_pa=550e3:800e3",
           "--design", "sobol:64", "--sensitivity", "--set", "simulation.t_end_s=0.1", "--out", w / "sweep", "--no-plots", "--quiet")
     flpec(a.flpec, "report", w / "sweep", "--quiet")
+    flpec(a.flpec, "sweep", "closed-loop", "--vary", "piston.mass_kg=0.35:0.7", "--vary", "supply.pressure_pa=150e3:800e3:log",
+          "--design", "grid:3", "--set", "simulation.t_end_s=0.1", "--out", w / "grid", "--no-plots", "--quiet")
+    flpec(a.flpec, "report", w / "grid", "--quiet")
     flpec(a.flpec, "optimize", "closed-loop", "--vary", "piston.mass_kg=0.35:0.9", "--maximize", "isothermal_efficiency",
           "--budget", "16", "--set", "simulation.t_end_s=0.2", "--out", w / "optimize", "--quiet")
     flpec(a.flpec, "report", w / "optimize", "--quiet")
@@ -362,6 +365,12 @@ def main():
 
         print("study report", flush=True)
         study_checks(Page(browser, w / "sweep" / "report.html"), w / "sweep", a.shots)
+        print("grid sweep report", flush=True)
+        page = Page(browser, w / "grid" / "report.html")
+        page.common_checks("grid", a.shots, min_plots=1)
+        check(page.js("() => flpecReport.scatterMode") == "heat map" and page.js("() => flpecReport.scatterPoints()") == 9,
+              "grid: a 3 x 3 grid over the two inputs is drawn as a heat map of 9 cells")
+        check(page.js("() => document.querySelector('#sobol')") is None, "grid: no Sobol table without --sensitivity")
         print("optimize report", flush=True)
         page = Page(browser, w / "optimize" / "report.html")
         page.common_checks("optimize", a.shots, min_plots=2)
