@@ -11,10 +11,35 @@ fn profile_dir() -> PathBuf {
     exe.parent().unwrap().parent().unwrap().to_path_buf()
 }
 
+/// The static library cargo built with this test: `cargo build` puts it at
+/// `target/<profile>/libflpec_control_c.a`, but `cargo test` leaves it in `deps/` under its
+/// hash (it is built there for the test, not copied up). The newest of those is this build's.
+fn static_library() -> PathBuf {
+    let dir = profile_dir();
+    let mut candidates = vec![dir.join("libflpec_control_c.a")];
+    if let Ok(entries) = std::fs::read_dir(dir.join("deps")) {
+        candidates.extend(
+            entries
+                .filter_map(|e| e.ok())
+                .map(|e| e.path())
+                .filter(|p| {
+                    p.file_name()
+                        .and_then(|n| n.to_str())
+                        .is_some_and(|n| n.starts_with("libflpec_control_c-") && n.ends_with(".a"))
+                }),
+        );
+    }
+    candidates
+        .into_iter()
+        .filter_map(|p| Some((std::fs::metadata(&p).ok()?.modified().ok()?, p)))
+        .max()
+        .map(|(_, p)| p)
+        .unwrap_or_else(|| panic!("no libflpec_control_c.a in {} or its deps/", dir.display()))
+}
+
 fn compile_and_run(source: &str) -> String {
     let crate_dir = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let lib = profile_dir().join("libflpec_control_c.a");
-    assert!(lib.exists(), "no {}", lib.display());
+    let lib = static_library();
     let exe = std::env::temp_dir().join(format!(
         "flpec-c-{}-{}",
         Path::new(source).file_stem().unwrap().to_str().unwrap(),
