@@ -53,4 +53,13 @@ for spec in closed-loop:iterative:1.0 air-supply:on-demand:2.0; do
   fi
   echo "streams-c: $scenario ($controller, $(($(wc -l <"$tmp/$scenario/samples.csv") - 1)) samples): C = flpec replay = the run"
 done
+# A synthetic stream (noise, dropouts, NaN, clock jumps, every power of two as a time stamp):
+# the C example still equals flpec replay, number format included.
+python3 examples/c/synthetic_stream.py 1 >"$tmp/synthetic.csv"
+for controller in iterative on-demand; do
+  "$flpec" replay "$tmp/synthetic.csv" --controller "$controller" >"$tmp/synthetic.rust.csv"
+  "$tmp/replay" "$tmp/synthetic.csv" --controller "$controller" >"$tmp/synthetic.c.csv"
+  cmp "$tmp/synthetic.c.csv" "$tmp/synthetic.rust.csv"
+done
+echo "streams-c: synthetic stream ($(($(wc -l <"$tmp/synthetic.csv") - 1)) samples): C = flpec replay"
 echo "streams-c: header matches cbindgen; no panic path; examples/c/replay.c = flpec replay"

@@ -23,35 +23,56 @@
 
 #include "flpec_control.h"
 
-/* Writes v as flpec's streams do: the shortest decimal that reads back to the same double
- * (found by trying 1 to 17 significant digits, each correctly rounded by printf), laid out as
- * Rust's zmij prints it: fixed notation for decimal exponents -5 to 15, with ".0" on whole
- * numbers (0.0, 101325.0, 0.0001), else d.ddde+NN / d.ddde-NN (1e+16, 1.5e-7). A non-finite
- * value is an empty field. (For a power of two whose shortest form lies above it, printf's
- * nearest decimal at that length may not read back where Schubfach's does; it then prints one
- * digit more than flpec would. No stream value met so far is one.) */
-static void put_number(FILE *out, double v) {
-  if (!isfinite(v)) return;
-  char buf[40];
+/* The shortest decimal that reads back to the same double: its significant digits (no
+ * trailing zeros) into digits, and the decimal exponent of the first one into *exp10 (v =
+ * d.ddd x 10^exp10). For 1 to 17 digits, printf's correctly rounded nearest decimal is tried,
+ * then the decimals one unit above and below it in the last digit: at a power of two the
+ * doubles below are twice as dense as those above, and the shortest decimal that reads back
+ * can lie above v while the nearest one lies below, outside the interval that reads back to v.
+ * This finds what Schubfach (zmij's algorithm) finds: the fewest digits, and of those the
+ * decimal nearest v. v is finite and not negative. */
+static void shortest(double v, char digits[24], int *exp10) {
+  char buf[40], text[48];
   for (int p = 1; p <= 17; p++) {
     snprintf(buf, sizeof buf, "%.*e", p - 1, v);
-    if (strtod(buf, NULL) == v) break;
+    unsigned long long m = 0;
+    const char *s = buf;
+    for (; *s != 'e'; s++)
+      if (*s != '.') m = m * 10 + (unsigned long long)(*s - '0');
+    int scale = atoi(s + 1) - (p - 1); /* v ~ m x 10^scale */
+    const unsigned long long candidates[3] = {m, m + 1, m - 1};
+    for (int i = 0; i < 3; i++) {
+      unsigned long long c = candidates[i];
+      if (c == 0 && v != 0.0) continue;
+      snprintf(text, sizeof text, "%llue%d", c, scale);
+      if (strtod(text, NULL) != v) continue;
+      int n = snprintf(digits, 24, "%llu", c);
+      *exp10 = scale + n - 1;
+      while (n > 1 && digits[n - 1] == '0') digits[--n] = '\0';
+      return;
+    }
   }
-  /* buf: [-]d[.ddd]e(+|-)NN */
-  const char *s = buf;
-  if (*s == '-') { fputc('-', out); s++; }
+  /* Not reached: 17 significant digits always read back. */
+  snprintf(digits, 24, "0");
+  *exp10 = 0;
+}
+
+/* Writes v as flpec's streams do: the shortest decimal that reads back to the same double,
+ * laid out as Rust's zmij prints it: fixed notation for decimal exponents -5 to 15, with ".0"
+ * on whole numbers (0.0, 101325.0, 0.0001), else d.ddde+NN / d.ddde-NN (1e+16, 1.5e-7). A
+ * non-finite value is an empty field. */
+static void put_number(FILE *out, double v) {
+  if (!isfinite(v)) return;
+  if (signbit(v)) { fputc('-', out); v = -v; }
   char digits[24];
-  size_t n = 0;
-  for (; *s != 'e'; s++)
-    if (*s != '.') digits[n++] = *s;
-  while (n > 1 && digits[n - 1] == '0') n--; /* 0e+00 keeps its one digit */
-  digits[n] = '\0';
-  int e = atoi(s + 1);
+  int e;
+  shortest(v, digits, &e);
+  int n = (int)strlen(digits);
   if (e >= -5 && e <= 15) {
     if (e >= 0) {
-      if ((int)n <= e + 1) {
+      if (n <= e + 1) {
         fputs(digits, out);
-        for (int i = (int)n; i < e + 1; i++) fputc('0', out);
+        for (int i = n; i < e + 1; i++) fputc('0', out);
         fputs(".0", out);
       } else {
         fwrite(digits, 1, (size_t)e + 1, out);
