@@ -108,8 +108,16 @@ pub fn control(
     };
     let hello = Command::hello().encode();
     let send = |bytes: &[u8]| match socket.send(bytes) {
-        // Nobody listening yet (ICMP port unreachable on loopback): the next hello retries.
-        Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => Ok(()),
+        // Nobody listening yet (ICMP port unreachable on loopback): the next hello retries;
+        // a send cut by SIGINT is a lost datagram (the stop flag ends the loop next turn).
+        Err(e)
+            if matches!(
+                e.kind(),
+                io::ErrorKind::ConnectionRefused | io::ErrorKind::Interrupted
+            ) =>
+        {
+            Ok(())
+        }
         other => other.map(|_| ()),
     };
     send(&hello).map_err(HilError::Io)?;
@@ -129,6 +137,8 @@ pub fn control(
                     e.kind(),
                     io::ErrorKind::WouldBlock
                         | io::ErrorKind::TimedOut
+                        // SIGINT during the receive (EINTR): the stop flag is read next turn.
+                        | io::ErrorKind::Interrupted
                         | io::ErrorKind::ConnectionRefused
                         | io::ErrorKind::ConnectionReset
                 ) =>
