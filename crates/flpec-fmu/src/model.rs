@@ -252,28 +252,13 @@ impl Model {
 /// Every numeric leaf of the resolved scenario outside arrays: (dotted key, value, is an
 /// integer that fits an FMI `Integer`). Integer keys beyond 32 bits are left out.
 pub fn numeric_keys(scenario: &Scenario) -> Vec<(String, f64, bool)> {
-    fn walk(prefix: &str, v: &toml::Value, out: &mut Vec<(String, f64, bool)>) {
-        match v {
-            toml::Value::Table(t) => {
-                for (k, v) in t {
-                    let key = if prefix.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{prefix}.{k}")
-                    };
-                    walk(&key, v, out);
-                }
-            }
-            toml::Value::Float(f) => out.push((prefix.to_string(), *f, false)),
-            toml::Value::Integer(i) if i32::try_from(*i).is_ok() => {
-                out.push((prefix.to_string(), *i as f64, true));
-            }
-            _ => {}
-        }
-    }
     let mut out = Vec::new();
     if let Ok(v) = toml::Value::try_from(scenario) {
-        walk("", &v, &mut out);
+        flpec_sim::scenario::numeric_leaves("", &v, &mut out);
     }
+    // An integer key is an FMI Integer when it fits 32 bits (exact in an f64); beyond, left out.
+    out.retain(|&(_, v, integer)| {
+        !integer || (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&v)
+    });
     out
 }

@@ -31,6 +31,7 @@ pub use schema::{
 };
 
 pub use units::{unit_of_key, KeyUnit, KEY_UNITS};
+pub use validate::numeric_leaves;
 
 use overrides::{apply_set, one_line};
 

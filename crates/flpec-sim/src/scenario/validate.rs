@@ -62,8 +62,10 @@ const PHYSICAL: [(&str, f64, f64, &str); 4] = [
     ("supply.pressure_pa", 1e4, 1e8, "Pa"),
 ];
 
-/// Every numeric leaf of a TOML table, by dotted key.
-fn leaves(prefix: &str, v: &toml::Value, out: &mut Vec<(String, f64)>) {
+/// Every numeric leaf of a TOML table outside arrays, by dotted key under `prefix`: `(key,
+/// value, written as an integer)`. One walk for the plausibility check here and for the FMU's
+/// parameter list (`flpec-fmu`).
+pub fn numeric_leaves(prefix: &str, v: &toml::Value, out: &mut Vec<(String, f64, bool)>) {
     match v {
         toml::Value::Table(t) => {
             for (k, v) in t {
@@ -72,11 +74,11 @@ fn leaves(prefix: &str, v: &toml::Value, out: &mut Vec<(String, f64)>) {
                 } else {
                     format!("{prefix}.{k}")
                 };
-                leaves(&key, v, out);
+                numeric_leaves(&key, v, out);
             }
         }
-        toml::Value::Float(f) => out.push((prefix.to_string(), *f)),
-        toml::Value::Integer(i) => out.push((prefix.to_string(), *i as f64)),
+        toml::Value::Float(f) => out.push((prefix.to_string(), *f, false)),
+        toml::Value::Integer(i) => out.push((prefix.to_string(), *i as f64, true)),
         _ => {}
     }
 }
@@ -94,11 +96,11 @@ impl Scenario {
         let (mut g, mut d) = (Vec::new(), Vec::new());
         for sec in PLANT_SECTIONS {
             if let (Some(a), Some(b)) = (given.get(sec), default.get(sec)) {
-                leaves(sec, a, &mut g);
-                leaves(sec, b, &mut d);
+                numeric_leaves(sec, a, &mut g);
+                numeric_leaves(sec, b, &mut d);
             }
         }
-        for (key, v) in g {
+        for (key, v, _) in g {
             if let Some((_, lo, hi, unit)) = PHYSICAL
                 .iter()
                 .find(|(k, ..)| key.ends_with(k) || key.starts_with(k))
@@ -111,7 +113,7 @@ impl Scenario {
                 )?;
                 continue;
             }
-            let Some(&(_, dv)) = d.iter().find(|(k, _)| *k == key) else {
+            let Some(&(_, dv, _)) = d.iter().find(|(k, ..)| *k == key) else {
                 continue;
             };
             if dv > 0.0 && v > 0.0 {
