@@ -353,22 +353,12 @@ impl IterativeController {
             }
             None => (0, self.invalid_before_first_cycle),
         };
-        self.cycle = Some(CycleRecord {
+        self.cycle = Some(CycleRecord::at_spark(
             index,
-            t_spark_s: t,
-            injection_duration_s: self.fuel_injection_s,
-            max_pp_pa: None,
-            pe_at_pump_end_pa: None,
-            pumped: None,
-            t_end_of_stroke_s: None,
-            next_injection_s: None,
-            t_injection_end_s: None,
-            period_s: None,
-            recovery: None,
-            invalid_samples: invalid,
-            resparks: 0,
-            pause_follows: false,
-        });
+            t,
+            self.fuel_injection_s,
+            invalid,
+        ));
         self.stroke = Self::new_stroke(&self.config);
         if let Some(p) = pp {
             // The value at the spark: the reference of the no-pump arming. On this first sample

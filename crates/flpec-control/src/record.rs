@@ -50,3 +50,32 @@ pub struct CycleRecord {
     /// completed there, so `period_s` runs from its spark to the start of the pause.
     pub pause_follows: bool,
 }
+
+impl CycleRecord {
+    /// A cycle as it begins at its spark: what is known then (index, spark time, the injection
+    /// that fuelled it, the invalid samples carried into it); every result of the stroke is
+    /// still `None`, no re-spark, no pause.
+    pub const fn at_spark(
+        index: u32,
+        t_spark_s: f64,
+        injection_duration_s: f64,
+        invalid_samples: u32,
+    ) -> Self {
+        Self {
+            index,
+            t_spark_s,
+            injection_duration_s,
+            max_pp_pa: None,
+            pe_at_pump_end_pa: None,
+            pumped: None,
+            t_end_of_stroke_s: None,
+            next_injection_s: None,
+            t_injection_end_s: None,
+            period_s: None,
+            recovery: None,
+            invalid_samples,
+            resparks: 0,
+            pause_follows: false,
+        }
+    }
+}

@@ -600,22 +600,12 @@ impl PulsePauseController {
             ev.exhaust_closed = true;
         }
         self.complete_cycle(s.t_s, false, ev);
-        self.cycle = Some(CycleRecord {
-            index: self.next_index,
-            t_spark_s: s.t_s,
-            injection_duration_s: self.injection_s,
-            max_pp_pa: None,
-            pe_at_pump_end_pa: None,
-            pumped: None,
-            t_end_of_stroke_s: None,
-            next_injection_s: None,
-            t_injection_end_s: None,
-            period_s: None,
-            recovery: None,
-            invalid_samples: core::mem::take(&mut self.invalid_outside_cycles),
-            resparks: 0,
-            pause_follows: false,
-        });
+        self.cycle = Some(CycleRecord::at_spark(
+            self.next_index,
+            s.t_s,
+            self.injection_s,
+            core::mem::take(&mut self.invalid_outside_cycles),
+        ));
         self.next_index = self.next_index.wrapping_add(1);
         ev.spark = true;
         self.begin_stroke(s, ev);

@@ -46,22 +46,7 @@ impl CommandCycles {
                         Some(t0) => t_s - t0, // still open at the spark
                         None => self.last_injection_s,
                     };
-                    self.current = Some(CycleRecord {
-                        index: self.count,
-                        t_spark_s: t_s,
-                        injection_duration_s: injection_s,
-                        max_pp_pa: None,
-                        pe_at_pump_end_pa: None,
-                        pumped: None,
-                        t_end_of_stroke_s: None,
-                        next_injection_s: None,
-                        t_injection_end_s: None,
-                        period_s: None,
-                        recovery: None,
-                        invalid_samples: 0,
-                        resparks: 0,
-                        pause_follows: false,
-                    });
+                    self.current = Some(CycleRecord::at_spark(self.count, t_s, injection_s, 0));
                     self.count += 1;
                 }
             }
