@@ -8,7 +8,9 @@ use flpec_model::engine::{Balance, EnergyLedger};
 use flpec_model::plant::{Ignition, PlantEvent, PlantStats, TransitionKind};
 use flpec_model::Part;
 
-use super::{CombustionSummary, CycleEnergy, CycleSummary, Performance, SolverSummary, Summary};
+use super::{
+    health, CombustionSummary, CycleEnergy, CycleSummary, Performance, SolverSummary, Summary,
+};
 use crate::run::{Observer, RunEvent};
 use crate::scenario::Scenario;
 
@@ -76,6 +78,9 @@ pub struct SummaryBuilder {
     supply: Option<super::supply::SupplyTracker>,
     /// `(r, T_atm, P_atm)` for the supply block's isothermal work.
     ambient: (f64, f64, f64),
+    /// The controller's injection bounds `(injection_min_s, injection_max_s)` \[s\] (none for
+    /// the open-loop schedule).
+    injection_bounds_s: Option<(f64, f64)>,
 }
 
 impl SummaryBuilder {
@@ -110,6 +115,7 @@ impl SummaryBuilder {
                 scenario.ambient.temperature_k,
                 scenario.ambient.pressure_pa,
             ),
+            injection_bounds_s: injection_bounds_s(scenario),
         }
     }
 
@@ -336,7 +342,6 @@ impl SummaryBuilder {
                 0.0
             },
         };
-        let warnings = self.warnings(&combustion, cycles.as_deref(), &end, pumped);
         let (r, t_atm, p_atm) = self.ambient;
         let supply = self.supply.as_ref().map(|s| {
             s.finish(
@@ -350,6 +355,13 @@ impl SummaryBuilder {
                 p_atm,
             )
         });
+        let warnings = self.warnings(
+            &combustion,
+            cycles.as_deref(),
+            &end,
+            pumped,
+            supply.as_ref(),
+        );
         Summary {
             supply,
             warnings,
@@ -391,6 +403,7 @@ impl SummaryBuilder {
         cycles: Option<&[CycleSummary]>,
         end: &RunEnd,
         pumped_kg: f64,
+        supply: Option<&super::supply::SupplySummary>,
     ) -> Vec<String> {
         let mut w = self.scenario_warnings.clone();
         let fired = combustion.len();
@@ -426,6 +439,19 @@ impl SummaryBuilder {
                 ));
             }
         }
+        if end.failure.is_none() {
+            w.extend(health::engine_stopped(combustion));
+            if let (Some(s), Some(tracker)) = (supply, self.supply.as_ref()) {
+                w.extend(health::reservoir_out_of_band(
+                    s,
+                    tracker.within_after_start_up(),
+                    tracker.lower_edge_pa(),
+                ));
+            }
+            if let (Some(c), Some((lo, hi))) = (cycles, self.injection_bounds_s) {
+                w.extend(health::injection_at_bound(c, lo, hi));
+            }
+        }
         let (m, e) = (end.balance.mass.relative, end.balance.energy.relative);
         if m > MASS_BAR {
             w.push(format!(
@@ -446,6 +472,22 @@ impl SummaryBuilder {
 pub const MASS_BAR: f64 = 1e-9;
 /// See [`MASS_BAR`].
 pub const ENERGY_BAR: f64 = 1e-5;
+
+/// The closed-loop controller's injection bounds `(injection_min_s, injection_max_s)` \[s\].
+fn injection_bounds_s(s: &Scenario) -> Option<(f64, f64)> {
+    use crate::scenario::ControllerType;
+    match s.controller_type() {
+        ControllerType::Iterative => {
+            let c = s.controller_config();
+            Some((c.injection_min_s, c.injection_max_s))
+        }
+        ControllerType::OnDemand => {
+            let c = s.pulse_pause_config();
+            Some((c.injection_min_s, c.injection_max_s))
+        }
+        ControllerType::Schedule => None,
+    }
+}
 
 /// Sections given that the scenario's kind or controller does not read.
 fn ignored_sections(s: &Scenario) -> Vec<String> {

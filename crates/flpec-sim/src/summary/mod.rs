@@ -1,6 +1,7 @@
 //! `summary.json`: what a run did, its balances, and every combustion and cycle.
 
 mod builder;
+pub mod health;
 pub mod supply;
 
 pub use builder::{RunEnd, SummaryBuilder};

@@ -9,6 +9,9 @@ use flpec_model::engine::layout::supply_acc;
 /// Reservoir statistics are taken after this settling time \[s\].
 pub const SETTLE_S: f64 = 2.0;
 
+/// "Within" the set point: within this fraction of it \[-\] (`fraction_within_5_percent`).
+pub const WITHIN_FRACTION: f64 = 0.05;
+
 /// The `supply` block.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SupplySummary {
@@ -21,6 +24,8 @@ pub struct SupplySummary {
     pub reservoir_mean_pa: f64,
     /// Greatest \[Pa\].
     pub reservoir_max_pa: f64,
+    /// At the run's last sample \[Pa\].
+    pub reservoir_end_pa: f64,
     /// Fraction of the samples after [`SETTLE_S`] within 5 % of the set point \[-\].
     pub fraction_within_5_percent: f64,
     /// Fraction of the samples after [`SETTLE_S`] inside the controller's band \[-\].
@@ -67,6 +72,12 @@ pub struct SupplyTracker {
     paused_since: Option<f64>,
     paused_s: f64,
     reached_s: Option<f64>,
+    /// The last sample's pressure \[Pa\].
+    last_pa: f64,
+    /// Samples after the start-up (after [`SETTLE_S`] and after first reaching the band), and
+    /// how many of them were within [`WITHIN_FRACTION`] of the set point.
+    after_start_up: u64,
+    within_after_start_up: u64,
 }
 
 impl SupplyTracker {
@@ -84,6 +95,9 @@ impl SupplyTracker {
             paused_since: None,
             paused_s: 0.0,
             reached_s: None,
+            last_pa: f64::NAN,
+            after_start_up: 0,
+            within_after_start_up: 0,
         }
     }
 
@@ -92,7 +106,11 @@ impl SupplyTracker {
         if self.reached_s.is_none() && pr_pa >= self.set_point_pa - 0.5 * self.band_pa {
             self.reached_s = Some(t_s);
         }
-        if t_s < SETTLE_S || !pr_pa.is_finite() {
+        if !pr_pa.is_finite() {
+            return;
+        }
+        self.last_pa = pr_pa;
+        if t_s < SETTLE_S {
             return;
         }
         self.min = self.min.min(pr_pa);
@@ -100,8 +118,32 @@ impl SupplyTracker {
         self.sum += pr_pa;
         self.n += 1;
         let dev = (pr_pa - self.set_point_pa).abs();
-        self.within += u64::from(dev <= 0.05 * self.set_point_pa);
+        let within = u64::from(dev <= WITHIN_FRACTION * self.set_point_pa);
+        self.within += within;
         self.in_band += u64::from(dev <= 0.5 * self.band_pa);
+        if self.reached_s.is_some() {
+            self.after_start_up += 1;
+            self.within_after_start_up += within;
+        }
+    }
+
+    /// The share of the samples after the start-up (after [`SETTLE_S`] and after the reservoir
+    /// first reached the band's lower edge) within [`WITHIN_FRACTION`] of the set point \[-\];
+    /// `None` if the reservoir never reached the band, `Some(1)` if it did so too late to
+    /// leave a sample.
+    pub fn within_after_start_up(&self) -> Option<f64> {
+        self.reached_s.map(|_| {
+            if self.after_start_up == 0 {
+                1.0
+            } else {
+                self.within_after_start_up as f64 / self.after_start_up as f64
+            }
+        })
+    }
+
+    /// The band's lower edge \[Pa\]: where the controller resumes.
+    pub fn lower_edge_pa(&self) -> f64 {
+        self.set_point_pa - 0.5 * self.band_pa
     }
 
     /// The controller paused (`true`) or resumed at `t_s`.
@@ -144,6 +186,7 @@ impl SupplyTracker {
             reservoir_min_pa: self.min,
             reservoir_mean_pa: mean,
             reservoir_max_pa: self.max,
+            reservoir_end_pa: self.last_pa,
             fraction_within_5_percent: self.within as f64 / n,
             fraction_in_band: self.in_band as f64 / n,
             demanded_kg: delivered + unmet,
