@@ -110,6 +110,7 @@ pub fn run(args: FitArgs) -> Result<Exit, Exit> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(format!("fit-{}", problem.scenario.name)));
+    let _lock = crate::lock_out(&dir)?;
     let bar = if args.quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
     } else {

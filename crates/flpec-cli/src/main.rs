@@ -158,6 +158,13 @@ fn note(text: &str) {
     let _ = writeln!(std::io::stderr().lock(), "{text}");
 }
 
+/// Hold the output folder `dir` for this process (created if missing): another flpec writing
+/// there, or a folder that cannot be made, is a usage error (exit 2) naming it.
+fn lock_out(dir: &std::path::Path) -> Result<flpec_sim::lock::OutDirLock, Exit> {
+    flpec_sim::lock::OutDirLock::acquire(dir, &flpec_sim::lock::this_command())
+        .map_err(|e| Exit::Usage(e.to_string()))
+}
+
 fn load(scenario: &str, sets: &[String]) -> Result<Scenario, Exit> {
     Scenario::load(scenario, sets).map_err(|e| Exit::Usage(e.to_string()))
 }
@@ -169,11 +176,23 @@ fn main() -> ExitCode {
             return finish(out(&e.to_string()).map(|_| Exit::Ok).unwrap_or_else(|x| x));
         }
         Err(e) => {
-            // One line: clap's first, with the hint to --help.
+            // One line: clap's first, with what it lists under it (the missing arguments),
+            // and the hint to --help.
             let text = e.to_string();
-            let first = text.lines().next().unwrap_or("bad usage").trim();
+            let mut lines = text
+                .lines()
+                .map(str::trim)
+                .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more"))
+                .filter(|l| !l.is_empty());
+            let first = lines.next().unwrap_or("bad usage");
             let first = first.strip_prefix("error: ").unwrap_or(first);
-            return finish(Exit::Usage(format!("{first} (see flpec --help)")));
+            let listed: Vec<&str> = lines.collect();
+            let line = if listed.is_empty() {
+                first.to_string()
+            } else {
+                format!("{} {}", first, listed.join(", "))
+            };
+            return finish(Exit::Usage(format!("{line} (see flpec --help)")));
         }
     };
     finish(command(cli.command).unwrap_or_else(|x| x))

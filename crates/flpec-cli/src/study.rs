@@ -71,8 +71,8 @@ pub struct SweepArgs {
     /// Study seed [default: 1].
     #[arg(long)]
     seed: Option<u64>,
-    /// Worker threads [default: one per core].
-    #[arg(long, default_value_t = 0)]
+    /// Worker threads [default: one per core; at most one per core and per run].
+    #[arg(long, default_value_t = 0, hide_default_value = true)]
     jobs: usize,
     /// Keep the rows already in OUT/results.csv; run only the others.
     #[arg(long)]
@@ -87,7 +87,7 @@ pub struct SweepArgs {
     #[arg(long)]
     sensitivity: bool,
     /// A feasibility constraint, "METRIC>=X" or "METRIC<=X", marked in the plots (repeatable).
-    #[arg(long = "constraint", value_name = "METRIC>=X")]
+    #[arg(long = "constraint", value_name = "CONSTRAINT")]
     constraints: Vec<String>,
     /// A metric to plot (repeatable) [default: the main ones].
     #[arg(long = "metric")]
@@ -117,10 +117,12 @@ pub fn sweep_command(a: SweepArgs) -> Result<Exit, Exit> {
     let dir = a
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(format!("sweep-{}", model.scenario.name)));
+    let _lock = super::lock_out(&dir)?;
     let total = study
         .design
         .plan(study.dimensions(), study.seed, study.sensitivity)
         .len();
+    let jobs = cap_jobs(a.jobs, total);
     let progress_bar = bar(total as u64, a.quiet, "runs");
     let pb = progress_bar.clone();
     let progress = move |p: &flpec_study::Progress| {
@@ -129,7 +131,7 @@ pub fn sweep_command(a: SweepArgs) -> Result<Exit, Exit> {
     };
     on_ctrl_c();
     let options = RunOptions {
-        jobs: a.jobs,
+        jobs,
         out_dir: Some(dir.clone()),
         resume: a.resume,
         plots: !a.no_plots,
@@ -152,7 +154,7 @@ pub fn sweep_command(a: SweepArgs) -> Result<Exit, Exit> {
             count(Status::Failed),
             if r.resumed > 0 { format!(", {} resumed", r.resumed) } else { String::new() },
             r.wall_time_s,
-            if a.jobs == 0 { rayon_threads() } else { a.jobs },
+            if jobs == 0 { rayon_threads().min(total.max(1)) } else { jobs },
             ran as f64 / r.wall_time_s.max(1e-9),
             flpec_study::output::RESULTS,
             flpec_study::output::STUDY_JSON,
@@ -175,6 +177,22 @@ fn rayon_threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
+/// `--jobs`: 0 (one per core) stays; more threads than the machine's cores or than there are
+/// runs to share out (`runs`) gain nothing, so a larger request is capped, with a warning.
+fn cap_jobs(requested: usize, runs: usize) -> usize {
+    let cap = rayon_threads().min(runs.max(1));
+    if requested > cap {
+        super::note(&format!(
+            "flpec: warning: --jobs {requested}: using {cap} (one per core and per run: {} cores, \
+             {runs} runs)",
+            rayon_threads()
+        ));
+        cap
+    } else {
+        requested
+    }
+}
+
 /// `flpec optimize`: maximise or minimise a metric over keys within bounds.
 #[derive(Args)]
 pub struct OptimizeArgs {
@@ -194,7 +212,7 @@ pub struct OptimizeArgs {
     #[arg(long)]
     minimize: Option<String>,
     /// A constraint, "METRIC>=X" or "METRIC<=X" (repeatable).
-    #[arg(long = "constraint", value_name = "METRIC>=X")]
+    #[arg(long = "constraint", value_name = "CONSTRAINT")]
     constraints: Vec<String>,
     /// Simulations in all, the base scenario's included.
     #[arg(long, default_value_t = 60)]
@@ -205,8 +223,8 @@ pub struct OptimizeArgs {
     /// Seed of the other starts.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Worker threads [default: one per core].
-    #[arg(long, default_value_t = 0)]
+    /// Worker threads [default: one per core; at most one per core and per run].
+    #[arg(long, default_value_t = 0, hide_default_value = true)]
     jobs: usize,
     /// Override a key of the base scenario (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -261,12 +279,13 @@ pub fn optimize_command(a: OptimizeArgs) -> Result<Exit, Exit> {
     let dir = a
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(format!("optimize-{}", model.scenario.name)));
+    let _lock = super::lock_out(&dir)?;
     let progress_bar = bar(spec.budget as u64, a.quiet, "evaluations");
     let pb = progress_bar.clone();
     let progress = move |done: usize, _budget: usize| pb.set_position(done as u64);
     on_ctrl_c();
     let options = OptimizeOptions {
-        jobs: a.jobs,
+        jobs: cap_jobs(a.jobs, spec.starts),
         cancel: Some(&CANCEL),
         progress: Some(&progress),
     };

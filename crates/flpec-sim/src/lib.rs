@@ -9,6 +9,7 @@
 
 pub mod batch;
 pub mod hil;
+pub mod lock;
 pub mod output;
 pub mod plots;
 pub mod record;

@@ -1,7 +1,8 @@
 //! A run with its files: `trace.csv`, `events.csv`, `summary.json` and `plots/` in a folder.
 //!
 //! A folder never holds the outputs of two runs, and never presents a partial run as complete:
-//! before anything else, the outputs of an earlier run are removed and a `summary.json` saying
+//! a run holds the folder's lock ([`crate::lock`]) while it writes, so a second writer is
+//! refused; before anything else, the outputs of an earlier run are removed and a `summary.json` saying
 //! `"complete": false, "status": "running"` is written; the final `summary.json` replaces it
 //! (written to a temporary name and renamed) only after the trace, the events and the plots
 //! are all on disk. A run that fails, is interrupted or fills the disk leaves that marker or a
@@ -102,6 +103,7 @@ pub fn run_to_dir_with(
     extra: &mut [&mut dyn Observer],
     amend: &mut dyn FnMut(&mut Summary),
 ) -> Result<RunFiles, SimError> {
+    let _lock = crate::lock::OutDirLock::acquire(dir, &crate::lock::this_command())?;
     prepare_dir(dir)?;
     let marker = serde_json::json!({
         "scenario": scenario.name,

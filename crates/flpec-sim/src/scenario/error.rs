@@ -4,7 +4,10 @@
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// The file could not be read.
-    #[error("{path}: cannot read scenario file: {reason} (built-in scenarios: injection, open-combustion, closed-loop)")]
+    #[error(
+        "{path}: cannot read scenario file: {reason} (built-in scenarios: {})",
+        super::built_in_names()
+    )]
     Read {
         /// The path given.
         path: String,

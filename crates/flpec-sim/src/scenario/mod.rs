@@ -64,6 +64,11 @@ pub const BUILT_IN: [(&str, &str); 7] = [
     ),
 ];
 
+/// The built-in scenarios' names, comma-separated (for messages).
+pub fn built_in_names() -> String {
+    BUILT_IN.map(|(name, _)| name).join(", ")
+}
+
 /// A scenario's text and where it came from: the one place that decides whether a source
 /// names a built-in scenario or a file (the CLI, the studies and the Python package all read
 /// through it).
