@@ -170,6 +170,14 @@ fn load(scenario: &str, sets: &[String]) -> Result<Scenario, Exit> {
 }
 
 fn main() -> ExitCode {
+    // A file-size limit (`ulimit -f`) would kill the process with SIGXFSZ, leaving outputs
+    // marked "running"; with the signal caught, the write fails with EFBIG instead and is
+    // reported as any write failure (exit 1, outputs marked incomplete). The flag is not read.
+    #[cfg(unix)]
+    let _ = signal_hook::flag::register(
+        signal_hook::consts::SIGXFSZ,
+        std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
+    );
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {

@@ -69,3 +69,32 @@ fn a_second_run_into_a_busy_folder_is_refused_naming_the_holder() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A file-size limit (`ulimit -f`) is a write failure like a full disk: exit 1 naming the file,
+/// `summary.json` saying incomplete with the reason, not a process killed by SIGXFSZ with its
+/// outputs left "running".
+#[cfg(unix)]
+#[test]
+fn a_file_size_limit_is_a_write_failure_not_a_kill() {
+    let dir = fresh_dir("one-writer", "xfsz", false);
+    let o = Command::new("sh")
+        .args([
+            "-c",
+            "ulimit -f 20; exec \"$0\" run closed-loop --no-plots --quiet --out \"$1\"",
+            env!("CARGO_BIN_EXE_flpec"),
+            &dir.to_string_lossy(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("trace.csv: File too large"), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["complete"], false);
+    assert!(summary["failure"]
+        .as_str()
+        .unwrap()
+        .contains("File too large"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
