@@ -86,3 +86,37 @@ fn more_jobs_than_runs_or_cores_are_capped_with_a_warning() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn an_unusable_out_is_a_usage_error_for_every_command() {
+    let d = fresh_dir("messages", "out-file", true);
+    let file = d.join("a-file");
+    std::fs::write(&file, "not a folder").unwrap();
+    let f = file.to_string_lossy().into_owned();
+    let vary = ["--vary", "piston.mass_kg=0.2:0.4"];
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["run", "closed-loop", "--no-plots", "--out", &f],
+        [
+            &["sweep", "closed-loop"][..],
+            &vary,
+            &["--design", "grid:2", "--out", &f],
+        ]
+        .concat(),
+        [
+            &["optimize", "closed-loop"][..],
+            &vary,
+            &["--maximize", "air_delivered_kg", "--out", &f],
+        ]
+        .concat(),
+    ];
+    for args in cases {
+        let o = flpec(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("exists and is not a folder"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
