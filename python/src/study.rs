@@ -163,7 +163,7 @@ impl PyStudy {
             };
         }
         let model = EngineModel::new(&study).map_err(|e| study_error(py, &e))?;
-        let columns = flpec_study::output::header(&study, model.metrics());
+        let columns = flpec_study::write::output::header(&study, model.metrics());
         let mut points = points(&study);
         for (i, values) in &replaced {
             if *i >= study.variables.len() || values.len() != points.len() {
@@ -260,11 +260,8 @@ impl PyStudy {
         };
         let options = RunOptions {
             jobs: threads,
-            out_dir: None,
-            plots: false,
             cancel: Some(&cancel),
             progress: Some(&count),
-            ..RunOptions::default()
         };
         let watch_signals = on_main_thread(py)?;
         let (outcome, interrupt) = py.detach(|| {

@@ -8,12 +8,13 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use flpec_study::model::Status;
-use flpec_study::optimize::{write_outputs, OptimizeOptions};
-use flpec_study::output::number;
+use flpec_study::optimize::OptimizeOptions;
 use flpec_study::spec::SensorSeed;
+use flpec_study::write::output::number;
+use flpec_study::write::{sweep_into, write_outputs, Folder};
 use flpec_study::{
-    optimize, sweep, Constraint, EngineModel, OptimizeSpec, Overrides, Point, RunOptions, Sense,
-    Study, StudyError, Variable,
+    optimize, Constraint, EngineModel, OptimizeSpec, Overrides, Point, RunOptions, Sense, Study,
+    StudyError, Variable,
 };
 
 use super::{out, Exit};
@@ -130,15 +131,18 @@ pub fn sweep_command(a: SweepArgs) -> Result<Exit, Exit> {
     on_ctrl_c();
     let options = RunOptions {
         jobs: a.jobs,
-        out_dir: Some(dir.clone()),
-        resume: a.resume,
-        plots: !a.no_plots,
         cancel: Some(&CANCEL),
         progress: Some(&progress),
     };
-    let result = sweep(&study, &model, &options);
+    let folder = Folder {
+        dir: dir.clone(),
+        resume: a.resume,
+        plots: !a.no_plots,
+    };
+    let written = sweep_into(&study, &model, &options, &folder);
     progress_bar.finish_and_clear();
-    let r = result.map_err(fail)?;
+    let written = written.map_err(fail)?;
+    let r = &written.result;
     let count = |s: Status| r.rows.iter().filter(|row| row.status == s).count();
     let ran = r.rows.len() - r.resumed;
     if !a.quiet {
@@ -154,10 +158,10 @@ pub fn sweep_command(a: SweepArgs) -> Result<Exit, Exit> {
             r.wall_time_s,
             if a.jobs == 0 { rayon_threads() } else { a.jobs },
             ran as f64 / r.wall_time_s.max(1e-9),
-            flpec_study::output::RESULTS,
-            flpec_study::output::STUDY_JSON,
+            flpec_study::write::output::RESULTS,
+            flpec_study::write::output::STUDY_JSON,
             dir.display(),
-            if r.plots.is_empty() { String::new() } else { format!(" ({} plot files)", r.plots.len()) },
+            if written.plots.is_empty() { String::new() } else { format!(" ({} plot files)", written.plots.len()) },
         ))?;
     }
     if r.interrupted {
@@ -165,7 +169,7 @@ pub fn sweep_command(a: SweepArgs) -> Result<Exit, Exit> {
             "interrupted: {} of {} rows kept in {}; finish with --resume",
             r.rows.len(),
             r.planned,
-            dir.join(flpec_study::output::RESULTS).display()
+            dir.join(flpec_study::write::output::RESULTS).display()
         )));
     }
     Ok(Exit::Ok)
@@ -269,6 +273,7 @@ pub fn optimize_command(a: OptimizeArgs) -> Result<Exit, Exit> {
         jobs: a.jobs,
         cancel: Some(&CANCEL),
         progress: Some(&progress),
+        observer: None,
     };
     let result = optimize(&spec, &model, &options);
     progress_bar.finish_and_clear();
@@ -280,7 +285,7 @@ pub fn optimize_command(a: OptimizeArgs) -> Result<Exit, Exit> {
         seed: 0,
     };
     let best_toml = model.scenario_toml(&point).ok();
-    let files = write_outputs(&r, &dir, best_toml.as_deref()).map_err(fail)?;
+    let files = write_outputs(&spec, &r, &dir, best_toml.as_deref()).map_err(fail)?;
     if !a.quiet {
         let keys: Vec<String> = spec
             .variables

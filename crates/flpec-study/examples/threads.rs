@@ -6,7 +6,7 @@
 //! piston.mass_kg x supply.pressure_pa; default 8, i.e. 64 runs of 1 s). Run it on a quiet
 //! machine: other processes on the cores slow the 2-thread run first.
 
-use flpec_study::{sweep, EngineModel, Overrides, RunOptions, Study};
+use flpec_study::{sweep_into, EngineModel, Folder, Overrides, RunOptions, Study};
 
 fn without_wall(csv: &str) -> Vec<String> {
     let mut rows = csv::ReaderBuilder::new()
@@ -53,11 +53,15 @@ fn main() {
         let _ = std::fs::remove_dir_all(&dir);
         let options = RunOptions {
             jobs,
-            out_dir: Some(dir.clone()),
-            plots: false,
             ..RunOptions::default()
         };
-        let r = sweep(&study, &model, &options).expect("the study runs");
+        let folder = Folder {
+            plots: false,
+            ..Folder::new(&dir)
+        };
+        let r = sweep_into(&study, &model, &options, &folder)
+            .expect("the study runs")
+            .result;
         let rate = r.rows.len() as f64 / r.wall_time_s;
         println!(
             "{jobs} thread(s): {} runs in {:.2} s, {rate:.1} runs/s",

@@ -7,12 +7,31 @@
 //! - [`sweep`]: a design (full grid, Latin hypercube, scrambled Sobol with the Saltelli scheme
 //!   when sensitivity indices are asked for, Monte Carlo over normal, uniform and log-normal
 //!   distributions) run in parallel with per-run seeds, so the results do not depend on the
-//!   number of threads. Writes `results.csv`, `study.json` and `plots/`.
+//!   number of threads. [`sweep_into`] writes `results.csv`, `study.json` and `plots/`.
 //! - [`optimize()`]: maximise or minimise one metric within bounds, subject to constraints on
 //!   others, with argmin's Nelder-Mead from several starts run in parallel.
 //!
 //! Both are generic over a [`Model`]: the engine ([`EngineModel`], one scenario run per point)
 //! or any function of the varied values (the tests use Ishigami and Rosenbrock).
+//!
+//! # Layers: studies compute, a layer above writes
+//!
+//! Each module may import only the modules on the lines below its own (and [`StudyError`]):
+//!
+//! | layer | modules | what |
+//! |---|---|---|
+//! | writing | [`write`] (`sweep`, `optimize`, `output`, `plots`) | the study folder's files and figures |
+//! | computing | [`run`], [`optimize`](mod@optimize) | the loops: points in parallel, Nelder-Mead starts; observers see each row or evaluation |
+//! | | [`engine`] | the engine as a [`Model`] |
+//! | | [`stats`], [`sensitivity`] | statistics and Sobol indices of the rows |
+//! | study | [`spec`] | the study as written (file and flag grammars) and resolved |
+//! | | [`design`], [`constraint`], [`metrics`] | where the runs go, constraints, the engine's metrics |
+//! | leaf | [`model`], [`result`] | what is evaluated and what comes out: plain data |
+//!
+//! [`result`] imports nothing of the crate, and [`model`] only re-exports its [`Status`].
+//! So the computing modules never write a file (a caller who wants rows on disk as they
+//! finish passes a [`run::SweepObserver`], as [`write::sweep`] does), and the writers read
+//! results without the computing modules knowing them.
 //!
 //! ```
 //! use flpec_study::{Model, Point, Evaluation, Study, sweep, RunOptions};
@@ -39,20 +58,24 @@ pub mod engine;
 pub mod metrics;
 pub mod model;
 pub mod optimize;
-pub mod output;
-pub mod plots;
+pub mod result;
 pub mod run;
 pub mod sensitivity;
 pub mod spec;
 pub mod stats;
+pub mod write;
 
 pub use constraint::Constraint;
 pub use design::Design;
 pub use engine::{run_scenario, EngineModel};
 pub use model::{Evaluation, Model, Point, Status};
-pub use optimize::{optimize, OptimizeResult, OptimizeSpec, Sense};
-pub use run::{sweep, Progress, Row, RunOptions, SweepResult};
+pub use optimize::{optimize, OptimizeObserver, OptimizeOptions, OptimizeSpec, Sense};
+pub use result::{
+    Evaluated, MetricIndices, MetricStats, OptimizeResult, Progress, Row, SweepResult,
+};
+pub use run::{sweep, sweep_from, RunOptions, SweepObserver};
 pub use spec::{Distribution, Overrides, Study, Variable};
+pub use write::{sweep_into, Folder, WrittenSweep};
 
 /// Why a study could not be set up or written. A failed *run* is not an error: it is a row
 /// with its status and message.

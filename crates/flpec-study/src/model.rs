@@ -1,7 +1,7 @@
 //! What a study evaluates: a [`Model`] maps the varied values of one design point to metrics.
 //! The engine is one ([`crate::EngineModel`]); a test function is another.
 
-use serde::Serialize;
+pub use crate::result::Status;
 
 /// One design point handed to a model.
 #[derive(Clone, Debug, PartialEq)]
@@ -14,38 +14,6 @@ pub struct Point {
     pub lists: Vec<Option<Vec<u32>>>,
     /// The run's seed, derived from the study seed and the index.
     pub seed: u64,
-}
-
-/// How a run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Status {
-    /// Ran to the end.
-    Ok,
-    /// Stopped before the end time (the metrics cover the part that ran).
-    Incomplete,
-    /// Could not run at all (the point's values were refused, or the run panicked).
-    Failed,
-}
-
-impl Status {
-    /// The `results.csv` spelling.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Status::Ok => "ok",
-            Status::Incomplete => "incomplete",
-            Status::Failed => "failed",
-        }
-    }
-    /// Parse the `results.csv` spelling.
-    pub fn parse(s: &str) -> Option<Status> {
-        match s {
-            "ok" => Some(Status::Ok),
-            "incomplete" => Some(Status::Incomplete),
-            "failed" => Some(Status::Failed),
-            _ => None,
-        }
-    }
 }
 
 /// What one evaluation gave.

@@ -16,8 +16,10 @@
 //!
 //! So every feasible point beats every infeasible one as long as the metric's magnitude stays
 //! below 1e12, true of every engine metric in SI units.
+//!
+//! This module computes; it writes nothing. An [`OptimizeObserver`] sees each evaluation as
+//! it is made; the files are the writing layer's ([`crate::write::optimize`]).
 
-use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
@@ -25,12 +27,11 @@ use argmin::core::{CostFunction, Error as ArgminError, Executor, State};
 use argmin::solver::neldermead::NelderMead;
 use rayon::prelude::*;
 use serde::Serialize;
-use serde_json::json;
 
 use crate::constraint::Constraint;
-use crate::model::{Model, Point, Status};
-use crate::output::number;
-use crate::run::run_seed;
+use crate::model::{Model, Point};
+use crate::result::{Evaluated, OptimizeResult, StartReport, Status};
+use crate::run::{evaluate_caught, run_seed, thread_pool};
 use crate::spec::{Distribution, Draw, Variable};
 use crate::StudyError;
 
@@ -73,75 +74,6 @@ pub struct OptimizeSpec {
     pub cost_tolerance: f64,
 }
 
-/// One evaluation.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Evaluated {
-    /// Start it belongs to (`None`: the base point).
-    pub start: Option<usize>,
-    /// Evaluation number within its start, from 0.
-    pub evaluation: usize,
-    /// Key values.
-    pub values: Vec<f64>,
-    /// How the run ended.
-    pub status: Status,
-    /// The optimised metric.
-    pub objective: Option<f64>,
-    /// Sum of relative constraint violations (0: feasible).
-    pub violation: f64,
-    /// What the simplex minimised.
-    pub cost: f64,
-    /// Every metric of the model.
-    pub metrics: Vec<Option<f64>>,
-}
-
-impl Evaluated {
-    /// Ran to the end, has the metric and meets every constraint.
-    pub fn feasible(&self) -> bool {
-        self.status == Status::Ok && self.objective.is_some() && self.violation == 0.0
-    }
-}
-
-/// How one start ended.
-#[derive(Clone, Debug, Serialize)]
-pub struct StartReport {
-    /// Start index.
-    pub start: usize,
-    /// Its first point.
-    pub from: Vec<f64>,
-    /// Evaluations spent.
-    pub evaluations: usize,
-    /// Why it stopped.
-    pub termination: String,
-    /// Its best evaluation.
-    pub best: Option<Evaluated>,
-}
-
-/// What [`optimize`] found.
-#[derive(Clone, Debug, Serialize)]
-pub struct OptimizeResult {
-    /// The problem.
-    pub spec: OptimizeSpec,
-    /// Metric names of [`Evaluated::metrics`].
-    pub metric_names: Vec<String>,
-    /// The base point.
-    pub base: Evaluated,
-    /// The best feasible evaluation (or the least bad one when none is feasible).
-    pub best: Evaluated,
-    /// Every evaluation, by start then evaluation number.
-    pub history: Vec<Evaluated>,
-    /// Per start.
-    pub starts: Vec<StartReport>,
-    /// Cancelled before the budget was spent.
-    pub interrupted: bool,
-}
-
-impl OptimizeResult {
-    /// `best - base` of the metric, when both have it.
-    pub fn improvement(&self) -> Option<f64> {
-        Some(self.best.objective? - self.base.objective?)
-    }
-}
-
 /// How to run [`optimize`].
 #[derive(Default)]
 pub struct OptimizeOptions<'a> {
@@ -149,8 +81,19 @@ pub struct OptimizeOptions<'a> {
     pub jobs: usize,
     /// Set to stop: the evaluations so far are kept.
     pub cancel: Option<&'a AtomicBool>,
-    /// Called after each evaluation with (evaluations done, budget).
+    /// Called after each evaluation with (evaluations done, budget), after the observer.
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    /// Watches every evaluation as it is made.
+    pub observer: Option<&'a dyn OptimizeObserver>,
+}
+
+/// Watches an optimisation evaluation by evaluation (argmin's observers: the solver
+/// computes, observers log and write). Called from worker threads (one per start), in the
+/// order evaluations finish.
+pub trait OptimizeObserver: Sync {
+    /// An evaluation was made; `done` of `budget` evaluations are. An error stops every
+    /// start, and [`optimize`] returns the first such error.
+    fn evaluation(&self, e: &Evaluated, done: usize, budget: usize) -> Result<(), StudyError>;
 }
 
 #[derive(Debug)]
@@ -170,6 +113,8 @@ struct Shared<'a> {
     constraint_columns: Vec<Option<usize>>,
     options: &'a OptimizeOptions<'a>,
     done: AtomicUsize,
+    /// The observer's first error; set, no start evaluates again.
+    observer_error: Mutex<Option<StudyError>>,
 }
 
 /// The simplex's view of one start.
@@ -180,6 +125,11 @@ struct StartProblem<'a> {
     /// The base point's cost at its coordinates, so start 0 does not run it again.
     known: Option<(Vec<f64>, Evaluated)>,
     history: &'a Mutex<Vec<Evaluated>>,
+    /// Vertices of the initial simplex not yet costed. argmin's Nelder-Mead unwraps their
+    /// costs (an error there panics), so a start stopped while they are costed answers the
+    /// rest with [`OUT_OF_BOUNDS_COST`], unevaluated and unrecorded, and stops at its first
+    /// iteration.
+    initial_left: AtomicUsize,
 }
 
 impl Shared<'_> {
@@ -198,7 +148,7 @@ impl Shared<'_> {
             values: values.clone(),
             seed: run_seed(self.spec.seed, index),
         };
-        let e = crate::run::evaluate_caught(self.model, &point);
+        let e = evaluate_caught(self.model, &point);
         let objective = e.metrics.get(self.metric).copied().flatten();
         let violation: f64 = self
             .spec
@@ -221,10 +171,7 @@ impl Shared<'_> {
             cost
         };
         let n = self.done.fetch_add(1, Ordering::Relaxed) + 1;
-        if let Some(p) = self.options.progress {
-            p(n, self.spec.budget);
-        }
-        Evaluated {
+        let evaluated = Evaluated {
             start,
             evaluation,
             values,
@@ -233,7 +180,31 @@ impl Shared<'_> {
             violation,
             cost,
             metrics: e.metrics,
+        };
+        if let Some(observer) = self.options.observer {
+            if let Err(err) = observer.evaluation(&evaluated, n, self.spec.budget) {
+                self.observer_error
+                    .lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .get_or_insert(err);
+            }
         }
+        if let Some(p) = self.options.progress {
+            p(n, self.spec.budget);
+        }
+        evaluated
+    }
+
+    /// Cancelled, or the observer failed: no more evaluations.
+    fn stopped(&self) -> bool {
+        self.options
+            .cancel
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+            || self
+                .observer_error
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .is_some()
     }
 }
 
@@ -242,6 +213,10 @@ impl CostFunction for StartProblem<'_> {
     type Output = f64;
 
     fn cost(&self, u: &Vec<f64>) -> Result<f64, ArgminError> {
+        let initial = self
+            .initial_left
+            .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |n| n.checked_sub(1))
+            .is_ok();
         let outside: f64 = u.iter().map(|&x| (-x).max(0.0) + (x - 1.0).max(0.0)).sum();
         if outside > 0.0 {
             return Ok(OUT_OF_BOUNDS_COST * (1.0 + outside));
@@ -252,12 +227,10 @@ impl CostFunction for StartProblem<'_> {
                 return Ok(e.cost);
             }
         }
-        let cancelled = self
-            .shared
-            .options
-            .cancel
-            .is_some_and(|c| c.load(Ordering::Relaxed));
-        if history.len() >= self.budget || cancelled {
+        if history.len() >= self.budget || self.shared.stopped() {
+            if initial {
+                return Ok(OUT_OF_BOUNDS_COST);
+            }
             return Err(ArgminError::new(Stop));
         }
         let k = history.len();
@@ -361,6 +334,7 @@ pub fn optimize(
         constraint_columns,
         options,
         done: AtomicUsize::new(0),
+        observer_error: Mutex::new(None),
     };
     let base = shared.evaluate(&base_u, None, 0);
     let mut from: Vec<Vec<f64>> = vec![base_u.clone()];
@@ -374,10 +348,7 @@ pub fn optimize(
         .map(|p| p.u),
     );
     from.truncate(spec.starts);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs)
-        .build()
-        .map_err(|e| StudyError::bad(format!("--jobs {}: {e}", options.jobs)))?;
+    let pool = thread_pool(options.jobs)?;
     let runs: Vec<(StartReport, Vec<Evaluated>)> = pool.install(|| {
         from.par_iter()
             .enumerate()
@@ -391,6 +362,7 @@ pub fn optimize(
                     budget: per_start,
                     known,
                     history: &history,
+                    initial_left: AtomicUsize::new(d + 1),
                 };
                 let simplex: Vec<Vec<f64>> = std::iter::once(x0.clone())
                     .chain((0..d).map(|i| {
@@ -460,6 +432,13 @@ pub fn optimize(
             })
             .collect()
     });
+    if let Some(e) = shared
+        .observer_error
+        .into_inner()
+        .unwrap_or_else(|p| p.into_inner())
+    {
+        return Err(e);
+    }
     let interrupted = options.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
     let mut history = Vec::new();
     let mut starts = Vec::new();
@@ -474,7 +453,6 @@ pub fn optimize(
         .cloned()
         .unwrap_or_else(|| base.clone());
     Ok(OptimizeResult {
-        spec: spec.clone(),
         metric_names: names,
         base,
         best,
@@ -482,108 +460,4 @@ pub fn optimize(
         starts,
         interrupted,
     })
-}
-
-/// Write `history.csv`, `optimize.json`, `best.toml` (when given) and the convergence plot
-/// into `dir`; returns the files written.
-pub fn write_outputs(
-    result: &OptimizeResult,
-    dir: &Path,
-    best_toml: Option<&str>,
-) -> Result<Vec<PathBuf>, StudyError> {
-    std::fs::create_dir_all(dir).map_err(|e| StudyError::io(dir, e))?;
-    let mut written = Vec::new();
-    let keys: Vec<&str> = result
-        .spec
-        .variables
-        .iter()
-        .map(|v| v.key.as_str())
-        .collect();
-    let mut header: Vec<String> = vec!["start".into(), "evaluation".into()];
-    header.extend(keys.iter().map(|k| k.to_string()));
-    header.extend(
-        [
-            "status",
-            "feasible",
-            "violation",
-            "objective",
-            "best_so_far",
-        ]
-        .iter()
-        .map(|s| s.to_string()),
-    );
-    header.extend(result.metric_names.iter().cloned());
-    let mut w = csv::WriterBuilder::new()
-        .terminator(csv::Terminator::Any(b'\n'))
-        .from_writer(Vec::new());
-    let io = |e: csv::Error| StudyError::io(&dir.join("history.csv"), e);
-    w.write_record(&header).map_err(io)?;
-    let mut best_cost = f64::INFINITY;
-    let mut best_obj: Option<f64> = None;
-    let mut current = None;
-    for e in &result.history {
-        if current != e.start {
-            current = e.start;
-            best_cost = f64::INFINITY;
-            best_obj = None;
-        }
-        if e.cost < best_cost {
-            best_cost = e.cost;
-            best_obj = e.feasible().then_some(e.objective).flatten();
-        }
-        let mut r = vec![
-            e.start.map_or(String::new(), |s| s.to_string()),
-            e.evaluation.to_string(),
-        ];
-        r.extend(e.values.iter().map(|v| number(Some(*v))));
-        r.push(e.status.as_str().into());
-        r.push(e.feasible().to_string());
-        r.push(number(Some(e.violation)));
-        r.push(number(e.objective));
-        r.push(number(best_obj));
-        r.extend(e.metrics.iter().map(|m| number(*m)));
-        w.write_record(&r).map_err(io)?;
-    }
-    let bytes = w.into_inner().map_err(|e| StudyError::io(dir, e))?;
-    let path = dir.join("history.csv");
-    std::fs::write(&path, bytes).map_err(|e| StudyError::io(&path, e))?;
-    written.push(path);
-    if let Some(toml) = best_toml {
-        let path = dir.join("best.toml");
-        let head = format!(
-            "# flpec optimize: {} {} = {} (base {}); run it with `flpec run {}`\n",
-            match result.spec.sense {
-                Sense::Maximize => "maximised",
-                Sense::Minimize => "minimised",
-            },
-            result.spec.metric,
-            number(result.best.objective),
-            number(result.base.objective),
-            path.display()
-        );
-        std::fs::write(&path, head + toml).map_err(|e| StudyError::io(&path, e))?;
-        written.push(path);
-    }
-    let doc = json!({
-        "problem": result.spec,
-        "base": result.base,
-        "best": result.best,
-        "improvement": result.improvement(),
-        "relative_improvement": result.improvement().zip(result.base.objective)
-            .and_then(|(d, b)| (b != 0.0).then(|| d / b.abs())),
-        "best_feasible": result.best.feasible(),
-        "evaluations": result.history.len(),
-        "interrupted": result.interrupted,
-        "starts": result.starts,
-        "metrics": result.metric_names,
-    });
-    let path = dir.join("optimize.json");
-    std::fs::write(
-        &path,
-        serde_json::to_string_pretty(&doc).unwrap_or_default() + "\n",
-    )
-    .map_err(|e| StudyError::io(&path, e))?;
-    written.push(path);
-    written.extend(crate::plots::write_convergence(result, &dir.join("plots"))?);
-    Ok(written)
 }

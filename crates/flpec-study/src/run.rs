@@ -1,18 +1,19 @@
-//! Running a study: the plan's points in parallel on a rayon pool, one row per run.
+//! Running a study: the plan's points in parallel on a rayon pool, one row per run. This
+//! module computes; it writes nothing. Files are the writing layer's ([`crate::write`]),
+//! which watches the runs through a [`SweepObserver`].
 //!
 //! - Each run's seed is derived from the study seed and the run index alone
 //!   ([`run_seed`]), and the plan is drawn before any run, so the rows do not depend on the
 //!   number of threads or on the order runs finish in.
 //! - A run that fails is a row with its status and message; it never stops the study.
-//! - Rows are appended to `results.csv` as they finish (so a killed study keeps them); when
-//!   the study ends, or is cancelled ([`RunOptions::cancel`], set by the CLI's Ctrl-C handler),
-//!   the file is rewritten in run-index order.
-//! - [`RunOptions::resume`] reads the rows already in `results.csv` and runs only the others.
+//! - Each finished row is handed to the observer as it finishes (from a worker thread), so a
+//!   writer can append it and a killed study keeps it; the result holds the rows in run-index
+//!   order. [`RunOptions::cancel`] (set by the CLI's Ctrl-C handler) stops starting runs.
+//! - [`sweep_from`] takes rows already run (read back from an interrupted study's table) and
+//!   runs only the others.
 
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -21,100 +22,37 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::model::{Evaluation, Model, Point, Status};
-use crate::output;
-use crate::sensitivity::{self, MetricIndices};
+use crate::model::{Evaluation, Model, Point};
+use crate::result::{Progress, Row, Status, SweepResult};
+use crate::sensitivity;
 use crate::spec::{Draw, Study};
-use crate::stats::{self, MetricStats};
+use crate::stats;
 use crate::StudyError;
 
 /// How to run a study.
+#[derive(Default)]
 pub struct RunOptions<'a> {
     /// Worker threads; 0: one per core.
     pub jobs: usize,
-    /// Study folder for `results.csv`, `study.json` and `plots/`; `None` writes nothing.
-    pub out_dir: Option<PathBuf>,
-    /// Keep the rows already in `out_dir/results.csv` and run only the missing ones.
-    pub resume: bool,
-    /// Draw the plots (needs `out_dir`).
-    pub plots: bool,
-    /// Set to stop starting runs: the finished rows are kept and written.
+    /// Set to stop starting runs: the finished rows are kept.
     pub cancel: Option<&'a AtomicBool>,
-    /// Called after each finished run (from worker threads).
+    /// Called after each finished run (from worker threads), after the observer.
     pub progress: Option<&'a (dyn Fn(&Progress) + Sync)>,
 }
 
-impl Default for RunOptions<'_> {
-    fn default() -> Self {
-        RunOptions {
-            jobs: 0,
-            out_dir: None,
-            resume: false,
-            plots: true,
-            cancel: None,
-            progress: None,
-        }
+/// Watches a sweep row by row (argmin's observers: the loop computes, observers log and
+/// write). Called from worker threads, once per finished run, in the order runs finish.
+pub trait SweepObserver: Sync {
+    /// A run finished with `row`; `progress` counts it. An error stops the study from
+    /// starting more runs, and [`sweep_from`] returns the first such error.
+    fn row(&self, row: &Row, progress: &Progress) -> Result<(), StudyError>;
+}
+
+/// The observer that watches nothing.
+impl SweepObserver for () {
+    fn row(&self, _row: &Row, _progress: &Progress) -> Result<(), StudyError> {
+        Ok(())
     }
-}
-
-/// Where a study stands.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Progress {
-    /// Rows finished, the resumed ones included.
-    pub done: usize,
-    /// Of them, rows whose status is not `ok`.
-    pub failed: usize,
-    /// Rows planned.
-    pub total: usize,
-    /// Rows taken from an earlier, interrupted run of the study.
-    pub resumed: usize,
-}
-
-/// One row of `results.csv`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Row {
-    /// Run index (0-based; the row order).
-    pub index: usize,
-    /// Saltelli block (`A`, `B`, `AB1`..) or empty.
-    pub block: String,
-    /// One value per varied key (for a drawn list: its probability).
-    pub values: Vec<f64>,
-    /// Drawn lists, per varied key.
-    pub lists: Vec<Option<Vec<u32>>>,
-    /// How the run ended.
-    pub status: Status,
-    /// Warning tags.
-    pub warnings: Vec<String>,
-    /// Metric values in the model's order.
-    pub metrics: Vec<Option<f64>>,
-    /// Wall time of the run \[s\].
-    pub wall_time_s: f64,
-    /// Why it failed or stopped early.
-    pub message: String,
-}
-
-/// What a sweep produced.
-pub struct SweepResult {
-    /// The study as resolved.
-    pub study: Study,
-    /// Metric names, the columns of `Row::metrics`.
-    pub metric_names: Vec<String>,
-    /// Finished rows in run-index order (all of them unless interrupted).
-    pub rows: Vec<Row>,
-    /// Rows planned.
-    pub planned: usize,
-    /// Rows taken from an earlier run (`--resume`).
-    pub resumed: usize,
-    /// Cancelled before every row was run.
-    pub interrupted: bool,
-    /// Summary statistics per metric over the `ok` rows.
-    pub stats: Vec<MetricStats>,
-    /// Sobol indices per metric (Saltelli designs with sensitivity).
-    pub sensitivity: Vec<MetricIndices>,
-    /// Plot files written.
-    pub plots: Vec<PathBuf>,
-    /// Wall time of the whole study \[s\].
-    pub wall_time_s: f64,
 }
 
 /// SplitMix64's finaliser: a well-mixed 64-bit hash.
@@ -193,56 +131,50 @@ pub fn evaluate_caught(model: &dyn Model, point: &Point) -> Evaluation {
     }
 }
 
-/// Run a study on `model`: see the [module documentation](self).
+/// Run a study on `model` with nothing watching: see the [module documentation](self).
 pub fn sweep(
     study: &Study,
     model: &dyn Model,
     options: &RunOptions,
 ) -> Result<SweepResult, StudyError> {
+    sweep_from(study, model, options, Vec::new(), &())
+}
+
+/// Run the rows of a study not in `kept` (rows of an earlier, interrupted run of the same
+/// study; rows whose index is outside the plan are dropped, and of two with one index the
+/// later is kept), handing each finished row to `observer`: see the
+/// [module documentation](self).
+pub fn sweep_from(
+    study: &Study,
+    model: &dyn Model,
+    options: &RunOptions,
+    kept: Vec<Row>,
+    observer: &dyn SweepObserver,
+) -> Result<SweepResult, StudyError> {
     let wall = Instant::now();
     let names: Vec<String> = model.metrics().to_vec();
     study.check_metrics(&names)?;
     let points = points(study);
-    let header = output::header(study, &names);
+    let total = points.len();
     let mut done: BTreeMap<usize, Row> = BTreeMap::new();
-    let results_path = options.out_dir.as_ref().map(|d| d.join(output::RESULTS));
-    if let Some(dir) = &options.out_dir {
-        std::fs::create_dir_all(dir).map_err(|e| StudyError::io(dir, e))?;
-        let path = dir.join(output::RESULTS);
-        if options.resume {
-            output::check_resumable(dir, study)?;
-            if path.exists() {
-                for row in output::read_rows(&path, &header, study, &names)? {
-                    if row.index < points.len() {
-                        done.insert(row.index, row);
-                    }
-                }
-            }
+    for row in kept {
+        if row.index < total {
+            done.insert(row.index, row);
         }
-        output::write_study_json(dir, study, &names, None)?;
-        // Start the file over with the rows kept, in order; new rows are appended.
-        output::write_rows(&path, &header, study, done.values())?;
     }
     let resumed = done.len();
-    let total = points.len();
     let failed_before = done.values().filter(|r| r.status != Status::Ok).count();
     let finished = AtomicUsize::new(resumed);
     let failed = AtomicUsize::new(failed_before);
-    let appender = match &results_path {
-        Some(p) => Some(Mutex::new(
-            std::fs::OpenOptions::new()
-                .append(true)
-                .open(p)
-                .map_err(|e| StudyError::io(p, e))?,
-        )),
-        None => None,
-    };
-    let write_error: Mutex<Option<StudyError>> = Mutex::new(None);
+    let observer_error: Mutex<Option<StudyError>> = Mutex::new(None);
+    let stopped = AtomicBool::new(false);
     let todo: Vec<&(Point, String)> = points
         .iter()
         .filter(|(p, _)| !done.contains_key(&p.index))
         .collect();
-    let cancelled = || options.cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+    let cancelled = || {
+        stopped.load(Ordering::Relaxed) || options.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+    };
     let run_all = || -> Vec<Row> {
         todo.par_iter()
             .with_max_len(1)
@@ -262,40 +194,37 @@ pub fn sweep(
                     wall_time_s: e.wall_time_s,
                     message: e.message,
                 };
-                if let (Some(file), Some(path)) = (&appender, &results_path) {
-                    let line = output::row_line(study, &row);
-                    let mut f = file.lock().unwrap_or_else(|p| p.into_inner());
-                    if let Err(err) = f.write_all(line.as_bytes()).and_then(|_| f.flush()) {
-                        write_error
-                            .lock()
-                            .unwrap_or_else(|p| p.into_inner())
-                            .get_or_insert(StudyError::io(path, err));
-                    }
-                }
                 let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
                 let nf = failed.load(Ordering::Relaxed) + usize::from(row.status != Status::Ok);
                 if row.status != Status::Ok {
                     failed.fetch_add(1, Ordering::Relaxed);
                 }
-                if let Some(progress) = options.progress {
-                    progress(&Progress {
-                        done: n,
-                        failed: nf,
-                        total,
-                        resumed,
-                    });
+                let progress = Progress {
+                    done: n,
+                    failed: nf,
+                    total,
+                    resumed,
+                };
+                if let Err(err) = observer.row(&row, &progress) {
+                    stopped.store(true, Ordering::Relaxed);
+                    observer_error
+                        .lock()
+                        .unwrap_or_else(|p| p.into_inner())
+                        .get_or_insert(err);
+                }
+                if let Some(report) = options.progress {
+                    report(&progress);
                 }
                 Some(row)
             })
             .collect()
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs)
-        .build()
-        .map_err(|e| StudyError::bad(format!("--jobs {}: {e}", options.jobs)))?;
+    let pool = thread_pool(options.jobs)?;
     let new_rows = pool.install(run_all);
-    drop(appender);
-    if let Some(e) = write_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
+    if let Some(e) = observer_error
+        .into_inner()
+        .unwrap_or_else(|p| p.into_inner())
+    {
         return Err(e);
     }
     for row in new_rows {
@@ -309,8 +238,7 @@ pub fn sweep(
     } else {
         Vec::new()
     };
-    let mut result = SweepResult {
-        study: study.clone(),
+    Ok(SweepResult {
         metric_names: names,
         rows,
         planned: total,
@@ -318,23 +246,14 @@ pub fn sweep(
         interrupted,
         stats,
         sensitivity,
-        plots: Vec::new(),
-        wall_time_s: 0.0,
-    };
-    if let (Some(dir), Some(path)) = (&options.out_dir, &results_path) {
-        output::write_rows(path, &header, study, result.rows.iter())?;
-        if options.plots && !interrupted {
-            result.plots =
-                pool.install(|| crate::plots::write_sweep_plots(&result, &dir.join("plots")))?;
-        }
-        result.wall_time_s = wall.elapsed().as_secs_f64();
-        output::write_study_json(dir, study, &result.metric_names, Some(&result))?;
-    }
-    result.wall_time_s = wall.elapsed().as_secs_f64();
-    Ok(result)
+        wall_time_s: wall.elapsed().as_secs_f64(),
+    })
 }
 
-/// The study folder's results file.
-pub fn results_path(dir: &Path) -> PathBuf {
-    dir.join(output::RESULTS)
+/// A rayon pool of `jobs` threads (0: one per core); the error names `--jobs`.
+pub fn thread_pool(jobs: usize) -> Result<rayon::ThreadPool, StudyError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| StudyError::bad(format!("--jobs {jobs}: {e}")))
 }

@@ -14,39 +14,10 @@
 //! seeded, so they are reproducible). Base points where any of the `d + 2` runs lacks the
 //! metric are left out of that metric's indices.
 
+use crate::result::{Indices, MetricIndices, Row};
+use crate::spec::Study;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
-
-use crate::run::Row;
-use crate::spec::Study;
-
-/// First- and total-order indices of one output, per input.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Indices {
-    /// `S_i`.
-    pub first: Vec<f64>,
-    /// `ST_i`.
-    pub total: Vec<f64>,
-    /// Bootstrap 95 % half-width of `S_i`.
-    pub first_ci95: Vec<f64>,
-    /// Bootstrap 95 % half-width of `ST_i`.
-    pub total_ci95: Vec<f64>,
-}
-
-/// The indices of one metric, with the keys they belong to.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct MetricIndices {
-    /// Metric name.
-    pub metric: String,
-    /// Varied keys (the design's dimensions), in order.
-    pub keys: Vec<String>,
-    /// Base points used.
-    pub base_points: usize,
-    /// The indices; `None` when the metric has no variance or too few base points.
-    #[serde(flatten)]
-    pub indices: Option<Indices>,
-}
 
 /// Point estimates over the base points `sel`.
 fn estimate(

@@ -1,33 +1,7 @@
 //! Summary statistics of a study's metrics over its `ok` rows, and feasibility.
 
-use serde::Serialize;
-
-use crate::model::Status;
-use crate::run::Row;
+use crate::result::{MetricStats, Row, Status};
 use crate::spec::Study;
-
-/// Statistics of one metric over the rows where it is defined and the run is `ok`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct MetricStats {
-    /// Metric name.
-    pub metric: String,
-    /// Rows that count.
-    pub count: usize,
-    /// Mean.
-    pub mean: Option<f64>,
-    /// Sample standard deviation.
-    pub std: Option<f64>,
-    /// Smallest value.
-    pub min: Option<f64>,
-    /// 5th percentile (linear interpolation between order statistics).
-    pub p05: Option<f64>,
-    /// Median.
-    pub median: Option<f64>,
-    /// 95th percentile.
-    pub p95: Option<f64>,
-    /// Largest value.
-    pub max: Option<f64>,
-}
 
 /// Quantile `q` in \[0, 1\] of sorted values, interpolating linearly.
 pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {

@@ -112,3 +112,75 @@ fn same_result_on_one_and_two_threads() {
     .unwrap();
     assert_eq!(one.history, two.history);
 }
+
+/// Keeps the evaluations it is shown; fails at the `fail_at`-th.
+struct Watch {
+    seen: std::sync::Mutex<Vec<flpec_study::Evaluated>>,
+    fail_at: usize,
+}
+
+impl flpec_study::OptimizeObserver for Watch {
+    fn evaluation(
+        &self,
+        e: &flpec_study::Evaluated,
+        done: usize,
+        budget: usize,
+    ) -> Result<(), flpec_study::StudyError> {
+        let mut seen = self.seen.lock().unwrap();
+        seen.push(e.clone());
+        assert!(done <= budget);
+        if seen.len() == self.fail_at {
+            return Err(flpec_study::StudyError::bad("disk full"));
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn the_observer_sees_every_evaluation_and_its_error_stops_every_start() {
+    let m = common::model(|x: &[f64]| Some((x[0] - 0.3).powi(2) + (x[1] + 0.2).powi(2)));
+    let s = spec(&["a=-1:1", "b=-1:1"], "y", Sense::Minimize, 81);
+    let watch = Watch {
+        seen: Default::default(),
+        fail_at: usize::MAX,
+    };
+    let r = optimize(
+        &s,
+        &m,
+        &OptimizeOptions {
+            jobs: 2,
+            observer: Some(&watch),
+            ..OptimizeOptions::default()
+        },
+    )
+    .unwrap();
+    let seen = watch.seen.into_inner().unwrap();
+    // The base point once (it is also start 0's first vertex in the history), then every
+    // evaluation of every start.
+    assert_eq!(seen.len(), r.history.len());
+    assert_eq!(seen[0], r.base);
+    for e in &r.history {
+        assert!(seen
+            .iter()
+            .any(|o| o.values == e.values && o.cost == e.cost));
+    }
+    let failing = Watch {
+        seen: Default::default(),
+        fail_at: 5,
+    };
+    let e = optimize(
+        &s,
+        &m,
+        &OptimizeOptions {
+            jobs: 1,
+            observer: Some(&failing),
+            ..OptimizeOptions::default()
+        },
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert_eq!(e, "disk full");
+    // Each start may finish the evaluation it had begun, no more.
+    assert!(failing.seen.into_inner().unwrap().len() <= 5 + s.starts);
+}

@@ -5,7 +5,7 @@ mod common;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use flpec_study::{sweep, Overrides, RunOptions, Status, Study};
+use flpec_study::{sweep, sweep_into, Folder, Overrides, RunOptions, Status, Study};
 
 fn study(varies: &[&str], design: &str) -> Study {
     let o = Overrides {
@@ -24,6 +24,22 @@ fn f(x: &[f64]) -> Option<f64> {
     (x[0] + x[1] <= 1.5).then(|| x[0] * x[0] - x[1])
 }
 
+/// The folder `dir`, without plots.
+fn no_plots(dir: &std::path::Path) -> Folder {
+    Folder {
+        plots: false,
+        ..Folder::new(dir)
+    }
+}
+
+/// The folder `dir` resumed, without plots.
+fn resumed(dir: &std::path::Path) -> Folder {
+    Folder {
+        resume: true,
+        ..no_plots(dir)
+    }
+}
+
 fn results(dir: &std::path::Path) -> String {
     std::fs::read_to_string(dir.join("results.csv")).unwrap()
 }
@@ -40,11 +56,9 @@ fn every_design_gives_the_same_rows_on_one_and_two_threads() {
         for (dir, jobs) in [(&d1, 1), (&d2, 2)] {
             let o = RunOptions {
                 jobs,
-                out_dir: Some(dir.clone()),
-                plots: false,
                 ..RunOptions::default()
             };
-            sweep(&s, &m, &o).unwrap();
+            sweep_into(&s, &m, &o, &no_plots(dir)).unwrap();
         }
         // The test model reports no wall time, so the files are identical byte for byte.
         assert_eq!(results(&d1), results(&d2), "{design}");
@@ -78,16 +92,7 @@ fn cancel_keeps_finished_rows_and_resume_completes_them_identically() {
     let s = study(&["a=0.1:1", "b=0:1"], "grid:6");
     let m = common::model(f);
     let whole = common::temp_dir("whole");
-    sweep(
-        &s,
-        &m,
-        &RunOptions {
-            out_dir: Some(whole.clone()),
-            plots: false,
-            ..RunOptions::default()
-        },
-    )
-    .unwrap();
+    sweep_into(&s, &m, &RunOptions::default(), &no_plots(&whole)).unwrap();
     let part = common::temp_dir("part");
     let cancel = AtomicBool::new(false);
     let stop_after = |p: &flpec_study::Progress| {
@@ -97,13 +102,10 @@ fn cancel_keeps_finished_rows_and_resume_completes_them_identically() {
     };
     let o = RunOptions {
         jobs: 2,
-        out_dir: Some(part.clone()),
-        plots: false,
         cancel: Some(&cancel),
         progress: Some(&stop_after),
-        ..RunOptions::default()
     };
-    let r = sweep(&s, &m, &o).unwrap();
+    let r = sweep_into(&s, &m, &o, &no_plots(&part)).unwrap().result;
     assert!(
         r.interrupted && r.rows.len() >= 10 && r.rows.len() < 36,
         "{} rows",
@@ -116,24 +118,18 @@ fn cancel_keeps_finished_rows_and_resume_completes_them_identically() {
     std::fs::write(part.join("results.csv"), text).unwrap();
     let o = RunOptions {
         jobs: 2,
-        out_dir: Some(part.clone()),
-        plots: false,
-        resume: true,
         ..RunOptions::default()
     };
-    let r2 = sweep(&s, &m, &o).unwrap();
+    let r2 = sweep_into(&s, &m, &o, &resumed(&part)).unwrap().result;
     assert!(!r2.interrupted);
     assert_eq!(r2.resumed, r.rows.len());
     assert_eq!(results(&part), results(&whole));
     // Resuming into the folder of another study is refused.
     let other = study(&["a=0.1:1", "b=0:2"], "grid:6");
-    let o = RunOptions {
-        out_dir: Some(part.clone()),
-        plots: false,
-        resume: true,
-        ..RunOptions::default()
-    };
-    let e = sweep(&other, &m, &o).err().unwrap().to_string();
+    let e = sweep_into(&other, &m, &RunOptions::default(), &resumed(&part))
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("different study"), "{e}");
 }
 
@@ -218,4 +214,69 @@ sparks = 40
     std::fs::write(&path, "scenario = \"closed-loop\"\ndesing = \"grid:3\"\n").unwrap();
     let e = Study::from_file(&path).unwrap_err().to_string();
     assert!(e.contains("desing"), "{e}");
+}
+
+/// Collects the rows an observer is handed; fails at the `fail_at`-th row.
+struct Collect {
+    rows: std::sync::Mutex<Vec<flpec_study::Row>>,
+    fail_at: usize,
+}
+
+impl flpec_study::SweepObserver for Collect {
+    fn row(
+        &self,
+        row: &flpec_study::Row,
+        progress: &flpec_study::Progress,
+    ) -> Result<(), flpec_study::StudyError> {
+        let mut rows = self.rows.lock().unwrap();
+        rows.push(row.clone());
+        assert_eq!(progress.done, rows.len() + progress.resumed);
+        if rows.len() == self.fail_at {
+            return Err(flpec_study::StudyError::bad("disk full"));
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn the_observer_sees_every_new_row_once_and_its_error_stops_the_study() {
+    let s = study(&["a=0.1:1", "b=0:1"], "grid:4");
+    let m = common::model(f);
+    let whole = sweep(&s, &m, &RunOptions::default()).unwrap();
+    // Rows 0..5 kept from an earlier run (one of them twice, one outside the plan): the
+    // observer sees the other 11, and the result is the whole study's.
+    let mut kept: Vec<flpec_study::Row> = whole.rows[..5].to_vec();
+    kept.push(whole.rows[2].clone());
+    let mut stray = whole.rows[0].clone();
+    stray.index = 99;
+    kept.push(stray);
+    let seen = Collect {
+        rows: Default::default(),
+        fail_at: usize::MAX,
+    };
+    let o = RunOptions {
+        jobs: 2,
+        ..RunOptions::default()
+    };
+    let r = flpec_study::sweep_from(&s, &m, &o, kept, &seen).unwrap();
+    assert_eq!(r.resumed, 5);
+    assert_eq!(r.rows, whole.rows);
+    let mut seen = seen.rows.into_inner().unwrap();
+    seen.sort_by_key(|row| row.index);
+    assert_eq!(seen, whole.rows[5..].to_vec());
+    // An observer that fails (a full disk) stops the study with its error.
+    let failing = Collect {
+        rows: Default::default(),
+        fail_at: 3,
+    };
+    let o = RunOptions {
+        jobs: 1,
+        ..RunOptions::default()
+    };
+    let e = flpec_study::sweep_from(&s, &m, &o, Vec::new(), &failing)
+        .err()
+        .unwrap()
+        .to_string();
+    assert_eq!(e, "disk full");
+    assert_eq!(failing.rows.into_inner().unwrap().len(), 3);
 }

@@ -1,6 +1,7 @@
 //! Designs: where in the unit cube `[0, 1]^d` the runs go. A design knows nothing of the keys:
-//! each varied key maps its coordinate to a value through its distribution
-//! ([`crate::spec::Distribution::value_at`]).
+//! each varied key maps its coordinate to a value through its distribution. This module
+//! imports nothing of the crate: the study ([`crate::spec`]) takes a design, not the other
+//! way round.
 //!
 //! | spelling | runs | points |
 //! |---|---|---|
@@ -15,8 +16,6 @@ mod monte_carlo;
 mod sobol;
 
 use serde::Serialize;
-
-use crate::spec::SensorSeed;
 
 pub use sobol::MIN_SALTELLI_BASE;
 
@@ -95,14 +94,6 @@ impl Design {
             Design::Lhs { samples } => format!("lhs:{samples}"),
             Design::Sobol { samples } => format!("sobol:{samples}"),
             Design::MonteCarlo { samples } => format!("mc:{samples}"),
-        }
-    }
-
-    /// The sensor-seed policy it implies unless the study says otherwise.
-    pub fn default_sensor_seed(&self) -> SensorSeed {
-        match self {
-            Design::MonteCarlo { .. } => SensorSeed::PerRun,
-            _ => SensorSeed::Common,
         }
     }
 

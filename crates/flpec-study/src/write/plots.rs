@@ -20,10 +20,8 @@ use rayon::prelude::*;
 use flpec_sim::plots::{write_figure, Figure, Line, Markers, Panel, Shape, FONT_FAMILY};
 
 use crate::metrics::{key_label, label};
-use crate::model::Status;
-use crate::optimize::OptimizeResult;
-use crate::run::{Row, SweepResult};
-use crate::sensitivity::MetricIndices;
+use crate::optimize::{OptimizeSpec, Sense};
+use crate::result::{MetricIndices, OptimizeResult, Row, Status, SweepResult};
 use crate::spec::{Study, Variable};
 use crate::StudyError;
 
@@ -345,8 +343,7 @@ fn grid_levels(study: &Study, v: &Variable, n: usize) -> (String, Vec<f64>) {
     (label, levels)
 }
 
-fn heat_maps(result: &SweepResult) -> Vec<HeatMap> {
-    let study = &result.study;
+fn heat_maps(study: &Study, result: &SweepResult) -> Vec<HeatMap> {
     let dims: Vec<&Variable> = study
         .variables
         .iter()
@@ -439,8 +436,7 @@ fn capitalise(s: &str) -> String {
 }
 
 /// A line figure per metric against the single varied key.
-fn one_dimensional(result: &SweepResult) -> Figure {
-    let study = &result.study;
+fn one_dimensional(study: &Study, result: &SweepResult) -> Figure {
     let k_var = study
         .variables
         .iter()
@@ -497,8 +493,7 @@ fn one_dimensional(result: &SweepResult) -> Figure {
 }
 
 /// Main-effect figures: each metric against each key.
-fn main_effects(result: &SweepResult) -> Vec<Figure> {
-    let study = &result.study;
+fn main_effects(study: &Study, result: &SweepResult) -> Vec<Figure> {
     let keys: Vec<usize> = (0..study.variables.len())
         .filter(|&i| study.variables[i].dimensions() == 1)
         .collect();
@@ -673,19 +668,22 @@ fn draw_sobol_bars<DB: DrawingBackend>(
 type PlotJob<'a> = Box<dyn Fn() -> Result<Vec<PathBuf>, StudyError> + Send + Sync + 'a>;
 
 /// Every figure of a finished sweep.
-pub fn write_sweep_plots(result: &SweepResult, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+pub fn write_sweep_plots(
+    study: &Study,
+    result: &SweepResult,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, StudyError> {
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
-    let study = &result.study;
     let dims = study.dimensions();
     let is_grid = study.design.grid_levels(dims).is_some();
     let mut jobs: Vec<PlotJob> = Vec::new();
     if dims == 1 {
-        let fig = one_dimensional(result);
+        let fig = one_dimensional(study, result);
         jobs.push(Box::new(move || {
             write_figure(&fig, dir).map_err(|e| io_err(dir, e))
         }));
     } else if dims == 2 && is_grid {
-        for map in heat_maps(result) {
+        for map in heat_maps(study, result) {
             jobs.push(Box::new(move || {
                 write_both!(dir, map.file_stem, (1300, 1000), |root| draw_heatmap(
                     &root, &map
@@ -693,7 +691,7 @@ pub fn write_sweep_plots(result: &SweepResult, dir: &Path) -> Result<Vec<PathBuf
             }));
         }
     } else {
-        for fig in main_effects(result) {
+        for fig in main_effects(study, result) {
             jobs.push(Box::new(move || {
                 write_figure(&fig, dir).map_err(|e| io_err(dir, e))
             }));
@@ -718,8 +716,12 @@ pub fn write_sweep_plots(result: &SweepResult, dir: &Path) -> Result<Vec<PathBuf
 }
 
 /// The convergence plot of an optimisation.
-pub fn write_convergence(result: &OptimizeResult, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
-    let (y_label, f) = label(&result.spec.metric);
+pub fn write_convergence(
+    spec: &OptimizeSpec,
+    result: &OptimizeResult,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, StudyError> {
+    let (y_label, f) = label(&spec.metric);
     let mut lines = Vec::new();
     let mut markers = Vec::new();
     for (s, report) in result.starts.iter().enumerate() {
@@ -774,12 +776,12 @@ pub fn write_convergence(result: &OptimizeResult, dir: &Path) -> Result<Vec<Path
         file_stem: "convergence".into(),
         title: format!(
             "{} {} over {} keys",
-            match result.spec.sense {
-                crate::Sense::Maximize => "Maximising",
-                crate::Sense::Minimize => "Minimising",
+            match spec.sense {
+                Sense::Maximize => "Maximising",
+                Sense::Minimize => "Minimising",
             },
             y_label,
-            result.spec.variables.len()
+            spec.variables.len()
         ),
         warning: None,
         size: (1400, 900),

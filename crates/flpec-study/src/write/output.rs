@@ -8,12 +8,11 @@
 //! back to the same `f64` (zmij), so the file is byte-identical on any number of threads apart
 //! from the `wall_time_s` column.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde_json::{json, Map, Value};
 
-use crate::model::Status;
-use crate::run::{Row, SweepResult};
+use crate::result::{Row, Status, SweepResult};
 use crate::spec::{Draw, Study};
 use crate::StudyError;
 
@@ -211,12 +210,13 @@ pub fn check_resumable(dir: &Path, study: &Study) -> Result<(), StudyError> {
     Ok(())
 }
 
-/// Write `study.json`; with `result`, the counts, statistics, sensitivity indices and plots.
+/// Write `study.json`; with `result` and the plot files, the counts, statistics, sensitivity
+/// indices and plots.
 pub fn write_study_json(
     dir: &Path,
     study: &Study,
     metrics: &[String],
-    result: Option<&SweepResult>,
+    result: Option<(&SweepResult, &[PathBuf])>,
 ) -> Result<(), StudyError> {
     let mut doc = Map::new();
     doc.insert(
@@ -229,7 +229,7 @@ pub fn write_study_json(
         None => {
             doc.insert("complete".into(), json!(false));
         }
-        Some(r) => {
+        Some((r, plots)) => {
             let count = |s: Status| r.rows.iter().filter(|row| row.status == s).count();
             doc.insert("complete".into(), json!(!r.interrupted));
             doc.insert(
@@ -279,8 +279,7 @@ pub fn write_study_json(
             }
             doc.insert(
                 "plots".into(),
-                json!(r
-                    .plots
+                json!(plots
                     .iter()
                     .map(|p| p.strip_prefix(dir).unwrap_or(p).display().to_string())
                     .collect::<Vec<_>>()),
