@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 use flpec_study::run::{evaluate_caught, points};
-use flpec_study::spec::SensorSeed;
+use flpec_study::setup::SensorSeed;
 use flpec_study::{EngineModel, Model, Point, Row, RunOptions, Status, Study, StudyError};
 use pyo3::exceptions::{PyIndexError, PyOSError};
 use pyo3::prelude::*;
@@ -75,7 +75,7 @@ impl PyStudy {
         }
         for (i, v) in self.study.variables.iter().enumerate() {
             items.push(metric_value(row.values.get(i).copied()).into_bound_py_any(py)?);
-            if matches!(v.draw, flpec_study::spec::Draw::Misfires { .. }) {
+            if matches!(v.draw, flpec_study::setup::Draw::Misfires { .. }) {
                 let list = row
                     .lists
                     .get(i)

@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use flpec_study::model::Status;
 use flpec_study::optimize::OptimizeOptions;
-use flpec_study::spec::SensorSeed;
+use flpec_study::setup::SensorSeed;
 use flpec_study::write::output::number;
 use flpec_study::write::{sweep_into, write_outputs, Folder};
 use flpec_study::{

@@ -3,10 +3,10 @@
 
 use flpec_sim::{Scenario, ScenarioError, SimError, Summary};
 
+use crate::error::StudyError;
 use crate::metrics;
 use crate::model::{Evaluation, Model, Point, Status};
-use crate::spec::{Draw, SensorSeed, Study, Variable};
-use crate::StudyError;
+use crate::setup::{Draw, SensorSeed, Study, Variable};
 
 /// The one call that runs a scenario for a study: base scenario text plus `KEY=VALUE`
 /// overrides in, summary out. Every study run goes through here (and only here), so a change

@@ -16,20 +16,20 @@
 //!
 //! # Layers: studies compute, a layer above writes
 //!
-//! Each module may import only the modules on the lines below its own (and [`StudyError`]):
+//! Each module may import only the modules on the lines below its own:
 //!
 //! | layer | modules | what |
 //! |---|---|---|
-//! | writing | [`write`] (`sweep`, `optimize`, `output`, `plots`) | the study folder's files and figures |
+//! | writing | [`write`](mod@write) (`sweep`, `optimize`, `output`, `plots`) | the study folder's files and figures |
 //! | computing | [`run`], [`optimize`](mod@optimize) | the loops: points in parallel, Nelder-Mead starts; observers see each row or evaluation |
 //! | | [`engine`] | the engine as a [`Model`] |
 //! | | [`stats`], [`sensitivity`] | statistics and Sobol indices of the rows |
-//! | study | [`spec`] | the study as written (file and flag grammars) and resolved |
+//! | study | [`setup`] | the study as written (file and flag grammars) and resolved |
 //! | | [`design`], [`constraint`], [`metrics`] | where the runs go, constraints, the engine's metrics |
-//! | leaf | [`model`], [`result`] | what is evaluated and what comes out: plain data |
+//! | leaf | [`model`], [`result`], `error` | what is evaluated and what comes out: plain data; [`StudyError`] |
 //!
-//! [`result`] imports nothing of the crate, and [`model`] only re-exports its [`Status`].
-//! So the computing modules never write a file (a caller who wants rows on disk as they
+//! [`result`] and `error` import nothing of the crate, and [`model`] only re-exports
+//! [`Status`]; no module imports this crate root, which only re-exports. So the computing modules never write a file (a caller who wants rows on disk as they
 //! finish passes a [`run::SweepObserver`], as [`write::sweep`] does), and the writers read
 //! results without the computing modules knowing them.
 //!
@@ -55,62 +55,26 @@
 pub mod constraint;
 pub mod design;
 pub mod engine;
+mod error;
 pub mod metrics;
 pub mod model;
 pub mod optimize;
 pub mod result;
 pub mod run;
 pub mod sensitivity;
-pub mod spec;
+pub mod setup;
 pub mod stats;
 pub mod write;
 
 pub use constraint::Constraint;
 pub use design::Design;
 pub use engine::{run_scenario, EngineModel};
+pub use error::StudyError;
 pub use model::{Evaluation, Model, Point, Status};
 pub use optimize::{optimize, OptimizeObserver, OptimizeOptions, OptimizeSpec, Sense};
 pub use result::{
     Evaluated, MetricIndices, MetricStats, OptimizeResult, Progress, Row, SweepResult,
 };
 pub use run::{sweep, sweep_from, RunOptions, SweepObserver};
-pub use spec::{Distribution, Overrides, Study, Variable};
+pub use setup::{Distribution, Overrides, Study, Variable};
 pub use write::{sweep_into, Folder, WrittenSweep};
-
-/// Why a study could not be set up or written. A failed *run* is not an error: it is a row
-/// with its status and message.
-#[derive(Debug, thiserror::Error)]
-pub enum StudyError {
-    /// The study (file or flags) is wrong: the message names the key, flag or value.
-    #[error("{0}")]
-    Bad(String),
-    /// The base scenario, or a varied key in it, is wrong.
-    #[error(transparent)]
-    Scenario(#[from] flpec_sim::ScenarioError),
-    /// Reading or writing the study folder failed.
-    #[error("{path}: {reason}")]
-    Io {
-        /// The file or folder.
-        path: String,
-        /// The OS's reason.
-        reason: String,
-    },
-}
-
-impl StudyError {
-    /// A bad-study error with this message.
-    pub fn bad(message: impl Into<String>) -> Self {
-        StudyError::Bad(message.into())
-    }
-    /// An I/O error naming `path`.
-    pub fn io(path: &std::path::Path, e: impl std::fmt::Display) -> Self {
-        StudyError::Io {
-            path: path.display().to_string(),
-            reason: e.to_string(),
-        }
-    }
-    /// Whether the user's input is at fault (exit status 2), not the machine.
-    pub fn is_bad_input(&self) -> bool {
-        !matches!(self, StudyError::Io { .. })
-    }
-}

@@ -29,11 +29,11 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::constraint::Constraint;
+use crate::error::StudyError;
 use crate::model::{Model, Point};
 use crate::result::{Evaluated, OptimizeResult, StartReport, Status};
 use crate::run::{evaluate_caught, run_seed, thread_pool};
-use crate::spec::{Distribution, Draw, Variable};
-use crate::StudyError;
+use crate::setup::{Distribution, Draw, Variable};
 
 const OUT_OF_BOUNDS_COST: f64 = 1e18;
 const FAILED_COST: f64 = 1e15;

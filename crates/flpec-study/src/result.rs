@@ -2,7 +2,7 @@
 //! the evaluations of an optimisation. Plain data, no behaviour beyond small derived facts.
 //!
 //! This module is the study's leaf: it imports none of the crate's other modules, so the
-//! computing modules ([`crate::run`], [`crate::optimize`], [`crate::stats`],
+//! computing modules ([`crate::run`], [`crate::optimize`](mod@crate::optimize), [`crate::stats`],
 //! [`crate::sensitivity`]) produce these types and the writing layer ([`crate::write`])
 //! reads them without either knowing the other.
 

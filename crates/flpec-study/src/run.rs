@@ -22,12 +22,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use crate::error::StudyError;
 use crate::model::{Evaluation, Model, Point};
 use crate::result::{Progress, Row, Status, SweepResult};
 use crate::sensitivity;
-use crate::spec::{Draw, Study};
+use crate::setup::{Draw, Study};
 use crate::stats;
-use crate::StudyError;
 
 /// How to run a study.
 #[derive(Default)]

@@ -15,7 +15,7 @@
 //! metric are left out of that metric's indices.
 
 use crate::result::{Indices, MetricIndices, Row};
-use crate::spec::Study;
+use crate::setup::Study;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -1,7 +1,7 @@
 //! Summary statistics of a study's metrics over its `ok` rows, and feasibility.
 
 use crate::result::{MetricStats, Row, Status};
-use crate::spec::Study;
+use crate::setup::Study;
 
 /// Quantile `q` in \[0, 1\] of sorted values, interpolating linearly.
 pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {

@@ -1,7 +1,7 @@
 //! The engine as a study model: keys checked against the scenario at setup, the overrides of
 //! a point, and the metrics of a short closed-loop run.
 
-use flpec_study::spec::SensorSeed;
+use flpec_study::setup::SensorSeed;
 use flpec_study::{EngineModel, Model, Overrides, Point, Status, Study, Variable};
 
 fn study(varies: &[&str], design: &str) -> Result<Study, flpec_study::StudyError> {

@@ -1,6 +1,6 @@
 //! Designs: where in the unit cube `[0, 1]^d` the runs go. A design knows nothing of the keys:
 //! each varied key maps its coordinate to a value through its distribution. This module
-//! imports nothing of the crate: the study ([`crate::spec`]) takes a design, not the other
+//! imports nothing of the crate: the study ([`crate::setup`]) takes a design, not the other
 //! way round.
 //!
 //! | spelling | runs | points |

@@ -10,10 +10,9 @@
 //! - [`plots`]: the figures.
 //!
 //! Imports run one way: this layer takes the study, the results and the computing functions
-//! from below ([`crate::result`], [`crate::run`], [`crate::optimize`], [`crate::spec`],
+//! from below ([`crate::result`], [`crate::run`], [`crate::optimize`](mod@crate::optimize), [`crate::setup`],
 //! [`crate::stats`]); nothing below imports it. Within it, `sweep` and `optimize` take
-//! `output` and `plots`; `plots` takes `output` for nothing, and neither takes `sweep` or
-//! `optimize`.
+//! `output` and `plots`, which take neither.
 
 pub mod optimize;
 pub mod output;

@@ -8,9 +8,9 @@ use serde_json::json;
 
 use super::output::number;
 use super::plots;
+use crate::error::StudyError;
 use crate::optimize::{OptimizeSpec, Sense};
 use crate::result::OptimizeResult;
-use crate::StudyError;
 
 /// Write `history.csv`, `optimize.json`, `best.toml` (when given) and the convergence plot
 /// into `dir`; returns the files written.

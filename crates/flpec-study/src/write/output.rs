@@ -12,9 +12,9 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{json, Map, Value};
 
+use crate::error::StudyError;
 use crate::result::{Row, Status, SweepResult};
-use crate::spec::{Draw, Study};
-use crate::StudyError;
+use crate::setup::{Draw, Study};
 
 /// File name of the results table.
 pub const RESULTS: &str = "results.csv";

@@ -19,11 +19,11 @@ use rayon::prelude::*;
 
 use flpec_sim::plots::{write_figure, Figure, Line, Markers, Panel, Shape, FONT_FAMILY};
 
+use crate::error::StudyError;
 use crate::metrics::{key_label, label};
 use crate::optimize::{OptimizeSpec, Sense};
 use crate::result::{MetricIndices, OptimizeResult, Row, Status, SweepResult};
-use crate::spec::{Study, Variable};
-use crate::StudyError;
+use crate::setup::{Study, Variable};
 
 const C_BLUE: RGBColor = RGBColor(31, 119, 180);
 const C_ORANGE: RGBColor = RGBColor(230, 110, 0);

@@ -9,11 +9,11 @@ use std::time::Instant;
 
 use super::output;
 use super::plots;
+use crate::error::StudyError;
 use crate::model::Model;
 use crate::result::{Progress, Row, SweepResult};
 use crate::run::{sweep_from, thread_pool, RunOptions, SweepObserver};
-use crate::spec::Study;
-use crate::StudyError;
+use crate::setup::Study;
 
 /// Where a sweep writes, and what.
 #[derive(Clone, Debug)]

@@ -1,4 +1,4 @@
-//! The study file's grammar (see the [`spec`](super) documentation for a file): TOML read
+//! The study file's grammar (see the [`setup`](super) documentation for a file): TOML read
 //! with unknown keys refused, each `[[vary]]` entry read into [`Vary`] and through the one
 //! parser [`Vary::variable`], every error naming the file and the entry.
 
@@ -10,7 +10,7 @@ use super::study::{SensorSeed, Study};
 use super::vary::Vary;
 use crate::constraint::Constraint;
 use crate::design::Design;
-use crate::StudyError;
+use crate::error::StudyError;
 
 /// The study file, as written.
 #[derive(Debug, Deserialize)]

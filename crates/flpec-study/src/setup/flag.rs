@@ -7,7 +7,7 @@ use super::study::{SensorSeed, Study};
 use super::variable::Variable;
 use super::vary::Vary;
 use crate::design::Design;
-use crate::StudyError;
+use crate::error::StudyError;
 
 impl Vary {
     /// Spell a `--vary` flag's value: `KEY=LO:HI`, `KEY=LO:HI:log` (or `:linear`, `:int`),

@@ -34,7 +34,7 @@
 //! - [`distribution`]: how a value follows from its design coordinate;
 //! - [`variable`]: one varied key and its one check, [`Variable::checked`];
 //! - [`vary`]: the one parser of a varied key, [`Vary::variable`], behind both grammars;
-//! - [`file`]: the study file's grammar; [`flag`]: the command line's;
+//! - [`file`](mod@file): the study file's grammar; [`flag`]: the command line's;
 //! - [`study`]: the resolved [`Study`] and its checks; here, [`Study::resolve`], a file and
 //!   the command line together.
 //!
@@ -58,7 +58,7 @@ pub use vary::Vary;
 
 use crate::constraint::Constraint;
 use crate::design::Design;
-use crate::StudyError;
+use crate::error::StudyError;
 
 impl Study {
     /// A study from an optional file and the command line's flags.

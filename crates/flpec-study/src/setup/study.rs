@@ -6,7 +6,7 @@ use serde::Serialize;
 use super::variable::Variable;
 use crate::constraint::Constraint;
 use crate::design::Design;
-use crate::StudyError;
+use crate::error::StudyError;
 
 /// Where the sensor-noise seed of each run comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
