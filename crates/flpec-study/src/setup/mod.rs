@@ -38,8 +38,9 @@
 //! - [`study`]: the resolved [`Study`] and its checks; here, [`Study::resolve`], a file and
 //!   the command line together.
 //!
-//! Imports run down that list: `study` takes `variable`, `variable` takes `distribution`;
-//! `file` and `flag` take `vary` and `study`; none of them imports this module.
+//! Imports run down that list: `variable` takes `distribution`; `vary` takes both; `study`
+//! takes `variable`; `file` and `flag` take `vary` and `study`; this module takes `file` and
+//! `flag`, and none of them imports it.
 
 pub mod distribution;
 pub mod file;
