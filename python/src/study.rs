@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 use flpec_study::run::{evaluate_caught, points};
-use flpec_study::spec::SensorSeed;
+use flpec_study::setup::SensorSeed;
 use flpec_study::{EngineModel, Model, Point, Row, RunOptions, Status, Study, StudyError};
 use pyo3::exceptions::{PyIndexError, PyOSError};
 use pyo3::prelude::*;
@@ -75,7 +75,7 @@ impl PyStudy {
         }
         for (i, v) in self.study.variables.iter().enumerate() {
             items.push(metric_value(row.values.get(i).copied()).into_bound_py_any(py)?);
-            if matches!(v.draw, flpec_study::spec::Draw::Misfires { .. }) {
+            if matches!(v.draw, flpec_study::setup::Draw::Misfires { .. }) {
                 let list = row
                     .lists
                     .get(i)
@@ -163,7 +163,7 @@ impl PyStudy {
             };
         }
         let model = EngineModel::new(&study).map_err(|e| study_error(py, &e))?;
-        let columns = flpec_study::output::header(&study, model.metrics());
+        let columns = flpec_study::write::output::header(&study, model.metrics());
         let mut points = points(&study);
         for (i, values) in &replaced {
             if *i >= study.variables.len() || values.len() != points.len() {
@@ -260,11 +260,8 @@ impl PyStudy {
         };
         let options = RunOptions {
             jobs: threads,
-            out_dir: None,
-            plots: false,
             cancel: Some(&cancel),
             progress: Some(&count),
-            ..RunOptions::default()
         };
         let watch_signals = on_main_thread(py)?;
         let (outcome, interrupt) = py.detach(|| {
