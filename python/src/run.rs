@@ -332,8 +332,8 @@ pub fn run(
 }
 
 /// Run `scenario` into the folder `dir` exactly as `flpec run` does (the same library call,
-/// [`flpec_sim::output::run_to_dir`]: `trace.csv`, `events.csv`, `summary.json` and, with
-/// `plots`, `plots/`), the GIL released; `progress(t_s, t_end_s)` as for [`run`]. Returns the
+/// [`flpec_sim::output::run_to_dir`] with [`flpec_plot::RunFigures`]: `trace.csv`,
+/// `events.csv`, `summary.json` and, with `plots`, `plots/`), the GIL released; `progress(t_s, t_end_s)` as for [`run`]. Returns the
 /// summary JSON and the number of plot files. A folder that cannot be used raises `OSError`.
 #[pyfunction]
 #[pyo3(signature = (scenario, dir, plots = true, progress = None))]
@@ -353,7 +353,14 @@ pub fn run_to_dir(
         progress,
     };
     let outcome = py.detach(|| {
-        catch_panic(|| flpec_sim::output::run_to_dir(&scenario, &dir, plots, &mut [&mut watch]))
+        catch_panic(|| {
+            flpec_sim::output::run_to_dir(
+                &scenario,
+                &dir,
+                flpec_plot::RunFigures::when(plots),
+                &mut [&mut watch],
+            )
+        })
     });
     if let Some(e) = watch.interrupt.take() {
         return Err(e);

@@ -152,7 +152,7 @@ pub fn serve(args: ServeArgs) -> Result<Exit, Exit> {
         socket,
         &options,
         &dir,
-        !args.no_plots,
+        flpec_plot::RunFigures::when(!args.no_plots),
         &mut [],
         stop.clone(),
     )

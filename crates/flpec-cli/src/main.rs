@@ -24,6 +24,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::{error::ErrorKind, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use flpec_plot::RunFigures;
 use flpec_sim::output::run_to_dir;
 use flpec_sim::scenario::BUILT_IN;
 use flpec_sim::{Observer, RunEvent, Scenario, SimError};
@@ -290,7 +291,7 @@ fn run(
     if record_samples {
         observers.push(&mut streams);
     }
-    let result = run_to_dir(&s, &dir, !no_plots, &mut observers);
+    let result = run_to_dir(&s, &dir, RunFigures::when(!no_plots), &mut observers);
     bar.finish_and_clear();
     let files = match result {
         Err(e @ (SimError::Scenario(_) | SimError::Model(_) | SimError::OutDir { .. })) => {

@@ -6,15 +6,15 @@
 //! | `fit_residuals` | per signal: measured minus model at the start and at the estimates, with the 95 % band of the data's noise |
 //! | `fit_correlation` | the correlation matrix of the estimates |
 //!
-//! The first two are built as [`Figure`]s and drawn by `flpec_sim::plots` (the paper's
+//! The first two are built as [`Figure`]s and drawn by `flpec_plot` (the paper's
 //! figures' renderer); the matrix is drawn with plotters directly.
 
 use std::path::{Path, PathBuf};
 
-use flpec_sim::plots::{
-    font_registered, write_figure, Columns, Figure, Line, Markers, Panel, Reference, Shape,
-    FONT_FAMILY,
+use flpec_plot::{
+    font_registered, write_figure, Figure, Line, Markers, Panel, Reference, Shape, FONT_FAMILY,
 };
+use flpec_sim::record::Columns;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

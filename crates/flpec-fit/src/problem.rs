@@ -14,7 +14,7 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use flpec_sim::plots::Columns;
+use flpec_sim::record::Columns;
 use flpec_sim::run::controller_for;
 use flpec_sim::{run_with_options, Observer, RunEvent, RunOptions, Scenario};
 

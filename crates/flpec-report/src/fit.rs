@@ -115,7 +115,7 @@ fn traces(
         source: Box::new(source),
     };
     let problem = Problem::new(&spec).map_err(fail)?;
-    let keep = |c: flpec_sim::plots::Columns| {
+    let keep = |c: flpec_sim::record::Columns| {
         let mut names = vec!["t_s".to_string()];
         let mut cols = vec![c.get("t_s").map(<[f64]>::to_vec).unwrap_or_default()];
         for s in &signal {

@@ -123,7 +123,7 @@ fn main() {
                 for _ in 0..runs {
                     let t0 = Instant::now();
                     let summary = if outputs {
-                        run_to_dir(&s, &dir, false, &mut []).unwrap().summary
+                        run_to_dir(&s, &dir, None, &mut []).unwrap().summary
                     } else {
                         run(&s, &mut []).unwrap()
                     };
@@ -189,7 +189,7 @@ fn headline() {
     let mut last = None;
     for _ in 0..runs {
         let t0 = Instant::now();
-        run_to_dir(&s, &dir, false, &mut []).unwrap();
+        run_to_dir(&s, &dir, None, &mut []).unwrap();
         with_trace.push(t0.elapsed().as_secs_f64());
         let t0 = Instant::now();
         let controller = flpec_sim::run::controller_for(&s).unwrap();

@@ -10,8 +10,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::plots::{write_plots, CyclePoint, PlotInput, SupplyBand};
-use crate::record::{EventsCsv, Memory, TraceCsv};
+use crate::record::{Columns, EventsCsv, Memory, TraceCsv};
 use crate::run::{controller_for, run_with, Observer, SimError};
 use crate::scenario::Scenario;
 use crate::summary::Summary;
@@ -25,6 +24,22 @@ pub const OUTPUT_FILES: [&str; 5] = [
     "samples.csv",
     "commands.csv",
 ];
+
+/// Draws a finished run's figures. flpec-sim draws none itself (it builds without a plotting
+/// library): `flpec_plot::RunFigures` draws the paper's, and the layer that writes a run with
+/// figures (the CLI's `run` and `serve`, the Python package) hands it to [`run_to_dir`].
+pub trait Figures {
+    /// Writes the figures of the finished (or failed part-way: `summary.complete` is false)
+    /// run of `scenario` into `dir` (created if missing) and returns the files written. The
+    /// error's text follows `writing plots: ` in the summary's `failure`.
+    fn write(
+        &self,
+        scenario: &Scenario,
+        summary: &Summary,
+        trace: &Columns,
+        dir: &Path,
+    ) -> Result<Vec<PathBuf>, Box<dyn std::error::Error + Send + Sync>>;
+}
 
 /// What [`run_to_dir`] produced.
 pub struct RunFiles {
@@ -80,16 +95,17 @@ fn write_summary(dir: &Path, summary: &Summary) -> std::io::Result<()> {
 }
 
 /// Run `scenario` and write its outputs into `dir` (created if missing; see the module docs
-/// for what a folder can hold). `extra` observers (a progress bar) are fed too. Plots are
-/// drawn unless `plots` is false; a failed run's plots are marked incomplete.
+/// for what a folder can hold). `extra` observers (a progress bar) are fed too. With
+/// `figures`, the run's trace is kept in memory and the figures are drawn into `plots/` after
+/// the run; without, no trace is kept and no `plots/` written.
 pub fn run_to_dir(
     scenario: &Scenario,
     dir: &Path,
-    plots: bool,
+    figures: Option<&dyn Figures>,
     extra: &mut [&mut dyn Observer],
 ) -> Result<RunFiles, SimError> {
     let controller = controller_for(scenario)?;
-    run_to_dir_with(scenario, controller, dir, plots, extra, &mut |_| {})
+    run_to_dir_with(scenario, controller, dir, figures, extra, &mut |_| {})
 }
 
 /// [`run_to_dir`] with any controller (the link of `flpec serve`); `amend` may add to the
@@ -98,7 +114,7 @@ pub fn run_to_dir_with(
     scenario: &Scenario,
     controller: Box<dyn flpec_control::Controller>,
     dir: &Path,
-    plots: bool,
+    figures: Option<&dyn Figures>,
     extra: &mut [&mut dyn Observer],
     amend: &mut dyn FnMut(&mut Summary),
 ) -> Result<RunFiles, SimError> {
@@ -114,7 +130,7 @@ pub fn run_to_dir_with(
     let mut memory = Memory::default();
     let result = {
         let mut observers: Vec<&mut dyn Observer> = vec![&mut trace, &mut events];
-        if plots {
+        if figures.is_some() {
             observers.push(&mut memory);
         }
         for r in extra.iter_mut() {
@@ -138,36 +154,8 @@ pub fn run_to_dir_with(
     };
     amend(&mut summary);
     let mut written = Vec::new();
-    if plots {
-        let cycles: Vec<CyclePoint> = summary
-            .cycles
-            .iter()
-            .flatten()
-            .map(|c| CyclePoint {
-                index: c.index,
-                t_spark_s: c.t_spark_s,
-                injection_duration_s: c.injection_duration_s,
-                pumped: c.pumped,
-                energy: c.energy,
-            })
-            .collect();
-        let input = PlotInput {
-            scenario: &scenario.name,
-            kind: scenario.kind.as_str(),
-            trace: &memory.trace,
-            cycles: &cycles,
-            supply_pressure_pa: scenario.supply.pressure_pa,
-            atmosphere_pressure_pa: scenario.ambient.pressure_pa,
-            supply: scenario.reservoir.is_finite().then(|| {
-                let d = flpec_control::PulsePauseConfig::default();
-                SupplyBand {
-                    set_point_pa: scenario.controller.set_point_pa.unwrap_or(d.set_point_pa),
-                    band_pa: scenario.controller.band_pa.unwrap_or(d.band_pa),
-                }
-            }),
-            complete: summary.complete,
-        };
-        match write_plots(&input, &dir.join("plots")) {
+    if let Some(figures) = figures {
+        match figures.write(scenario, &summary, &memory.trace, &dir.join("plots")) {
             Ok(w) => written = w,
             Err(e) => {
                 summary.complete = false;

@@ -48,7 +48,7 @@ fn spawn_serve(
             socket,
             &options,
             &dir,
-            false,
+            None,
             &mut [],
             Arc::new(AtomicBool::new(false)),
         )
@@ -104,7 +104,7 @@ fn lockstep_equals_run(name: &str, sets: &[&str], min_sparks: usize) {
         fresh_dir(&format!("{name}-run")),
         fresh_dir(&format!("{name}-served")),
     );
-    let offline = run_to_dir(&s, &d_run, false, &mut []).unwrap();
+    let offline = run_to_dir(&s, &d_run, None, &mut []).unwrap();
     assert!(offline.summary.complete, "{:?}", offline.summary.failure);
     let (addr, plant) = spawn_serve(&s, lockstep(10.0), &d_served);
     let socket = hil::connect(&addr.to_string()).unwrap();
@@ -261,7 +261,7 @@ fn a_replayed_stream_with_garbage_reproduces_the_recorded_run_and_counts_the_gar
     let recorded_stream = Rc::new(RefCell::new(Vec::new()));
     let recording = Recording(controller_for(&s).unwrap(), recorded_stream.clone());
     let recorded =
-        run_to_dir_with(&s, Box::new(recording), &d_rec, false, &mut [], &mut |_| {}).unwrap();
+        run_to_dir_with(&s, Box::new(recording), &d_rec, None, &mut [], &mut |_| {}).unwrap();
     assert!(recorded.summary.complete);
     let stream = recorded_stream.take();
     let n = stream.len() as u64;
@@ -463,7 +463,7 @@ fn a_late_client_in_real_time_is_counted_late_and_applied_at_the_next_instant() 
             &[&sets[..], &["hil.actuation_delay_samples=2"]].concat(),
         );
         let d_off = fresh_dir("late-offline");
-        let offline = run_to_dir(&delayed, &d_off, false, &mut []).unwrap();
+        let offline = run_to_dir(&delayed, &d_off, None, &mut []).unwrap();
         assert_eq!(plant_events(&d_off), plant_events(&d));
         assert!(
             fs::read(d_off.join("trace.csv")).unwrap() == fs::read(d.join("trace.csv")).unwrap()
@@ -497,9 +497,9 @@ fn actuation_delay_shifts_the_first_command_edges() {
         fresh_dir("d-zero"),
         fresh_dir("d-one"),
     );
-    run_to_dir(&plain, &a, false, &mut []).unwrap();
-    run_to_dir(&zero, &b, false, &mut []).unwrap();
-    run_to_dir(&one, &c, false, &mut []).unwrap();
+    run_to_dir(&plain, &a, None, &mut []).unwrap();
+    run_to_dir(&zero, &b, None, &mut []).unwrap();
+    run_to_dir(&one, &c, None, &mut []).unwrap();
     assert!(fs::read(a.join("trace.csv")).unwrap() == fs::read(b.join("trace.csv")).unwrap());
     let first = |d: &Path| plant_events(d)[1].clone();
     assert_eq!(first(&a), "0.000000000,injection_start,\"\"");

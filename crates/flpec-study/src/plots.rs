@@ -8,7 +8,7 @@
 //! | with sensitivity | `sobol_METRIC`: first- and total-order indices per key as bars, with 95 % intervals |
 //! | optimize | `convergence`: best feasible metric so far per start against evaluations |
 //!
-//! Line figures reuse `flpec_sim::plots` (panels, lines, markers); heat maps and bars are drawn
+//! Line figures reuse `flpec_plot`'s figure kit (panels, lines, markers); heat maps and bars are drawn
 //! here on plotters directly with the same embedded font. Figures are drawn in parallel.
 
 use std::path::{Path, PathBuf};
@@ -17,7 +17,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use rayon::prelude::*;
 
-use flpec_sim::plots::{write_figure, Figure, Line, Markers, Panel, Shape, FONT_FAMILY};
+use flpec_plot::{write_figure, Figure, Line, Markers, Panel, Shape, FONT_FAMILY};
 
 use crate::metrics::{key_label, label};
 use crate::model::Status;
@@ -319,7 +319,7 @@ fn draw_heatmap<DB: DrawingBackend>(
 macro_rules! write_both {
     ($dir:expr, $stem:expr, $size:expr, |$root:ident| $body:expr) => {{
         let dir: &Path = $dir;
-        flpec_sim::plots::ensure_font(dir).map_err(|e| io_err(dir, e))?;
+        flpec_plot::ensure_font(dir).map_err(|e| io_err(dir, e))?;
         let png = dir.join(format!("{}.png", $stem));
         {
             let $root = BitMapBackend::new(&png, $size).into_drawing_area();

@@ -4,26 +4,27 @@
 //! - [`plant`]: the plant's side, [`serve`]: the built-in run loop with a controller that is
 //!   the link ([`Mode::Lockstep`]: `flpec run` by construction; [`Mode::Realtime`]: paced by
 //!   the monotonic clock, one sample of actuation delay, timing measured into
-//!   [`HilSummary`]).
+//!   [`HilSummary`], the summary's block, `crate::summary`, re-exported).
 //! - [`client`]: the controller's side, [`control`]: any [`flpec_control::Controller`] answers
 //!   the plant's samples.
-//! - [`delay`]: `[hil] actuation_delay_samples` for the built-in run loop, so that an offline
-//!   run has the real-time plant's delay.
+//! - [`ActuationDelay`] (the run loop's, `crate::run`, re-exported): `[hil]
+//!   actuation_delay_samples` for the built-in run loop, so that an offline run has the
+//!   real-time plant's delay.
 //! - [`clock`]: the thread's CPU clock, percentiles, `SCHED_FIFO`/`mlockall`, the
 //!   sleep-then-spin wait.
 
 pub mod client;
 pub mod clock;
 mod cycles;
-pub mod delay;
 pub mod plant;
-mod report;
 
 pub use client::{connect, control, ControlEnd, ControlOptions, ControlReport};
 pub use cycles::CommandCycles;
-pub use delay::{with_actuation_delay, ActuationDelay};
 pub use plant::{bind, sample_count, serve, wait_for_hello, Mode, ServeOptions};
-pub use report::HilSummary;
+
+// Below hil, so that the run loop and the summary never import it (no circle).
+pub use crate::run::{with_actuation_delay, ActuationDelay};
+pub use crate::summary::HilSummary;
 
 use crate::run::SimError;
 

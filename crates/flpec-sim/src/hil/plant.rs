@@ -18,7 +18,7 @@ use flpec_link::{Command, COMMAND_LEN, FLAG_LAST};
 use super::clock::{percentiles, realtime_setup, thread_cpu_s, wait_until, RealtimeSetup, SPIN_S};
 use super::cycles::CommandCycles;
 use super::{HilError, HilSummary};
-use crate::output::{run_to_dir_with, RunFiles};
+use crate::output::{run_to_dir_with, Figures, RunFiles};
 use crate::run::{Observer, RunEvent};
 use crate::scenario::Scenario;
 
@@ -543,7 +543,8 @@ pub fn wait_for_hello(
 
 /// Serve `scenario`'s plant over `socket` to the controller whose hello comes first: the
 /// built-in run loop writes `trace.csv`, `events.csv`, `summary.json` (with its `hil` block)
-/// and the plots into `dir`, as `flpec run` does, with the remote controller's commands.
+/// and, with `figures`, the plots into `dir`, as `flpec run` does, with the remote
+/// controller's commands.
 /// `stop` (set by SIGINT) ends the run at the next sample, marked incomplete, as does a
 /// timeout of the link (`summary.json` says which); both are `Ok` with `complete = false`.
 pub fn serve(
@@ -551,7 +552,7 @@ pub fn serve(
     socket: UdpSocket,
     options: &ServeOptions,
     dir: &Path,
-    plots: bool,
+    figures: Option<&dyn Figures>,
     extra: &mut [&mut dyn Observer],
     stop: Arc<AtomicBool>,
 ) -> Result<RunFiles, HilError> {
@@ -606,6 +607,6 @@ pub fn serve(
         super::clock::realtime_teardown();
         summary.hil = Some(l.finish(wall.elapsed().as_secs_f64()));
     };
-    let files = run_to_dir_with(scenario, remote, dir, plots, &mut observers, &mut amend)?;
+    let files = run_to_dir_with(scenario, remote, dir, figures, &mut observers, &mut amend)?;
     Ok(files)
 }

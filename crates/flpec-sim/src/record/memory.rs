@@ -2,8 +2,7 @@
 
 use std::io;
 
-use super::event_line;
-use crate::plots::Columns;
+use super::{event_line, Columns};
 use crate::run::{Observer, RunEvent};
 
 /// Keeps the trace and the events in memory (for plots and tests).

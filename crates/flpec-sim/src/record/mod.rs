@@ -1,12 +1,14 @@
 //! Recorders: observers of the run's stream that write files or keep what they saw. Physics
 //! and the solver never call them.
 
+mod columns;
 mod events;
 mod memory;
 mod streams;
 mod summary_json;
 mod trace;
 
+pub use columns::Columns;
 pub use events::{event_line, EventsCsv};
 pub use memory::Memory;
 pub use streams::{StreamFormat, StreamsCsv, COMMANDS_HEADER, SAMPLES_HEADER};

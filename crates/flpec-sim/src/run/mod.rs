@@ -7,10 +7,12 @@
 //! command change). Instants are `k dt`, computed from their index (never accumulated), and a
 //! sample comes before a row at the same instant.
 
+mod delay;
 mod error;
 mod events;
 mod stepper;
 
+pub use delay::{with_actuation_delay, ActuationDelay};
 pub use error::{Failure, SimError};
 pub use events::{CommandEdge, Observer, RunEvent, SparkRecord};
 pub use stepper::{NullObserver, Stepper};
@@ -67,7 +69,7 @@ pub fn controller_for(scenario: &Scenario) -> Result<Box<dyn Controller>, Scenar
     };
     // [hil] actuation_delay_samples (issue 28); at 0 the controller itself.
     let delay = scenario.hil.actuation_delay_samples;
-    Ok(crate::hil::with_actuation_delay(controller, delay))
+    Ok(with_actuation_delay(controller, delay))
 }
 
 /// The plant a scenario describes, at `t = 0`, with the run's horizon set.

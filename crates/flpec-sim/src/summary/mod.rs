@@ -1,9 +1,11 @@
 //! `summary.json`: what a run did, its balances, and every combustion and cycle.
 
 mod builder;
+mod hil;
 pub mod supply;
 
 pub use builder::{RunEnd, SummaryBuilder};
+pub use hil::HilSummary;
 
 use serde::Serialize;
 
@@ -235,5 +237,5 @@ pub struct Summary {
     /// A run served over the link (`flpec serve`): what the link did and how long the plant
     /// took per sample.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub hil: Option<crate::hil::HilSummary>,
+    pub hil: Option<HilSummary>,
 }

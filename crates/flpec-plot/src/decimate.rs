@@ -13,7 +13,7 @@ type Picks = [(usize, (f64, f64)); 4];
 /// outside `x_range` are clamped into the first or last bucket.
 ///
 /// ```
-/// use flpec_sim::plots::min_max_decimate;
+/// use flpec_plot::min_max_decimate;
 /// let x: Vec<f64> = (0..10_000).map(|i| i as f64).collect();
 /// let mut y = vec![0.0; 10_000];
 /// y[5_001] = 7.0; // a one-sample spike

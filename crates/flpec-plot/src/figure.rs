@@ -6,8 +6,8 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::decimate::min_max_decimate;
-use super::FONT_FAMILY;
+use crate::decimate::min_max_decimate;
+use crate::FONT_FAMILY;
 
 /// Title font size of a figure [px].
 const TITLE_PX: u32 = 34;

@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use flpec_sim::plots::{energy_parts, write_plots, Columns, CyclePoint, PlotInput, SUPPLY_FIGURES};
+use flpec_plot::{energy_parts, write_plots, CyclePoint, PlotInput, RunFigures, SUPPLY_FIGURES};
+use flpec_sim::record::Columns;
 
 const P_ATM: f64 = 101_325.0;
 const P_S: f64 = 600_000.0;
@@ -293,7 +294,7 @@ fn air_supply_writes_its_four_figures_from_a_run() {
     let scenario =
         flpec_sim::Scenario::load("air-supply", &["simulation.t_end_s=2".to_string()]).unwrap();
     let dir = temp_dir("air-supply");
-    let files = flpec_sim::output::run_to_dir(&scenario, &dir, true, &mut []).unwrap();
+    let files = flpec_sim::output::run_to_dir(&scenario, &dir, Some(&RunFigures), &mut []).unwrap();
     let plots = dir.join("plots");
     let mut stems: Vec<&str> = vec!["fig8_closed_loop"];
     stems.extend(SUPPLY_FIGURES);
@@ -341,7 +342,7 @@ fn no_supply_figures_without_a_finite_reservoir() {
     let scenario =
         flpec_sim::Scenario::load("closed-loop", &["simulation.t_end_s=0.2".to_string()]).unwrap();
     let dir = temp_dir("closed-loop-run");
-    let files = flpec_sim::output::run_to_dir(&scenario, &dir, true, &mut []).unwrap();
+    let files = flpec_sim::output::run_to_dir(&scenario, &dir, Some(&RunFigures), &mut []).unwrap();
     assert!(!files.plots.is_empty());
     assert!(files.plots.iter().all(|p| !p
         .file_stem()
@@ -364,7 +365,9 @@ fn supply_flow_draws_a_profile_loads_demand() {
         ),
     ];
     let scenario = flpec_sim::Scenario::load("air-supply", &sets).unwrap();
-    let files = flpec_sim::output::run_to_dir(&scenario, &dir.join("run"), true, &mut []).unwrap();
+    let files =
+        flpec_sim::output::run_to_dir(&scenario, &dir.join("run"), Some(&RunFigures), &mut [])
+            .unwrap();
     assert!(files.summary.supply.unwrap().demanded_kg > 0.0);
     let svg = std::fs::read_to_string(dir.join("run/plots/supply_flow.svg")).unwrap();
     assert!(svg.contains("demanded (profile loads)"));

@@ -2,8 +2,8 @@
 
 use plotters::style::{Color, RGBAColor, RGBColor};
 
-use super::figure::{Figure, Line, Markers, Panel, Reference, Shape};
 use super::{CyclePoint, PlotInput};
+use crate::figure::{Figure, Line, Markers, Panel, Reference, Shape};
 
 /// Ratio of specific heats assumed for the choked-flow reference line of figure 5.
 const CHOKED_LIMIT_GAMMA: f64 = 1.3;

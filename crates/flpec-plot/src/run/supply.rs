@@ -4,8 +4,8 @@
 
 use plotters::style::{Color, RGBColor};
 
-use super::figure::{Figure, Line, Markers, Panel, Reference, Shape};
 use super::{CyclePoint, PlotInput, SupplyBand};
+use crate::figure::{Figure, Line, Markers, Panel, Reference, Shape};
 
 const SIZE: (u32, u32) = (1400, 900);
 const C_BLUE: RGBColor = RGBColor(31, 119, 180);
@@ -251,7 +251,7 @@ fn running_mean(t: &[f64], y: &[f64], w: f64) -> Vec<f64> {
 
 fn cycle_mass(cycles: &[CyclePoint]) -> Panel {
     let mg = 1e6;
-    let pts = |f: fn(&crate::summary::CycleEnergy) -> f64| -> Vec<(f64, f64)> {
+    let pts = |f: fn(&flpec_sim::summary::CycleEnergy) -> f64| -> Vec<(f64, f64)> {
         cycles
             .iter()
             .filter_map(|c| c.energy.map(|e| (c.index as f64, f(&e) * mg)))
@@ -303,7 +303,7 @@ fn cycle_mass(cycles: &[CyclePoint]) -> Panel {
 /// The four parts of a cycle's fuel energy `E_c` \[J\], which add up to it exactly: not
 /// released (`E_c - Q`), left with the exhaust (`H_exh - H_inj + dU_ce`), pump work `W_p`,
 /// and the piston's damping, impacts and motion (`W_e - W_p`).
-pub fn energy_parts(e: &crate::summary::CycleEnergy) -> [f64; 4] {
+pub fn energy_parts(e: &flpec_sim::summary::CycleEnergy) -> [f64; 4] {
     [
         e.fuel_energy_j - e.heat_released_j,
         e.exhaust_enthalpy_out_j - e.charge_enthalpy_in_j + e.chamber_energy_change_j,
