@@ -2,9 +2,11 @@
 
 mod builder;
 pub mod health;
+mod hil;
 pub mod supply;
 
 pub use builder::{RunEnd, SummaryBuilder};
+pub use hil::HilSummary;
 
 use serde::Serialize;
 
@@ -236,5 +238,5 @@ pub struct Summary {
     /// A run served over the link (`flpec serve`): what the link did and how long the plant
     /// took per sample.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub hil: Option<crate::hil::HilSummary>,
+    pub hil: Option<HilSummary>,
 }
