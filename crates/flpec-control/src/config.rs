@@ -47,32 +47,10 @@ pub struct Config {
     /// paper's figure 7 pairs them). `Some(d)` allowed in `[0, 1]` (`0` keeps it shut). Whatever
     /// its length, the exhaust is shut at the latest at the spark.
     pub exhaust_duration_s: Option<f64>,
-    /// `h` \[Pa\], the detection hysteresis. Default `2800`, 3 x the filtered noise standard
-    /// deviation at the default sensor noise (see [`HYSTERESIS_PER_NOISE_STD`] and
-    /// [`Config::hysteresis_for_noise`]). Allowed `(0, (supply_pressure_pa -
-    /// atmosphere_pressure_pa) / 4]`. Larger is more robust to noise and detects later: an
-    /// extremum is confirmed once the signal has moved `h` away from it. It applies to the
-    /// 0.8 ms mean of `P_p` the controller detects on (at the default noise its standard
-    /// deviation is about 0.7 of the sensor's, its change over 0.3 ms under half), so 3 x
-    /// the sensor's filtered noise is a conservative choice.
-    pub detection_hysteresis_pa: f64,
-    /// Timeout \[s\] for an expected event: the end of the power stroke, counted from the spark,
-    /// and the spark condition, counted from the end of the injection. Default `0.060` (a
-    /// resonant period is about 50 ms). Allowed `[10 sample_period_s, 10]`.
-    pub timeout_s: f64,
-    /// \[Pa\] How far `P_p` must rise above its value at the spark before the no-pump end of
-    /// stroke (`P_p` peaked) is armed, so that noise on a still piston (a misfire) is never
-    /// taken for a stroke. Default `20000`. Allowed `[0, supply_pressure_pa -
-    /// atmosphere_pressure_pa]`.
-    pub no_pump_arming_pa: f64,
-    /// \[s\] How long `P_p` must stay within [`crate::detect::REST_BAND_PER_HYSTERESIS`] `h`
-    /// for the piston to count as at rest, so that the spark need not wait for a `P_p` minimum
-    /// that will not come (at the defaults the piston stops at `V_e,min` on the return
-    /// stroke). Default `0.020` ([`crate::detect::REST_DURATION_S`]): a 20 Hz bounce stays
-    /// that long near an extremum only if it is a few `h` deep. Shorter sparks sooner after a
-    /// settled return; longer waits more often for a true minimum. Allowed
-    /// `[sample_period_s, timeout_s]`.
-    pub rest_duration_s: f64,
+    /// How strokes, extrema and rest are detected: `h`, the event timeout, the no-pump arming
+    /// rise and the rest duration ([`Detection`], shared with the pulse-pause controller). Its
+    /// span `P_s - P_atm` is `supply_pressure_pa - atmosphere_pressure_pa`.
+    pub detection: Detection,
 }
 
 impl Default for Config {
@@ -87,11 +65,136 @@ impl Default for Config {
             injection_min_s: 0.005,
             injection_max_s: 0.080,
             exhaust_duration_s: None,
-            detection_hysteresis_pa: 2800.0,
-            timeout_s: 0.060,
-            no_pump_arming_pa: 20_000.0,
-            rest_duration_s: crate::detect::REST_DURATION_S,
+            detection: Detection::default(),
         }
+    }
+}
+
+/// The detection settings both closed-loop controllers share (the paper's
+/// [`Config::detection`] and the pulse-pause
+/// [`PulsePauseConfig::detection`](crate::PulsePauseConfig::detection)): what they mean,
+/// their defaults and their checks are the same for both. All pressures in pascals, all times
+/// in seconds.
+///
+/// Two ranges depend on the controller's pressure span `P_s - P_atm` \[Pa\]
+/// (`supply_pressure_pa - atmosphere_pressure_pa` for [`Config`],
+/// `set_point_pa - atmosphere_pressure_pa` for the pulse-pause controller): [`Span`] carries
+/// it into [`Detection::validate`]. By name (scenario keys, [`Config::set`]) the fields are
+/// `detection_hysteresis_pa`, `timeout_s`, `no_pump_arming_pa` and `rest_duration_s`, and
+/// an out-of-range error names them so.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Detection {
+    /// `h` \[Pa\], the detection hysteresis (key `detection_hysteresis_pa`). Default `2800`,
+    /// 3 x the filtered noise standard deviation at the default sensor noise (see
+    /// [`HYSTERESIS_PER_NOISE_STD`] and [`Config::hysteresis_for_noise`]). Allowed
+    /// `(0, span / 4]`. Larger is more robust to noise and detects later: an extremum is
+    /// confirmed once the signal has moved `h` away from it. It applies to the 0.8 ms mean of
+    /// `P_p` the controller detects on (at the default noise its standard deviation is about
+    /// 0.7 of the sensor's, its change over 0.3 ms under half), so 3 x the sensor's filtered
+    /// noise is a conservative choice.
+    pub hysteresis_pa: f64,
+    /// Timeout \[s\] for an expected event: the end of the power stroke, counted from the
+    /// spark (for the pulse-pause controller, the latest spark or re-spark), and the spark
+    /// condition, counted from the end of the injection. Default `0.060` (a resonant period
+    /// is about 50 ms). Allowed `[10 sample_period_s, 10]`.
+    pub timeout_s: f64,
+    /// \[Pa\] How far `P_p` must rise above its value at the spark before the no-pump end of
+    /// stroke (`P_p` peaked) is armed, so that noise on a still piston (a misfire) is never
+    /// taken for a stroke. Default `20000`. Allowed `[0, span]`.
+    pub no_pump_arming_pa: f64,
+    /// \[s\] How long `P_p` must stay within [`crate::detect::REST_BAND_PER_HYSTERESIS`] `h`
+    /// for the piston to count as at rest, so that the spark need not wait for a `P_p` minimum
+    /// that will not come (at the defaults the piston stops at `V_e,min` on the return
+    /// stroke). Default `0.020` ([`crate::detect::REST_DURATION_S`]): a 20 Hz bounce stays
+    /// that long near an extremum only if it is a few `h` deep. Shorter sparks sooner after a
+    /// settled return; longer waits more often for a true minimum. Allowed
+    /// `[sample_period_s, timeout_s]`.
+    pub rest_duration_s: f64,
+}
+
+impl Default for Detection {
+    fn default() -> Self {
+        Detection::DEFAULT
+    }
+}
+
+/// A controller's pressure span `P_s - P_atm` \[Pa\] and how its errors name it: the upper
+/// bounds of [`Detection::hysteresis_pa`] (a quarter of it) and
+/// [`Detection::no_pump_arming_pa`] (all of it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Span {
+    /// `P_s - P_atm` \[Pa\].
+    pub pa: f64,
+    /// The bound of `h` in words, e.g. `"max is (supply_pressure_pa - atmosphere_pressure_pa) / 4"`.
+    pub quarter_words: &'static str,
+    /// The bound of the arming rise in words, e.g.
+    /// `"max is supply_pressure_pa - atmosphere_pressure_pa"`.
+    pub whole_words: &'static str,
+}
+
+impl Detection {
+    /// The defaults, as a constant (for `..Detection::DEFAULT` in constants).
+    pub const DEFAULT: Detection = Detection {
+        hysteresis_pa: 2800.0,
+        timeout_s: 0.060,
+        no_pump_arming_pa: 20_000.0,
+        rest_duration_s: crate::detect::REST_DURATION_S,
+    };
+
+    /// The field named `key` (`detection_hysteresis_pa`, `timeout_s`, `no_pump_arming_pa`,
+    /// `rest_duration_s`), for the by-name setters.
+    pub fn field_mut(&mut self, key: &str) -> Option<&mut f64> {
+        match key {
+            "detection_hysteresis_pa" => Some(&mut self.hysteresis_pa),
+            "timeout_s" => Some(&mut self.timeout_s),
+            "no_pump_arming_pa" => Some(&mut self.no_pump_arming_pa),
+            "rest_duration_s" => Some(&mut self.rest_duration_s),
+            _ => None,
+        }
+    }
+
+    /// Checks the four fields, in declaration order, for a controller sampled every
+    /// `sample_period_s` \[s\] over `span`, and returns the first that is out of range (named
+    /// by its key, as the by-name setters spell it).
+    pub fn validate(&self, sample_period_s: f64, span: Span) -> Result<(), ConfigError> {
+        Check {
+            field: "detection_hysteresis_pa",
+            value: self.hysteresis_pa,
+            min: 0.0,
+            min_inclusive: false,
+            max: span.pa / 4.0,
+            max_inclusive: true,
+            unit: "Pa",
+            bound_from: span.quarter_words,
+        }
+        .run()?;
+        closed(
+            "timeout_s",
+            self.timeout_s,
+            10.0 * sample_period_s,
+            10.0,
+            "s",
+            "min is 10 sample_period_s",
+        )
+        .run()?;
+        closed(
+            "no_pump_arming_pa",
+            self.no_pump_arming_pa,
+            0.0,
+            span.pa,
+            "Pa",
+            span.whole_words,
+        )
+        .run()?;
+        closed(
+            "rest_duration_s",
+            self.rest_duration_s,
+            sample_period_s,
+            self.timeout_s,
+            "s",
+            "range is sample_period_s..timeout_s",
+        )
+        .run()
     }
 }
 
@@ -334,45 +437,13 @@ impl Config {
         if let Some(d) = self.exhaust_duration_s {
             closed("exhaust_duration_s", d, 0.0, 1.0, "s", "").run()?;
         }
-        let span = self.supply_pressure_pa - self.atmosphere_pressure_pa;
-        Check {
-            field: "detection_hysteresis_pa",
-            value: self.detection_hysteresis_pa,
-            min: 0.0,
-            min_inclusive: false,
-            max: span / 4.0,
-            max_inclusive: true,
-            unit: "Pa",
-            bound_from: "max is (supply_pressure_pa - atmosphere_pressure_pa) / 4",
-        }
-        .run()?;
-        closed(
-            "timeout_s",
-            self.timeout_s,
-            10.0 * self.sample_period_s,
-            10.0,
-            "s",
-            "min is 10 sample_period_s",
-        )
-        .run()?;
-        closed(
-            "no_pump_arming_pa",
-            self.no_pump_arming_pa,
-            0.0,
-            span,
-            "Pa",
-            "max is supply_pressure_pa - atmosphere_pressure_pa",
-        )
-        .run()?;
-        closed(
-            "rest_duration_s",
-            self.rest_duration_s,
+        self.detection.validate(
             self.sample_period_s,
-            self.timeout_s,
-            "s",
-            "range is sample_period_s..timeout_s",
+            Span {
+                pa: self.supply_pressure_pa - self.atmosphere_pressure_pa,
+                quarter_words: "max is (supply_pressure_pa - atmosphere_pressure_pa) / 4",
+                whole_words: "max is supply_pressure_pa - atmosphere_pressure_pa",
+            },
         )
-        .run()?;
-        Ok(())
     }
 }

@@ -295,7 +295,7 @@ pub const REST_BAND_PER_HYSTERESIS: f64 = 2.0;
 pub const REST_DURATION_S: f64 = 0.020;
 
 /// Tells when `P_p` has stayed within a band of width `band_pa` for a duration
-/// ([`crate::Config::rest_duration_s`], default [`REST_DURATION_S`]): the
+/// ([`crate::Detection::rest_duration_s`], default [`REST_DURATION_S`]): the
 /// piston has come to rest (it hit its end stop and stayed, or it never moved), so no minimum
 /// of `V_e` will come, and it is already where it will stay.
 ///

@@ -76,7 +76,7 @@ impl IterativeController {
             mode: Mode::StartupInjection,
             clock: Clock::new(),
             supply_source: SupplyPressureSource::Fixed,
-            sensed_supply: HeldLevel::new(config.sample_period_s, config.timeout_s),
+            sensed_supply: HeldLevel::new(config.sample_period_s, config.detection.timeout_s),
             last_pe_pa: config.atmosphere_pressure_pa,
             smoother: MovingAverage::for_window(DETECTION_WINDOW_S, config.sample_period_s),
             injector: Timer::CLOSED,
@@ -84,11 +84,11 @@ impl IterativeController {
             injection_end_s: 0.0,
             stroke: Self::new_stroke(&config),
             rest: RestDetector::new(
-                REST_BAND_PER_HYSTERESIS * config.detection_hysteresis_pa,
-                config.rest_duration_s,
+                REST_BAND_PER_HYSTERESIS * config.detection.hysteresis_pa,
+                config.detection.rest_duration_s,
             ),
             swing: SwingTracker::new(
-                config.detection_hysteresis_pa,
+                config.detection.hysteresis_pa,
                 config.atmosphere_pressure_pa,
             ),
             fuel_injection_s: config.initial_injection_s,
@@ -99,7 +99,10 @@ impl IterativeController {
     }
 
     fn new_stroke(config: &Config) -> StrokeDetector {
-        StrokeDetector::new(config.detection_hysteresis_pa, config.no_pump_arming_pa)
+        StrokeDetector::new(
+            config.detection.hysteresis_pa,
+            config.detection.no_pump_arming_pa,
+        )
     }
 
     /// The same controller with `P_s` taken from `source` (default
@@ -167,7 +170,7 @@ impl IterativeController {
         let dt = cfg.sample_period_s;
 
         // Read the sample: substitute what is missing.
-        let tick = self.clock.read(sample.t_s, dt, cfg.timeout_s);
+        let tick = self.clock.read(sample.t_s, dt, cfg.detection.timeout_s);
         let t = tick.t_s;
         let mut invalid = tick.replaced;
         let pp = match pressure(sample.pp_pa) {
@@ -250,7 +253,7 @@ impl IterativeController {
                     }
                     StrokeStep::Nothing => {
                         let t_spark = self.cycle.map_or(t, |c| c.t_spark_s);
-                        if t - t_spark >= cfg.timeout_s - 0.5 * dt {
+                        if t - t_spark >= cfg.detection.timeout_s - 0.5 * dt {
                             self.recover(Recovery::NoStrokeEndTimeout, &mut ev);
                             let pumped = self.stroke.pumping_seen();
                             self.end_stroke(t, pumped, pp, ps, &mut ev);
@@ -272,7 +275,7 @@ impl IterativeController {
             } else if at_rest {
                 ev.piston_at_rest = true;
                 self.spark(t, pp, ps, &mut ev);
-            } else if t - self.injection_end_s >= cfg.timeout_s - 0.5 * dt {
+            } else if t - self.injection_end_s >= cfg.detection.timeout_s - 0.5 * dt {
                 self.recover(Recovery::NoSparkConditionTimeout, &mut ev);
                 self.spark(t, pp, ps, &mut ev);
             }

@@ -61,7 +61,7 @@
 //!  [spark: cycle k completes, cycle k+1 starts; exhaust shut if still open] --> POWER_STROKE
 //! ```
 //! `P_p` in the diagram is the 0.8 ms mean of the sensed `P_p` (see below); `h` is
-//! [`Config::detection_hysteresis_pa`]. A recovery is reported as an event when it happens and
+//! [`Detection::hysteresis_pa`]. A recovery is reported as an event when it happens and
 //! the first one of a cycle is kept in its [`CycleRecord`].
 //!
 //! The exhaust is a timer beside the modes: opened at the end of the power stroke, shut after
@@ -84,7 +84,7 @@
 //! ## Detection design (thresholds)
 //! All events are detected on `P_p`, averaged over the last
 //! [`detect::DETECTION_WINDOW_S`] (0.8 ms: 8 samples at 10 kHz, delay 0.35 ms), with one
-//! hysteresis `h` ([`Config::detection_hysteresis_pa`], 3 x the filtered noise standard
+//! hysteresis `h` ([`Detection::hysteresis_pa`], 3 x the filtered noise standard
 //! deviation, 2.8 kPa at the default sensor noise). The average matters: `h` = 3 sigma bounds
 //! the noise of one sample, but a running extremum compares the signal with its own noisy
 //! past, and on the slow parts of a bounce (a flank, a flat bottom) the raw noise of the
@@ -97,7 +97,7 @@
 //! - **End of pumping** ("`P_p = P_s` down"): after pumping, `P_p < P_s - h`; `P_e` is read at
 //!   this sample (the last finite `P_e` if this one is missing).
 //! - **No-pump end of stroke** (`P_p` peaked): armed once `P_p` has risen
-//!   [`Config::no_pump_arming_pa`] above its value at the spark (so a still piston's noise
+//!   [`Detection::no_pump_arming_pa`] above its value at the spark (so a still piston's noise
 //!   never ends a stroke), then `P_p < min(max P_p, P_s) - h` (the `min` makes a peak that
 //!   came within `h` of `P_s` wait for `P_s - h`, as a pumping stroke would).
 //! - **Spark**: the bounce after the power stroke is followed by a [`detect::SwingTracker`]
@@ -114,7 +114,7 @@
 //!   `P_p` takes to rise `h`, about `sqrt(2 h / P_p'')`, plus the averaging delay: 1-4 ms for
 //!   bounces of 60-300 kPa.
 //! - **Piston at rest**: if, after the injection, the averaged `P_p` has stayed within
-//!   [`detect::REST_BAND_PER_HYSTERESIS`] `h` for [`Config::rest_duration_s`] (20 ms), the
+//!   [`detect::REST_BAND_PER_HYSTERESIS`] `h` for [`Detection::rest_duration_s`] (20 ms), the
 //!   piston has stopped (it hit its end stop and stayed there, or a misfire left it still): no
 //!   minimum of `V_e` will come and it sits where it will stay, so the spark fires at once, as
 //!   at start-up, instead of waiting for the timeout. Counted from the end of the stroke, so a
@@ -161,7 +161,9 @@ pub mod schedule;
 pub mod settings;
 mod timer;
 
-pub use config::{Config, ConfigError, SupplyPressureSource, HYSTERESIS_PER_NOISE_STD};
+pub use config::{
+    Config, ConfigError, Detection, Span, SupplyPressureSource, HYSTERESIS_PER_NOISE_STD,
+};
 pub use controller::{Controller, Sample, MAX_TIME_S, PRESSURE_LIMIT_PA};
 pub use events::{Commands, Event, Observed, Output, Recovery};
 pub use iterative::{IterativeController, Mode};

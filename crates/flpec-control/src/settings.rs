@@ -32,7 +32,7 @@
 
 use core::fmt;
 
-use crate::config::{Config, ConfigError, SupplyPressureSource};
+use crate::config::{Config, ConfigError, Detection, SupplyPressureSource};
 use crate::controller::{Controller, Sample};
 use crate::events::Output;
 use crate::pulse_pause::{PulsePauseConfig, PulsePauseController};
@@ -257,11 +257,10 @@ impl Config {
             "injection_min_s" => &mut next.injection_min_s,
             "injection_max_s" => &mut next.injection_max_s,
             "exhaust_duration_s" => next.exhaust_duration_s.insert(0.0),
-            "detection_hysteresis_pa" => &mut next.detection_hysteresis_pa,
-            "timeout_s" => &mut next.timeout_s,
-            "no_pump_arming_pa" => &mut next.no_pump_arming_pa,
-            "rest_duration_s" => &mut next.rest_duration_s,
-            _ => return Err(SetError::UnknownKey { kind }),
+            name => match next.detection.field_mut(name) {
+                Some(field) => field,
+                None => return Err(SetError::UnknownKey { kind }),
+            },
         };
         *field = value;
         commit(
@@ -295,10 +294,6 @@ impl PulsePauseConfig {
             "margin_gain_s_per_pa" => &mut next.margin_gain_s_per_pa,
             "injection_step_max_s" => &mut next.injection_step_max_s,
             "exhaust_duration_s" => next.exhaust_duration_s.insert(0.0),
-            "detection_hysteresis_pa" => &mut next.detection_hysteresis_pa,
-            "timeout_s" => &mut next.timeout_s,
-            "no_pump_arming_pa" => &mut next.no_pump_arming_pa,
-            "rest_duration_s" => &mut next.rest_duration_s,
             "misfire_window_s" => &mut next.misfire_window_s,
             "ignition_rise_pa" => &mut next.ignition_rise_pa,
             "max_resparks" => {
@@ -310,7 +305,10 @@ impl PulsePauseConfig {
                 next.max_resparks = value as u32;
                 return commit(self, next, PulsePauseConfig::validate, refused);
             }
-            _ => return Err(SetError::UnknownKey { kind }),
+            name => match next.detection.field_mut(name) {
+                Some(field) => field,
+                None => return Err(SetError::UnknownKey { kind }),
+            },
         };
         *field = value;
         commit(self, next, PulsePauseConfig::validate, refused)
@@ -323,6 +321,12 @@ impl PulsePauseConfig {
 /// so written in full (the shortest text that reads back to its bits, `0x40A5_B285_56A2_88EC`).
 #[allow(clippy::excessive_precision)] // every digit is needed for the exact bits
 const SCENARIO_HYSTERESIS_PA: f64 = 2777.2604265968457;
+
+/// The built-in scenarios' detection settings: the defaults but for the derived hysteresis.
+const SCENARIO_DETECTION: Detection = Detection {
+    hysteresis_pa: SCENARIO_HYSTERESIS_PA,
+    ..Detection::DEFAULT
+};
 
 /// A closed-loop controller's complete settings, for one chosen at run time.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -363,7 +367,7 @@ impl Settings {
             // supply at supply.pressure_pa = 653 kPa, so P_s is the fixed value.
             ControllerKind::Iterative => Settings::Iterative {
                 config: Config {
-                    detection_hysteresis_pa: SCENARIO_HYSTERESIS_PA,
+                    detection: SCENARIO_DETECTION,
                     ..Config::default()
                 },
                 supply_pressure_source: SupplyPressureSource::Fixed,
@@ -372,7 +376,7 @@ impl Settings {
             ControllerKind::OnDemand => Settings::OnDemand(PulsePauseConfig {
                 set_point_pa: 620_000.0,
                 band_pa: 20_000.0,
-                detection_hysteresis_pa: SCENARIO_HYSTERESIS_PA,
+                detection: SCENARIO_DETECTION,
                 ..PulsePauseConfig::default()
             }),
         }

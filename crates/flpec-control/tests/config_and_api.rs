@@ -13,10 +13,10 @@ fn defaults_are_model_section_10_and_validate() {
     assert_eq!(c.large_gain_s_per_pa, 1e-7);
     assert_eq!((c.injection_min_s, c.injection_max_s), (0.005, 0.080));
     assert_eq!(c.exhaust_duration_s, None);
-    assert_eq!(c.detection_hysteresis_pa, 2800.0);
-    assert_eq!(c.timeout_s, 0.060);
-    assert_eq!(c.no_pump_arming_pa, 20_000.0);
-    assert_eq!(c.rest_duration_s, 0.020);
+    assert_eq!(c.detection.hysteresis_pa, 2800.0);
+    assert_eq!(c.detection.timeout_s, 0.060);
+    assert_eq!(c.detection.no_pump_arming_pa, 20_000.0);
+    assert_eq!(c.detection.rest_duration_s, 0.020);
     assert_eq!(c.validate(), Ok(()));
     assert!((Config::hysteresis_for_noise(930.0) - 2790.0).abs() < 1e-9);
 }
@@ -49,19 +49,25 @@ fn every_field_is_range_checked_and_named() {
             c.exhaust_duration_s = Some(f64::NAN)
         }),
         ("detection_hysteresis_pa", |c| {
-            c.detection_hysteresis_pa = 0.0
+            c.detection.hysteresis_pa = 0.0
         }),
         ("detection_hysteresis_pa", |c| {
-            c.detection_hysteresis_pa = 200e3
+            c.detection.hysteresis_pa = 200e3
         }),
-        ("timeout_s", |c| c.timeout_s = 5e-4),
-        ("timeout_s", |c| c.timeout_s = f64::INFINITY),
-        ("no_pump_arming_pa", |c| c.no_pump_arming_pa = -1.0),
-        ("no_pump_arming_pa", |c| c.no_pump_arming_pa = 1e6),
-        ("no_pump_arming_pa", |c| c.no_pump_arming_pa = f64::NAN),
-        ("rest_duration_s", |c| c.rest_duration_s = 0.0),
-        ("rest_duration_s", |c| c.rest_duration_s = 0.1),
-        ("rest_duration_s", |c| c.rest_duration_s = f64::NAN),
+        ("timeout_s", |c| c.detection.timeout_s = 5e-4),
+        ("timeout_s", |c| c.detection.timeout_s = f64::INFINITY),
+        ("no_pump_arming_pa", |c| {
+            c.detection.no_pump_arming_pa = -1.0
+        }),
+        ("no_pump_arming_pa", |c| c.detection.no_pump_arming_pa = 1e6),
+        ("no_pump_arming_pa", |c| {
+            c.detection.no_pump_arming_pa = f64::NAN
+        }),
+        ("rest_duration_s", |c| c.detection.rest_duration_s = 0.0),
+        ("rest_duration_s", |c| c.detection.rest_duration_s = 0.1),
+        ("rest_duration_s", |c| {
+            c.detection.rest_duration_s = f64::NAN
+        }),
     ];
     for (field, set) in cases {
         let mut c = Config::default();

@@ -103,7 +103,7 @@ fn strokes_that_do_not_pump_lengthen_by_the_bounded_step() {
     let mut c = controller_with(cfg);
     let recs = cycles(&mut Toy::infinite(600e3), &mut c, 30_000);
     let mut k = 0;
-    let h = PulsePauseConfig::default().detection_hysteresis_pa;
+    let h = PulsePauseConfig::default().detection.hysteresis_pa;
     while recs[k].pumped == Some(false) {
         assert!(recs[k].max_pp_pa.unwrap() < 600e3 + h);
         let next = recs[k].next_injection_s.unwrap();

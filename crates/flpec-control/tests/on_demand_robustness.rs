@@ -23,8 +23,14 @@ fn defaults_validate_and_are_documented_values() {
     assert_eq!((c.pumping_margin_pa, c.margin_gain_s_per_pa), (60e3, 1e-7));
     assert_eq!(c.injection_step_max_s, 0.005);
     assert_eq!(c.exhaust_duration_s, None);
-    assert_eq!((c.detection_hysteresis_pa, c.timeout_s), (2800.0, 0.060));
-    assert_eq!((c.no_pump_arming_pa, c.rest_duration_s), (20e3, 0.020));
+    assert_eq!(
+        (c.detection.hysteresis_pa, c.detection.timeout_s),
+        (2800.0, 0.060)
+    );
+    assert_eq!(
+        (c.detection.no_pump_arming_pa, c.detection.rest_duration_s),
+        (20e3, 0.020)
+    );
     assert_eq!(
         (c.misfire_window_s, c.ignition_rise_pa, c.max_resparks),
         (0.005, 10e3, 2)
@@ -63,14 +69,16 @@ fn every_field_is_range_checked_and_named() {
             c.exhaust_duration_s = Some(f64::NAN)
         }),
         ("detection_hysteresis_pa", |c| {
-            c.detection_hysteresis_pa = 0.0
+            c.detection.hysteresis_pa = 0.0
         }),
         ("detection_hysteresis_pa", |c| {
-            c.detection_hysteresis_pa = 200e3
+            c.detection.hysteresis_pa = 200e3
         }),
-        ("timeout_s", |c| c.timeout_s = 1e-4),
-        ("no_pump_arming_pa", |c| c.no_pump_arming_pa = -1.0),
-        ("rest_duration_s", |c| c.rest_duration_s = 0.1),
+        ("timeout_s", |c| c.detection.timeout_s = 1e-4),
+        ("no_pump_arming_pa", |c| {
+            c.detection.no_pump_arming_pa = -1.0
+        }),
+        ("rest_duration_s", |c| c.detection.rest_duration_s = 0.1),
         ("misfire_window_s", |c| c.misfire_window_s = 1e-4),
         ("misfire_window_s", |c| c.misfire_window_s = 0.031),
         ("misfire_window_s", |c| c.misfire_window_s = f64::NAN),

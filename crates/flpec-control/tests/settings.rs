@@ -45,9 +45,14 @@ fn every_key_sets_its_field_and_keeps_settings_valid() {
 }
 
 /// The field `name` of `s`, read through the setter's own table of names (by Debug text,
-/// so that this test does not repeat the setter's match).
+/// so that this test does not repeat the setter's match). The key `detection_hysteresis_pa`
+/// is the field `hysteresis_pa` of the shared `Detection`; the other keys are field names.
 fn default_of(s: &Settings, name: &str) -> f64 {
     let text = format!("{s:?}");
+    let name = match name {
+        "detection_hysteresis_pa" => "hysteresis_pa",
+        other => other,
+    };
     let start = text
         .find(&format!("{name}: "))
         .unwrap_or_else(|| panic!("{name} not in {text}"))
@@ -300,8 +305,8 @@ fn the_built_in_hysteresis_has_the_bits_the_host_computes() {
     // (flpec-control-c's tests/defaults.rs compares every field with the scenarios).
     for kind in [ControllerKind::Iterative, ControllerKind::OnDemand] {
         let h = match Settings::built_in(kind) {
-            Settings::Iterative { config, .. } => config.detection_hysteresis_pa,
-            Settings::OnDemand(config) => config.detection_hysteresis_pa,
+            Settings::Iterative { config, .. } => config.detection.hysteresis_pa,
+            Settings::OnDemand(config) => config.detection.hysteresis_pa,
         };
         assert_eq!(h.to_bits(), 0x40A5_B285_56A2_88EC, "{}", kind.as_str());
     }

@@ -59,10 +59,8 @@ fn sensed() -> IterativeController {
 
 /// With a 30 ms timeout, so that a hold can expire before the stroke.
 fn sensed_short_hold() -> IterativeController {
-    let cfg = Config {
-        timeout_s: 0.030,
-        ..Config::default()
-    };
+    let mut cfg = Config::default();
+    cfg.detection.timeout_s = 0.030;
     IterativeController::new(cfg)
         .unwrap()
         .with_supply_pressure_source(SupplyPressureSource::Sensor)
@@ -84,7 +82,7 @@ fn the_default_ignores_the_sensor() {
 
 #[test]
 fn sensed_supply_sets_the_pumping_thresholds() {
-    let h = Config::default().detection_hysteresis_pa;
+    let h = Config::default().detection.hysteresis_pa;
     // 90 ms: to within the next injection (the second spark comes after it).
     let mut c = sensed();
     let out = run_with(&mut c, 900, |_| 500e3);

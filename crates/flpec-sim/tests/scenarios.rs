@@ -213,7 +213,7 @@ fn closed_loop_does_not_depend_on_the_method_or_a_tolerance_nudge() {
 fn a_noiseless_sensor_runs_with_the_least_default_hysteresis() {
     let s = Scenario::load("closed-loop", &["sensors.pump_noise_std_pa=0".into()]).unwrap();
     assert_eq!(
-        s.controller_config().detection_hysteresis_pa,
+        s.controller_config().detection.hysteresis_pa,
         flpec_sim::scenario::MIN_DEFAULT_HYSTERESIS_PA
     );
     let (summary, m) = run_builtin("closed-loop", &["sensors.pump_noise_std_pa=0"]);

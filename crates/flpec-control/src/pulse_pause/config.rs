@@ -1,14 +1,14 @@
 //! The pulse-pause controller's settings: one plain struct, every field with its unit, default,
 //! meaning and range, validated once by [`PulsePauseConfig::validate`].
 
-use crate::config::{check_injection_bounds, closed, Check, ConfigError};
+use crate::config::{check_injection_bounds, closed, Check, ConfigError, Detection, Span};
 
 /// The settings of the [`PulsePauseController`](crate::PulsePauseController). All pressures are
 /// absolute, in pascals; all times in seconds.
 ///
-/// The detection settings (`detection_hysteresis_pa`, `timeout_s`, `no_pump_arming_pa`,
-/// `rest_duration_s`) mean exactly what they mean for the paper's controller
-/// ([`Config`](crate::Config)) and have the same defaults. Every field is checked by
+/// The detection settings ([`Detection`]: `detection_hysteresis_pa`, `timeout_s`,
+/// `no_pump_arming_pa`, `rest_duration_s`) are the very struct of the paper's controller
+/// ([`Config::detection`](crate::Config::detection)), with the same defaults and checks. Every field is checked by
 /// [`PulsePauseConfig::validate`], which
 /// [`PulsePauseController::new`](crate::PulsePauseController::new) calls; an error names the
 /// field, its value and the allowed range.
@@ -61,21 +61,10 @@ pub struct PulsePauseConfig {
     /// Default `None`: the `T_d` computed at that end of stroke (as the paper pairs them), also
     /// before a pause. `Some(d)` allowed in `[0, 1]`. Shut at the latest at the next spark.
     pub exhaust_duration_s: Option<f64>,
-    /// `h` \[Pa\], the detection hysteresis, as [`Config::detection_hysteresis_pa`](crate::Config::detection_hysteresis_pa).
-    /// Default `2800`. Allowed `(0, (set_point_pa - atmosphere_pressure_pa) / 4]`.
-    pub detection_hysteresis_pa: f64,
-    /// Timeout \[s\] for an expected event: the end of the power stroke, counted from the
-    /// latest spark or re-spark, and the spark condition, counted from the end of the
-    /// injection. Default `0.060`. Allowed `[10 sample_period_s, 10]`.
-    pub timeout_s: f64,
-    /// \[Pa\] The rise of `P_p` above its value at the spark that arms the no-pump end of
-    /// stroke, as [`Config::no_pump_arming_pa`](crate::Config::no_pump_arming_pa). Default
-    /// `20000`. Allowed `[0, set_point_pa - atmosphere_pressure_pa]`.
-    pub no_pump_arming_pa: f64,
-    /// \[s\] How long `P_p` must stay within `2 h` for the piston to count as at rest, as
-    /// [`Config::rest_duration_s`](crate::Config::rest_duration_s). Default `0.020`. Allowed
-    /// `[sample_period_s, timeout_s]`.
-    pub rest_duration_s: f64,
+    /// How strokes, extrema and rest are detected ([`Detection`], as for the paper's
+    /// controller). Its span `P_s - P_atm` is `set_point_pa - atmosphere_pressure_pa`; its
+    /// timeout counts from the latest spark or re-spark.
+    pub detection: Detection,
     /// \[s\] How long after a spark `P_c` has to show the ignition. Default `0.005`. Allowed
     /// `[2 sample_period_s, timeout_s / 2]`. At the verdict the re-spark follows on the next
     /// sample, so a misfire is re-sparked `misfire_window_s + dt` after it (5.1 ms by
@@ -111,10 +100,7 @@ impl Default for PulsePauseConfig {
             margin_gain_s_per_pa: 1e-7,
             injection_step_max_s: 0.005,
             exhaust_duration_s: None,
-            detection_hysteresis_pa: 2800.0,
-            timeout_s: 0.060,
-            no_pump_arming_pa: 20_000.0,
-            rest_duration_s: crate::detect::REST_DURATION_S,
+            detection: Detection::default(),
             misfire_window_s: 0.005,
             ignition_rise_pa: 10_000.0,
             max_resparks: 2,
@@ -206,49 +192,19 @@ impl PulsePauseConfig {
         if let Some(d) = self.exhaust_duration_s {
             closed("exhaust_duration_s", d, 0.0, 1.0, "s", "").run()?;
         }
-        Check {
-            field: "detection_hysteresis_pa",
-            value: self.detection_hysteresis_pa,
-            min: 0.0,
-            min_inclusive: false,
-            max: span / 4.0,
-            max_inclusive: true,
-            unit: "Pa",
-            bound_from: "max is (set_point_pa - atmosphere_pressure_pa) / 4",
-        }
-        .run()?;
-        closed(
-            "timeout_s",
-            self.timeout_s,
-            10.0 * dt,
-            10.0,
-            "s",
-            "min is 10 sample_period_s",
-        )
-        .run()?;
-        closed(
-            "no_pump_arming_pa",
-            self.no_pump_arming_pa,
-            0.0,
-            span,
-            "Pa",
-            span_note,
-        )
-        .run()?;
-        closed(
-            "rest_duration_s",
-            self.rest_duration_s,
+        self.detection.validate(
             dt,
-            self.timeout_s,
-            "s",
-            "range is sample_period_s..timeout_s",
-        )
-        .run()?;
+            Span {
+                pa: span,
+                quarter_words: "max is (set_point_pa - atmosphere_pressure_pa) / 4",
+                whole_words: span_note,
+            },
+        )?;
         closed(
             "misfire_window_s",
             self.misfire_window_s,
             2.0 * dt,
-            0.5 * self.timeout_s,
+            0.5 * self.detection.timeout_s,
             "s",
             "range is 2 sample_period_s..timeout_s / 2",
         )
@@ -256,7 +212,7 @@ impl PulsePauseConfig {
         closed(
             "ignition_rise_pa",
             self.ignition_rise_pa,
-            self.detection_hysteresis_pa,
+            self.detection.hysteresis_pa,
             1e7,
             "Pa",
             "min is detection_hysteresis_pa",

@@ -54,7 +54,7 @@
 //! `P_p`, `P_c` and `P_s` in the diagram are 0.8 ms means of the sensed values
 //! ([`crate::detect::DETECTION_WINDOW_S`]; the same window for `P_p` and `P_s`, so that
 //! `P_p - P_s` compares two signals with the same delay); `h` is
-//! [`PulsePauseConfig::detection_hysteresis_pa`]. The stroke and spark rules are the paper's
+//! [`Detection::hysteresis_pa`](crate::Detection::hysteresis_pa). The stroke and spark rules are the paper's
 //! controller's (crate docs), with `P_s` the sensed reservoir pressure of the current sample
 //! instead of a constant. A cycle runs from its spark to the next spark, or to its end of
 //! stroke when a pause follows ([`CycleRecord::pause_follows`]); a re-spark stays in its cycle
@@ -256,7 +256,7 @@ impl PulsePauseController {
     pub fn new(config: PulsePauseConfig) -> Result<PulsePauseController, ConfigError> {
         config.validate()?;
         let dt = config.sample_period_s;
-        let h = config.detection_hysteresis_pa;
+        let h = config.detection.hysteresis_pa;
         Ok(PulsePauseController {
             config,
             law: MarginLaw {
@@ -280,14 +280,17 @@ impl PulsePauseController {
             injector: Timer::CLOSED,
             exhaust: Timer::CLOSED,
             injection_end_s: 0.0,
-            stroke: StrokeDetector::new(h, config.no_pump_arming_pa),
+            stroke: StrokeDetector::new(h, config.detection.no_pump_arming_pa),
             stroke_start_s: 0.0,
             ignition: IgnitionCheck::new(config.ignition_rise_pa, config.misfire_window_s),
             ignition_seen: false,
             misfired: false,
             respark_due: false,
             swing: SwingTracker::new(h, config.atmosphere_pressure_pa),
-            rest: RestDetector::new(REST_BAND_PER_HYSTERESIS * h, config.rest_duration_s),
+            rest: RestDetector::new(
+                REST_BAND_PER_HYSTERESIS * h,
+                config.detection.rest_duration_s,
+            ),
             injection_s: config.initial_injection_s,
             last_pe_pa: config.atmosphere_pressure_pa,
             cycle: None,
@@ -385,7 +388,7 @@ impl PulsePauseController {
         let cfg = self.config;
         let tick = self
             .clock
-            .read(sample.t_s, cfg.sample_period_s, cfg.timeout_s);
+            .read(sample.t_s, cfg.sample_period_s, cfg.detection.timeout_s);
         let t = tick.t_s;
         let pp = pressure(sample.pp_pa).map(|p| self.pp_mean.push(p));
         let pc = pressure(sample.pc_pa).map(|p| self.pc_mean.push(p));
@@ -489,7 +492,7 @@ impl PulsePauseController {
                 self.end_stroke(s, false, true, ev);
             }
             StrokeStep::StrokePeak | StrokeStep::Nothing => {
-                if s.t_s - self.stroke_start_s >= cfg.timeout_s - 0.5 * dt {
+                if s.t_s - self.stroke_start_s >= cfg.detection.timeout_s - 0.5 * dt {
                     self.recover(Recovery::NoStrokeEndTimeout, ev);
                     let pumped = self.stroke.pumping_seen();
                     self.end_stroke(s, pumped, self.ignition_seen, ev);
@@ -511,7 +514,8 @@ impl PulsePauseController {
     /// A new power stroke from a spark or re-spark at this sample.
     fn begin_stroke(&mut self, s: &Reading, ev: &mut Observed) {
         let cfg = self.config;
-        self.stroke = StrokeDetector::new(cfg.detection_hysteresis_pa, cfg.no_pump_arming_pa);
+        self.stroke =
+            StrokeDetector::new(cfg.detection.hysteresis_pa, cfg.detection.no_pump_arming_pa);
         self.stroke_start_s = s.t_s;
         self.ignition.start(s.t_s, s.pc_pa);
         self.ignition_seen = false;
@@ -576,7 +580,9 @@ impl PulsePauseController {
         } else if at_rest {
             ev.piston_at_rest = true;
             self.spark(s, ev);
-        } else if s.t_s - self.injection_end_s >= cfg.timeout_s - 0.5 * cfg.sample_period_s {
+        } else if s.t_s - self.injection_end_s
+            >= cfg.detection.timeout_s - 0.5 * cfg.sample_period_s
+        {
             self.recover(Recovery::NoSparkConditionTimeout, ev);
             self.spark(s, ev);
         }

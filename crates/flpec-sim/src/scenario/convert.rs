@@ -67,10 +67,12 @@ impl Scenario {
             injection_min_s: c.injection_min_s,
             injection_max_s: c.injection_max_s,
             exhaust_duration_s: c.exhaust_duration_s,
-            detection_hysteresis_pa: h,
-            timeout_s: c.timeout_s,
-            no_pump_arming_pa: c.no_pump_arming_pa,
-            rest_duration_s: c.rest_duration_s,
+            detection: flpec_control::Detection {
+                hysteresis_pa: h,
+                timeout_s: c.timeout_s,
+                no_pump_arming_pa: c.no_pump_arming_pa,
+                rest_duration_s: c.rest_duration_s,
+            },
         }
     }
 
@@ -92,10 +94,7 @@ impl Scenario {
             margin_gain_s_per_pa: c.margin_gain_s_per_pa.unwrap_or(d.margin_gain_s_per_pa),
             injection_step_max_s: c.injection_step_max_s.unwrap_or(d.injection_step_max_s),
             exhaust_duration_s: base.exhaust_duration_s,
-            detection_hysteresis_pa: base.detection_hysteresis_pa,
-            timeout_s: c.timeout_s,
-            no_pump_arming_pa: c.no_pump_arming_pa,
-            rest_duration_s: c.rest_duration_s,
+            detection: base.detection,
             misfire_window_s: c.misfire_window_s.unwrap_or(d.misfire_window_s),
             ignition_rise_pa: c.ignition_rise_pa.unwrap_or(d.ignition_rise_pa),
             max_resparks: c.max_resparks.unwrap_or(d.max_resparks),

@@ -99,11 +99,8 @@ impl SummaryBuilder {
             valve_lift_offs: 0,
             piston_last: None,
             supply: scenario.reservoir.is_finite().then(|| {
-                let d = flpec_control::PulsePauseConfig::default();
-                super::supply::SupplyTracker::new(
-                    scenario.controller.set_point_pa.unwrap_or(d.set_point_pa),
-                    scenario.controller.band_pa.unwrap_or(d.band_pa),
-                )
+                let band = scenario.pulse_pause_config();
+                super::supply::SupplyTracker::new(band.set_point_pa, band.band_pa)
             }),
             ambient: (
                 scenario.gas.r_j_per_kg_k,
