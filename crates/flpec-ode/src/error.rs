@@ -39,6 +39,43 @@ impl core::fmt::Display for RejectionCause {
     }
 }
 
+/// What was NaN or infinite at an accepted point ([`OdeError::NonFinite`]), and so what its
+/// `index` counts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum NonFiniteQuantity {
+    /// A state (`index`: the state's).
+    State,
+    /// A state's derivative, `f(t, y)` (`index`: the state's).
+    Derivative,
+    /// An event function `g(t, y)` (`index`: the event function's).
+    EventFunction,
+    /// An entry of the Jacobian `df/dy` (`index`: row-major, `row * dimension + column`).
+    JacobianEntry,
+    /// An entry of the explicit time derivative `df/dt` of a non-autonomous system (`index`:
+    /// the state's).
+    TimeDerivative,
+}
+
+impl NonFiniteQuantity {
+    /// In words, as the error message spells it: `"state"`, `"derivative"`,
+    /// `"event function"`, `"Jacobian entry"`, `"df/dt"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            NonFiniteQuantity::State => "state",
+            NonFiniteQuantity::Derivative => "derivative",
+            NonFiniteQuantity::EventFunction => "event function",
+            NonFiniteQuantity::JacobianEntry => "Jacobian entry",
+            NonFiniteQuantity::TimeDerivative => "df/dt",
+        }
+    }
+}
+
+impl core::fmt::Display for NonFiniteQuantity {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// The errors of the integrator. Every variant that arises while integrating carries the time
 /// `t` \[s\] and the step size `h` \[s\] at which it arose; the messages are one line.
 #[derive(thiserror::Error, Debug, Clone, PartialEq)]
@@ -76,8 +113,8 @@ pub enum OdeError {
         t: f64,
         /// Current step size \[s\].
         h: f64,
-        /// What was not finite: `"state"`, `"derivative"`, `"event function"`, `"Jacobian entry"`.
-        quantity: &'static str,
+        /// What was not finite.
+        quantity: NonFiniteQuantity,
         /// Index of the state (or event function, or row-major Jacobian entry).
         index: usize,
         /// Its name.

@@ -101,7 +101,7 @@ mod system;
 mod tableau;
 pub mod test_set;
 
-pub use error::{OdeError, RejectionCause};
+pub use error::{NonFiniteQuantity, OdeError, RejectionCause};
 pub use options::{Method, Options};
 pub use solver::{LocatedEvent, Solver, Stats, StepOutcome};
 pub use system::{Direction, NonPhysical, System};

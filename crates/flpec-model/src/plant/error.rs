@@ -3,7 +3,7 @@
 //! scenario sections that govern that component, and keeps the internal state name and the
 //! integrator's own report in parentheses for experts.
 
-use flpec_ode::{NonPhysical, OdeError, RejectionCause};
+use flpec_ode::{NonFiniteQuantity, NonPhysical, OdeError, RejectionCause};
 
 use crate::{Engine, ModelError};
 
@@ -172,7 +172,7 @@ fn explain(engine: &Engine, e: &OdeError) -> (Option<f64>, String, String) {
             ..
         } => {
             let (what, detail) = match *quantity {
-                "state" => (
+                NonFiniteQuantity::State => (
                     format!(
                         "{} became non-finite{}",
                         state(*index),
@@ -180,7 +180,7 @@ fn explain(engine: &Engine, e: &OdeError) -> (Option<f64>, String, String) {
                     ),
                     format!("state {n}"),
                 ),
-                "derivative" => (
+                NonFiniteQuantity::Derivative => (
                     format!(
                         "the rate of change of {} became non-finite{}",
                         state(*index),
@@ -188,7 +188,7 @@ fn explain(engine: &Engine, e: &OdeError) -> (Option<f64>, String, String) {
                     ),
                     format!("derivative of state {n}"),
                 ),
-                "event function" => match engine.event_quantity(*index) {
+                NonFiniteQuantity::EventFunction => match engine.event_quantity(*index) {
                     Some(q) => (
                         format!(
                             "the distance of {} to its {} became non-finite; {} is governed by {}",
@@ -201,7 +201,7 @@ fn explain(engine: &Engine, e: &OdeError) -> (Option<f64>, String, String) {
                         format!("event function {n}"),
                     ),
                 },
-                "Jacobian entry" => {
+                NonFiniteQuantity::JacobianEntry => {
                     let dim = l.dimension.max(1);
                     let (row, col) = (index / dim, index % dim);
                     (
@@ -214,7 +214,15 @@ fn explain(engine: &Engine, e: &OdeError) -> (Option<f64>, String, String) {
                         format!("Jacobian entry d({})/d({})", name(row), name(col)),
                     )
                 }
-                other => (format!("{other} {index} became non-finite"), n.clone()),
+                NonFiniteQuantity::TimeDerivative => (
+                    format!(
+                        "the explicit time derivative of the rate of change of {} became \
+                         non-finite{}",
+                        state(*index),
+                        governed(engine, Some(*index))
+                    ),
+                    format!("df/dt of state {n}"),
+                ),
             };
             (Some(*t), what, detail)
         }
@@ -314,7 +322,11 @@ mod tests {
         let l = engine.layout();
         for i in 0..l.dimension {
             let q = l.quantities[i];
-            for quantity in ["state", "derivative"] {
+            for quantity in [
+                NonFiniteQuantity::State,
+                NonFiniteQuantity::Derivative,
+                NonFiniteQuantity::TimeDerivative,
+            ] {
                 let m = message(
                     &engine,
                     OdeError::NonFinite {
@@ -352,7 +364,7 @@ mod tests {
             OdeError::NonFinite {
                 t: 0.25,
                 h: 1e-6,
-                quantity: "Jacobian entry",
+                quantity: NonFiniteQuantity::JacobianEntry,
                 index: row * l.dimension + col,
                 name: String::new(),
             },

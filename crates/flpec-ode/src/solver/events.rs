@@ -4,7 +4,7 @@
 
 use super::dense::DenseOutput;
 use super::{LocatedEvent, EPS};
-use crate::{Direction, OdeError, System};
+use crate::{Direction, NonFiniteQuantity, OdeError, System};
 
 /// The crossing of event function `i` from `ga` (non-zero) to `gb`, if it passes the
 /// function's direction filter.
@@ -28,7 +28,7 @@ fn check_finite<S: System + ?Sized>(sys: &S, g: &[f64], t: f64, h: f64) -> Resul
         Some(i) => Err(OdeError::NonFinite {
             t,
             h,
-            quantity: "event function",
+            quantity: NonFiniteQuantity::EventFunction,
             index: i,
             name: sys.event_name(i).to_string(),
         }),

@@ -3,7 +3,7 @@
 
 use super::stage::rhs;
 use super::{Solver, EPS};
-use crate::{NonPhysical, OdeError, System};
+use crate::{NonFiniteQuantity, NonPhysical, OdeError, System};
 
 /// The largest effect of a finite-difference column's rounding error on a step that is
 /// accepted without widening the increment, in units of the error test's weights (see
@@ -191,7 +191,7 @@ impl Solver {
         Err(OdeError::NonFinite {
             t: self.t,
             h: self.h_next,
-            quantity: "Jacobian entry",
+            quantity: NonFiniteQuantity::JacobianEntry,
             index: i * n + j,
             name: format!("d({})/d({})", sys.state_name(i), sys.state_name(j)),
         })
@@ -216,7 +216,7 @@ impl Solver {
             return Err(OdeError::NonFinite {
                 t,
                 h: self.h_next,
-                quantity: "df/dt",
+                quantity: NonFiniteQuantity::TimeDerivative,
                 index: i,
                 name: sys.state_name(i).to_string(),
             });

@@ -25,7 +25,7 @@ use dense::DenseOutput;
 use events::EventLocator;
 use stage::{first_non_finite, rhs, Rejection};
 
-use crate::{Direction, Method, OdeError, Options, RejectionCause, System};
+use crate::{Direction, Method, NonFiniteQuantity, OdeError, Options, RejectionCause, System};
 
 const EPS: f64 = f64::EPSILON;
 
@@ -158,7 +158,7 @@ fn initial_tolerances<S: System + ?Sized>(
         return Err(OdeError::NonFinite {
             t: t0,
             h: 0.0,
-            quantity: "state",
+            quantity: NonFiniteQuantity::State,
             index: i,
             name: sys.state_name(i).to_string(),
         });
@@ -416,7 +416,7 @@ impl Solver {
             return Err(OdeError::NonFinite {
                 t,
                 h: self.h_next,
-                quantity: "state",
+                quantity: NonFiniteQuantity::State,
                 index: i,
                 name: sys.state_name(i).to_string(),
             });
@@ -675,7 +675,7 @@ impl Solver {
             return Err(OdeError::NonFinite {
                 t,
                 h: self.h_next,
-                quantity: "derivative",
+                quantity: NonFiniteQuantity::Derivative,
                 index: i,
                 name: sys.state_name(i).to_string(),
             });
