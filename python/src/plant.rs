@@ -131,9 +131,7 @@ impl PyPlant {
     /// The plant's true outputs at the current time: the trace's plant columns (names with
     /// units, e.g. `pc_pa`, `ve_m3`) and their values.
     fn outputs<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        self.plant
-            .outputs(&mut self.outputs)
-            .map_err(|e| Self::plant_error(py, self.plant.t_s(), e))?;
+        self.plant.outputs(&mut self.outputs);
         let d = PyDict::new(py);
         for (name, v) in self.plant.engine().output_names().iter().zip(&self.outputs) {
             d.set_item(*name, *v)?;

@@ -110,6 +110,45 @@ impl Default for Budget {
     }
 }
 
+/// Where the plant's time stands against the end of the solver's last step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Phase {
+    /// The step's end has been reported (and an event there settled), or the integrator was
+    /// just restarted: the next [`Plant::advance_to`] past it takes a new step.
+    Reported,
+    /// The step ended at a time the plant has not reached yet: its end is reported (by
+    /// [`Plant::finish_step`]) once the plant's time reaches it.
+    Ahead,
+    /// As [`Phase::Ahead`], and the step was truncated at located events, settled once it is
+    /// reported.
+    AheadOnEvent,
+}
+
+/// The check valves' state as far as they have been scanned ([`Plant::scan_check_valves_to`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ValveScan {
+    /// Flowing at `t_s`, in the order of [`CheckValve::ALL`].
+    open: [bool; 3],
+    /// Scanned up to here \[s\].
+    t_s: f64,
+}
+
+impl ValveScan {
+    /// The valves as `ev` has them at `t_s`.
+    fn at(t_s: f64, ev: &Evaluation) -> ValveScan {
+        ValveScan {
+            open: CheckValve::ALL.map(|v| v.is_open(ev)),
+            t_s,
+        }
+    }
+}
+
+/// The integrator's error `e` while advancing `engine` at `t_s`, in words
+/// ([`PlantError::solver`]), for `map_err`.
+fn in_words(engine: &Engine, t_s: f64) -> impl FnOnce(OdeError) -> PlantError + '_ {
+    move |e| PlantError::solver(engine, t_s, e)
+}
+
 /// The engine, its integrator and its state, advanced from outside (see the module docs).
 pub struct Plant {
     engine: Engine,
@@ -125,13 +164,10 @@ pub struct Plant {
     ev: Evaluation,
     /// The state the balances start from.
     y0: Vec<f64>,
-    /// The end of the solver's last step has been reported (and its event settled).
-    step_reported: bool,
-    /// The solver's last step ended on located events, not yet settled.
-    event_pending: bool,
-    /// Check valves flowing at `scan_t_s`, in the order of [`CheckValve::ALL`].
-    scan_open: [bool; 3],
-    scan_t_s: f64,
+    /// Where the plant's time stands against the solver's last step.
+    phase: Phase,
+    /// How far the check valves have been scanned.
+    scan: ValveScan,
     held: Actuators,
     ignition_fault: bool,
     fuel_energy_j: f64,
@@ -191,8 +227,7 @@ impl Plant {
         let n = y.len();
         let dynamic_states = engine.layout().accumulators;
         Ok(Plant {
-            scan_open: CheckValve::ALL.map(|v| v.is_open(&ev)),
-            scan_t_s: 0.0,
+            scan: ValveScan::at(0.0, &ev),
             engine,
             solver,
             horizon_s: f64::INFINITY,
@@ -201,8 +236,7 @@ impl Plant {
             y0: y.clone(),
             y,
             ev,
-            step_reported: true,
-            event_pending: false,
+            phase: Phase::Reported,
             held: Actuators::default(),
             ignition_fault: false,
             fuel_energy_j: 0.0,
@@ -247,14 +281,17 @@ impl Plant {
         if stop_s.is_finite() {
             self.solver
                 .set_stop_time(stop_s)
-                .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
+                .map_err(in_words(&self.engine, self.t_s))?;
         }
         let outcome = self
             .solver
             .step(&KeepingEnd::new(&self.engine, &mut self.kept_end))
-            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
-        self.step_reported = false;
-        self.event_pending = outcome == StepOutcome::Event;
+            .map_err(in_words(&self.engine, self.t_s))?;
+        self.phase = if outcome == StepOutcome::Event {
+            Phase::AheadOnEvent
+        } else {
+            Phase::Ahead
+        };
         self.check_stops(keep_s)?;
         let steps = self.solver.stats().steps;
         if steps > self.budget.max_steps {
@@ -291,18 +328,14 @@ impl Plant {
         let (t0, t1) = (self.solver.last_step_start(), self.solver.t());
         let mut near = self.engine.near_a_stop(self.solver.y(), 0.05);
         if !near {
-            self.solver
-                .interpolate_leading(t0, &mut self.scratch[..self.dynamic_states])
-                .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
+            self.leading_at(t0)?;
             near = self.engine.near_a_stop(&self.scratch, 0.05);
         }
         if near {
             let mut a = t0;
             for k in 1..Self::STOP_PROBES {
                 let t = t0 + (t1 - t0) * f64::from(k) / f64::from(Self::STOP_PROBES);
-                self.solver
-                    .interpolate_leading(t, &mut self.scratch[..self.dynamic_states])
-                    .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
+                self.leading_at(t)?;
                 if let Some(over) = self.engine.stop_overshoot(&self.scratch) {
                     return self.catch_missed_stop(over, (a, t), keep_s);
                 }
@@ -327,71 +360,93 @@ impl Plant {
     fn catch_missed_stop(
         &mut self,
         over: crate::engine::Overshoot,
-        (mut a, mut b): (f64, f64),
+        (a, mut b): (f64, f64),
         keep_s: f64,
     ) -> Result<(), PlantError> {
         let (step_start, step_end) = (self.solver.last_step_start(), self.solver.t());
-        let past = |x: f64| {
-            if over.upper {
+        let past = |_: &Engine, y: &[f64], _: f64| -> Result<bool, PlantError> {
+            let x = y[over.state];
+            Ok(if over.upper {
                 x > over.stop
             } else {
                 x < over.stop
-            }
+            })
         };
-
-        self.solver
-            .interpolate_leading(a, &mut self.scratch[..self.dynamic_states])
-            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
-        if past(self.scratch[over.state]) {
+        self.leading_at(a)?;
+        if past(&self.engine, &self.scratch, a)? {
             b = a;
         }
-        while b - a > 1e-15 * b.abs().max(1e-3) {
-            let mid = 0.5 * (a + b);
-            if mid <= a || mid >= b {
-                break;
-            }
-            self.solver
-                .interpolate_leading(mid, &mut self.scratch[..self.dynamic_states])
-                .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
-            if past(self.scratch[over.state]) {
-                b = mid;
-            } else {
-                a = mid;
-            }
-        }
+        // To the last bits of the time: the stop is met where the state crosses it.
+        let b = self.locate((a, b), |b| 1e-15 * b.abs().max(1e-3), past)?;
         let reached = b <= keep_s;
         let b = b.min(keep_s);
         self.scan_check_valves(b)?;
         self.solver
             .interpolate(b, &mut self.y)
-            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
+            .map_err(in_words(&self.engine, self.t_s))?;
         let evaluation = self
             .engine
             .evaluate(&self.y)
             .map_err(|e| PlantError::non_physical(&self.engine, b, e))?;
         self.events.push(PlantEvent::StepEnd { t_s: b, evaluation });
-        self.solver
-            .reset(&self.engine, b, &self.y)
-            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
+        self.restart_solver_at(b)?;
         if !reached {
-            self.step_reported = true;
-            self.event_pending = false;
+            self.phase = Phase::Reported;
             return Ok(());
         }
         self.settle(b, &[over.event])?;
-        self.solver
-            .reset(&self.engine, b, &self.y)
-            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
+        self.restart_solver_at(b)?;
         // Bounded as after a located event: a part caught at the very start of a long step
         // (its interpolant there off by more than the stop's slack) is then looked at over a
         // step short enough to resolve it, instead of being caught there again and again
         // without time advancing.
         self.solver
             .bound_next_step_after(b - step_start, step_end - step_start);
-        self.step_reported = true;
-        self.event_pending = false;
+        self.phase = Phase::Reported;
         self.stop_catches += 1;
         Ok(())
+    }
+
+    /// The dynamic states at `t_s` (inside the solver's last step) into `self.scratch`, from
+    /// the dense output: all that the stop checks, the check-valve scan and an evaluation read.
+    fn leading_at(&mut self, t_s: f64) -> Result<(), PlantError> {
+        self.solver
+            .interpolate_leading(t_s, &mut self.scratch[..self.dynamic_states])
+            .map_err(in_words(&self.engine, t_s))
+    }
+
+    /// The one locator on the solver's last step: the time in `(a, b]` where `on_new_side`
+    /// (of the engine, the dynamic states at a time, and that time) turns true, by bisection
+    /// on the dense output, to `width(b)` \[s\] or to the last representable midpoint. It is
+    /// false at `a` and true at `b` (not checked: `b` is returned if it never turns). The
+    /// missed-stop catch and the check-valve scan both locate with it.
+    fn locate(
+        &mut self,
+        (mut a, mut b): (f64, f64),
+        width: impl Fn(f64) -> f64,
+        mut on_new_side: impl FnMut(&Engine, &[f64], f64) -> Result<bool, PlantError>,
+    ) -> Result<f64, PlantError> {
+        while b - a > width(b) {
+            let mid = 0.5 * (a + b);
+            if mid <= a || mid >= b {
+                break;
+            }
+            self.leading_at(mid)?;
+            if on_new_side(&self.engine, &self.scratch[..self.dynamic_states], mid)? {
+                b = mid;
+            } else {
+                a = mid;
+            }
+        }
+        Ok(b)
+    }
+
+    /// Restart the integrator at `t_s` from `self.y` (after a settle, a command change or a
+    /// caught stop).
+    fn restart_solver_at(&mut self, t_s: f64) -> Result<(), PlantError> {
+        self.solver
+            .reset(&self.engine, t_s, &self.y)
+            .map_err(in_words(&self.engine, self.t_s))
     }
 
     /// While set, sparks do not ignite ([`Ignition::Misfired`]): a fault of the ignition.
@@ -415,7 +470,7 @@ impl Plant {
             if step_end > t_s {
                 break;
             }
-            if !self.step_reported {
+            if self.phase != Phase::Reported {
                 self.finish_step()?;
             }
             if step_end == t_s {
@@ -430,9 +485,7 @@ impl Plant {
         }
         // The evaluation at `t_s` is the check-valve scan's end and then the plant's (an
         // evaluation reads the dynamic states only); the state is taken once all succeeded.
-        self.solver
-            .interpolate_leading(t_s, &mut self.scratch[..self.dynamic_states])
-            .map_err(|e| PlantError::solver(&self.engine, t_s, e))?;
+        self.leading_at(t_s)?;
         let ev = self
             .engine
             .evaluate(&self.scratch[..self.dynamic_states])
@@ -441,7 +494,7 @@ impl Plant {
         self.t_s = t_s;
         self.solver
             .interpolate(t_s, &mut self.y)
-            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
+            .map_err(in_words(&self.engine, self.t_s))?;
         self.ev = ev;
         Ok(())
     }
@@ -451,7 +504,7 @@ impl Plant {
     /// time reached \[s\].
     pub fn advance_one_step(&mut self, t_max_s: f64) -> Result<f64, PlantError> {
         if self.solver.t() <= self.t_s {
-            if !self.step_reported {
+            if self.phase != Phase::Reported {
                 self.finish_step()?;
             }
             if self.solver.t() >= t_max_s.min(self.horizon_s) {
@@ -485,9 +538,9 @@ impl Plant {
         };
         self.scan_check_valves_to(t, Some(&evaluation))?;
         self.events.push(PlantEvent::StepEnd { t_s: t, evaluation });
-        self.step_reported = true;
-        if self.event_pending {
-            self.event_pending = false;
+        let on_event = self.phase == Phase::AheadOnEvent;
+        self.phase = Phase::Reported;
+        if on_event {
             self.y.copy_from_slice(self.solver.y());
             self.fired.clear();
             self.fired
@@ -496,9 +549,7 @@ impl Plant {
             let settled = self.settle(t, &fired);
             self.fired = fired;
             settled?;
-            self.solver
-                .reset(&self.engine, t, &self.y)
-                .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
+            self.restart_solver_at(t)?;
         }
         Ok(())
     }
@@ -515,7 +566,7 @@ impl Plant {
         Ok(())
     }
 
-    /// Find the check valves that opened or closed in `(scan_t_s, to_s]` (inside the solver's
+    /// Find the check valves that opened or closed in `(scan.t_s, to_s]` (inside the solver's
     /// last step), locate each by bisection on the dense output, and queue them in time order.
     fn scan_check_valves(&mut self, to_s: f64) -> Result<(), PlantError> {
         self.scan_check_valves_to(to_s, None)
@@ -527,45 +578,35 @@ impl Plant {
         to_s: f64,
         at_end: Option<&Evaluation>,
     ) -> Result<(), PlantError> {
-        if to_s <= self.scan_t_s {
+        if to_s <= self.scan.t_s {
             return Ok(());
         }
-        let open_at = |plant: &mut Plant, t: f64| -> Result<[bool; 3], PlantError> {
-            plant
-                .solver
-                .interpolate_leading(t, &mut plant.scratch[..plant.dynamic_states])
-                .map_err(|e| PlantError::solver(&plant.engine, t, e))?;
-            let ev = plant
-                .engine
-                .evaluate(&plant.scratch)
-                .map_err(|e| PlantError::non_physical(&plant.engine, t, e))?;
+        let open_at = |engine: &Engine, y: &[f64], t: f64| -> Result<[bool; 3], PlantError> {
+            let ev = engine
+                .evaluate(y)
+                .map_err(|e| PlantError::non_physical(engine, t, e))?;
             Ok(CheckValve::ALL.map(|v| v.is_open(&ev)))
         };
         let end = match at_end {
             Some(ev) => CheckValve::ALL.map(|v| v.is_open(ev)),
-            None => open_at(self, to_s)?,
+            None => {
+                self.leading_at(to_s)?;
+                open_at(&self.engine, &self.scratch[..self.dynamic_states], to_s)?
+            }
         };
-        if end != self.scan_open {
+        if end != self.scan.open {
             let mut found: [Option<PlantEvent>; 3] = [None; 3];
             for (i, valve) in CheckValve::ALL.into_iter().enumerate() {
-                if end[i] == self.scan_open[i] {
+                if end[i] == self.scan.open[i] {
                     continue;
                 }
-                // Bisection keeping `a` on the old side and `b` on the new one.
-                let (mut a, mut b) = (self.scan_t_s, to_s);
-                while b - a > CHECK_VALVE_TIME_RESOLUTION_S {
-                    let mid = 0.5 * (a + b);
-                    if mid <= a || mid >= b {
-                        break;
-                    }
-                    if open_at(self, mid)?[i] == end[i] {
-                        b = mid;
-                    } else {
-                        a = mid;
-                    }
-                }
+                let t_s = self.locate(
+                    (self.scan.t_s, to_s),
+                    |_| CHECK_VALVE_TIME_RESOLUTION_S,
+                    |engine, y, t| Ok(open_at(engine, y, t)?[i] == end[i]),
+                )?;
                 found[i] = Some(PlantEvent::CheckValve {
-                    t_s: b,
+                    t_s,
                     valve,
                     open: end[i],
                 });
@@ -574,8 +615,10 @@ impl Plant {
             found.sort_by(|x, y| x.t_s().total_cmp(&y.t_s()));
             self.events.extend(found);
         }
-        self.scan_open = end;
-        self.scan_t_s = to_s;
+        self.scan = ValveScan {
+            open: end,
+            t_s: to_s,
+        };
         Ok(())
     }
 
@@ -619,18 +662,14 @@ impl Plant {
     fn restart_here(&mut self) -> Result<(), PlantError> {
         let t = self.t_s;
         self.settle(t, &[])?;
-        self.solver
-            .reset(&self.engine, t, &self.y)
-            .map_err(|e| PlantError::solver(&self.engine, self.t_s, e))?;
+        self.restart_solver_at(t)?;
         self.command_restarts += 1;
-        self.step_reported = true;
-        self.event_pending = false;
+        self.phase = Phase::Reported;
         self.ev = self
             .engine
             .evaluate(&self.y)
             .map_err(|e| PlantError::non_physical(&self.engine, t, e))?;
-        self.scan_open = CheckValve::ALL.map(|v| v.is_open(&self.ev));
-        self.scan_t_s = t;
+        self.scan = ValveScan::at(t, &self.ev);
         Ok(())
     }
 
@@ -665,9 +704,8 @@ impl Plant {
         &self.ev
     }
     /// The quantities named by [`Engine::output_names`] at the current time, into `out`.
-    pub fn outputs(&self, out: &mut Vec<f64>) -> Result<(), PlantError> {
+    pub fn outputs(&self, out: &mut Vec<f64>) {
         self.engine.outputs_of(&self.ev, &self.y, out);
-        Ok(())
     }
     /// The assembled engine (parameters, layout, modes, output names).
     pub fn engine(&self) -> &Engine {

@@ -451,7 +451,7 @@ impl Stepper {
 
     /// `self.row` = the trace's columns at `t`; `Err` naming the first non-finite output.
     fn fill_row(&mut self, t: f64) -> Result<(), Failure> {
-        self.plant.outputs(&mut self.outputs)?;
+        self.plant.outputs(&mut self.outputs);
         if let Some(i) = self.outputs.iter().position(|v| !v.is_finite()) {
             let engine = self.plant.engine();
             let (name, id) = (engine.output_names()[i], engine.output_ids()[i]);
