@@ -1,13 +1,9 @@
 //! Latin hypercube starts for multistart fits.
 
-use rand::seq::SliceRandom;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-
 /// `points` points in the unit cube of `dims` dimensions, one in each of `points` equal
-/// strata of every axis (a Latin hypercube), placed at random within its stratum; seeded,
-/// so a fit is reproducible. Coordinates stay `1e-6` away from 0 and 1 (a start on a bound
-/// has no free-variable image).
+/// strata of every axis: [`flpec_sim::sampling::latin_hypercube`] (the studies' design too),
+/// seeded, so a fit is reproducible. Coordinates are then kept `1e-6` away from 0 and 1 (a
+/// start on a bound has no free-variable image).
 ///
 /// ```
 /// let p = flpec_fit::lhs::latin_hypercube(4, 2, 7);
@@ -19,18 +15,9 @@ use rand_chacha::ChaCha8Rng;
 /// }
 /// ```
 pub fn latin_hypercube(points: usize, dims: usize, seed: u64) -> Vec<Vec<f64>> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let axes: Vec<Vec<f64>> = (0..dims)
-        .map(|_| {
-            let mut strata: Vec<usize> = (0..points).collect();
-            strata.shuffle(&mut rng);
-            strata
-                .into_iter()
-                .map(|s| ((s as f64 + rng.random::<f64>()) / points as f64).clamp(1e-6, 1.0 - 1e-6))
-                .collect()
-        })
-        .collect();
-    (0..points)
-        .map(|p| axes.iter().map(|axis| axis[p]).collect())
-        .collect()
+    let mut u = flpec_sim::sampling::latin_hypercube(points, dims, seed);
+    for x in u.iter_mut().flatten() {
+        *x = x.clamp(1e-6, 1.0 - 1e-6);
+    }
+    u
 }

@@ -151,14 +151,8 @@ impl Observer for RowRecorder {
     }
 }
 
-/// A number for messages: plain between 1e-3 and 1e6, else with an exponent (`6.5e-7`).
-pub(crate) fn num(v: f64) -> String {
-    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+/// A number for messages, as every message writes one (`0.045`, `6.5e-7`).
+pub(crate) use flpec_sim::text::compact as num;
 
 /// The value at dotted `key` of a TOML table.
 fn lookup<'t>(table: &'t toml::Table, key: &str) -> Option<&'t toml::Value> {

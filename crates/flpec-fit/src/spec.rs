@@ -232,7 +232,7 @@ impl FitSpec {
                 at,
                 format!(
                     "{} (a fit file takes: scenario, data, set, param, signal, window, weight, loss, multistart, seed, max_iterations, out)",
-                    e.message().split_whitespace().collect::<Vec<_>>().join(" ")
+                    flpec_sim::text::one_line(e.message())
                 ),
             )
         })

@@ -1,11 +1,15 @@
-//! Many runs in one process, without traces: the library call under sweeps, fits and Monte
-//! Carlo studies.
+//! Runs without traces, one or many in one process.
 //!
-//! Each run is [`crate::run_with_options`] with [`RunOptions::trace`] off and no observer, so
-//! a run costs its integration and its summary only (no rows assembled, no file). Runs are
-//! independent and are spread over a [rayon] thread pool; the results come back in the order
-//! of the input, whatever the number of threads, and each run's result is the same as a
-//! sequential run's (a run shares nothing with another).
+//! [`summary_only`] is the one call that runs a scenario for its summary alone:
+//! [`crate::run_with_options`] with [`RunOptions::trace`] off and no observer, so a run costs
+//! its integration and its summary only (no rows assembled, no file). Every study point runs
+//! through it (`flpec-study`'s `engine::run_scenario`, on the study's own thread pool, which
+//! writes rows as they come), and [`run_all`] spreads many over a [rayon] thread pool (the
+//! benchmark's batches). A fit's run is not one of these: it needs the trace's columns at the
+//! measured instants ([`RunOptions::probes_s`] and an observer), so `flpec-fit` calls
+//! [`crate::run_with_options`] itself. Runs are independent; [`run_all`]'s results come back
+//! in the order of the input, whatever the number of threads, and each run's result is the
+//! same as a sequential run's (a run shares nothing with another).
 //!
 //! What is reused: the thread pool, and on each thread the allocator's free lists. The
 //! per-step work allocates nothing; a run sizes its solver, plant, controller and summary
@@ -32,27 +36,31 @@ use crate::run::{controller_for, run_with_options, RunOptions, SimError};
 use crate::scenario::Scenario;
 use crate::summary::Summary;
 
+/// Run `scenario` with the controller it chooses, for its summary alone: no trace rows, no
+/// observer. As [`crate::run`] otherwise (a run that fails part-way is `Ok` with
+/// `complete = false`; `Err` means it could not start).
+pub fn summary_only(scenario: &Scenario) -> Result<Summary, SimError> {
+    let controller = controller_for(scenario)?;
+    let options = RunOptions {
+        trace: false,
+        probes_s: &[],
+    };
+    run_with_options(scenario, controller, &options, &mut [])
+}
+
 /// Run every scenario with the controller it chooses, without traces, on `threads` threads
 /// (`None`: rayon's global pool, one thread per core; `Some(1)`: sequentially on the calling
 /// thread). The results are in the order of `scenarios`; a failure to start one run is that
 /// run's `Err` and does not stop the others.
 pub fn run_all(scenarios: &[Scenario], threads: Option<usize>) -> Vec<Result<Summary, SimError>> {
-    let one = |s: &Scenario| -> Result<Summary, SimError> {
-        let controller = controller_for(s)?;
-        let options = RunOptions {
-            trace: false,
-            probes_s: &[],
-        };
-        run_with_options(s, controller, &options, &mut [])
-    };
     match threads {
-        Some(1) => scenarios.iter().map(one).collect(),
+        Some(1) => scenarios.iter().map(summary_only).collect(),
         Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
-            Ok(pool) => pool.install(|| scenarios.par_iter().map(one).collect()),
+            Ok(pool) => pool.install(|| scenarios.par_iter().map(summary_only).collect()),
             // A pool that cannot be built (no threads to spawn): sequentially.
-            Err(_) => scenarios.iter().map(one).collect(),
+            Err(_) => scenarios.iter().map(summary_only).collect(),
         },
-        None => scenarios.par_iter().map(one).collect(),
+        None => scenarios.par_iter().map(summary_only).collect(),
     }
 }
 

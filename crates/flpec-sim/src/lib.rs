@@ -14,9 +14,11 @@ pub mod plots;
 pub mod record;
 pub mod replay;
 pub mod run;
+pub mod sampling;
 pub mod scenario;
 pub mod sensors;
 pub mod summary;
+pub mod text;
 
 pub use run::{run, run_with, run_with_options, Observer, RunEvent, RunOptions, SimError};
 pub use scenario::{Kind, Scenario, ScenarioError};

@@ -14,12 +14,7 @@ use crate::StudyError;
 /// recorded.
 pub fn run_scenario(base: &BaseScenario, sets: &[String]) -> Result<Summary, SimError> {
     let scenario = Scenario::from_toml(&base.origin, &base.text, sets)?;
-    let controller = flpec_sim::run::controller_for(&scenario)?;
-    let options = flpec_sim::RunOptions {
-        trace: false,
-        ..flpec_sim::RunOptions::default()
-    };
-    flpec_sim::run_with_options(&scenario, controller, &options, &mut [])
+    flpec_sim::batch::summary_only(&scenario)
 }
 
 /// A base scenario as text (built-in or read once from its file), with its origin for

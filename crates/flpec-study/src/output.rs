@@ -24,10 +24,7 @@ pub const STUDY_JSON: &str = "study.json";
 
 /// A number in its shortest exact form; empty for none or not finite.
 pub fn number(v: Option<f64>) -> String {
-    match v {
-        Some(x) if x.is_finite() => zmij::Buffer::new().format_finite(x).to_string(),
-        _ => String::new(),
-    }
+    flpec_sim::text::shortest(v)
 }
 
 /// The header of `results.csv`.

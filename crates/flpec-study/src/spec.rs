@@ -37,6 +37,7 @@ use serde::{Deserialize, Serialize};
 use crate::constraint::Constraint;
 use crate::design::Design;
 use crate::StudyError;
+use flpec_sim::text::one_line;
 
 /// How a varied value is drawn from its design coordinate `u` in \[0, 1\].
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -756,10 +757,6 @@ impl Study {
         }
         Ok(())
     }
-}
-
-pub(crate) fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// `Phi^-1(p)`, the standard normal quantile, by Acklam's rational approximation (relative

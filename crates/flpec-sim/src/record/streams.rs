@@ -30,15 +30,13 @@ pub const COMMANDS_HEADER: &str = "t_s,injector_open,exhaust_open,spark";
 /// Formats stream lines; holds the number buffer, so that a line costs no allocation.
 #[derive(Default)]
 pub struct StreamFormat {
-    number: zmij::Buffer,
+    number: crate::text::ShortestWriter,
     line: String,
 }
 
 impl StreamFormat {
     fn push(&mut self, v: f64) {
-        if v.is_finite() {
-            self.line.push_str(self.number.format_finite(v));
-        }
+        self.number.push(&mut self.line, v);
     }
 
     /// The `samples.csv` line of `s`, with its `\n`.

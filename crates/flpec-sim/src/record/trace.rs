@@ -75,7 +75,7 @@ fn write_trace(
     width: usize,
     receiver: std::sync::mpsc::Receiver<Vec<f64>>,
 ) -> io::Result<()> {
-    let mut number = zmij::Buffer::new();
+    let mut number = crate::text::ShortestWriter::default();
     let mut line = String::with_capacity(1 << 12);
     for batch in receiver {
         for row in batch.chunks(width.max(1)) {
@@ -86,9 +86,7 @@ fn write_trace(
                 }
                 // Only a missing sensor sample is not finite (the run loop refuses any other
                 // non-finite value): it is an empty field.
-                if v.is_finite() {
-                    line.push_str(number.format_finite(*v));
-                }
+                number.push(&mut line, *v);
             }
             line.push('\n');
             out.write_all(line.as_bytes())?;

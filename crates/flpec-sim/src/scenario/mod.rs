@@ -33,7 +33,8 @@ pub use schema::{
 pub use units::{unit_of_key, KeyUnit, KEY_UNITS};
 pub use validate::numeric_leaves;
 
-use overrides::{apply_set, one_line};
+use crate::text::one_line;
+use overrides::apply_set;
 
 /// The built-in scenarios, name and file text (the files under `scenarios/`).
 pub const BUILT_IN: [(&str, &str); 7] = [

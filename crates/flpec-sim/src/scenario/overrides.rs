@@ -3,10 +3,6 @@
 
 use super::ScenarioError;
 
-pub(super) fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
-}
-
 /// Parse a `--set` value as a TOML value (number, boolean, quoted string, array); anything
 /// else is taken as a bare string (so `method=dopri5` works, and `mass_kg=heavy` is refused by
 /// the type check with the key named).

@@ -3,15 +3,7 @@
 
 use super::{ControllerType, Kind, Scenario, ScenarioError};
 
-/// A number as a person writes it: `0.045`, `6e5`, `1e308`, never 300 digits.
-pub(crate) fn compact(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+pub(crate) use crate::text::compact;
 
 /// `Err` naming `key`, `v` and `allowed` unless `ok`.
 fn require(ok: bool, key: &str, v: f64, allowed: impl ToString) -> Result<(), ScenarioError> {

@@ -10,10 +10,10 @@
 //! | `mc:N` | `N` | independent uniform draws (Monte Carlo; with distributions, an uncertainty study) |
 
 mod grid;
-mod lhs;
 mod monte_carlo;
 mod sobol;
 
+use flpec_sim::sampling::latin_hypercube;
 use serde::Serialize;
 
 use crate::spec::SensorSeed;
@@ -182,7 +182,7 @@ impl Design {
         };
         match self {
             Design::Grid { .. } => plain(grid::points(&self.grid_levels(dims).unwrap_or_default())),
-            Design::Lhs { samples } => plain(lhs::points(*samples, dims, seed)),
+            Design::Lhs { samples } => plain(latin_hypercube(*samples, dims, seed)),
             Design::MonteCarlo { samples } => plain(monte_carlo::points(*samples, dims, seed)),
             Design::Sobol { samples } if sensitivity => sobol::saltelli(*samples, dims, seed),
             Design::Sobol { samples } => plain(sobol::points(*samples, dims, seed)),
