@@ -320,6 +320,46 @@ impl Check {
     }
 }
 
+/// The first checks both controllers share: `sample_period_s` in `[1e-6, 0.01]` \[s\],
+/// `atmosphere_pressure_pa` in `[1e3, 1e6]` \[Pa\], and the upper pressure of the span
+/// (`supply_pressure_pa`, `set_point_pa`: its field name and value) in
+/// `(atmosphere_pressure_pa, 1e8]` \[Pa\].
+pub(crate) fn check_sampling_and_pressures(
+    sample_period_s: f64,
+    atmosphere_pressure_pa: f64,
+    (field, upper_pa): (&'static str, f64),
+) -> Result<(), ConfigError> {
+    closed("sample_period_s", sample_period_s, 1e-6, 0.01, "s", "").run()?;
+    closed(
+        "atmosphere_pressure_pa",
+        atmosphere_pressure_pa,
+        1e3,
+        1e6,
+        "Pa",
+        "",
+    )
+    .run()?;
+    Check {
+        field,
+        value: upper_pa,
+        min: atmosphere_pressure_pa,
+        min_inclusive: false,
+        max: 1e8,
+        max_inclusive: true,
+        unit: "Pa",
+        bound_from: "min is atmosphere_pressure_pa",
+    }
+    .run()
+}
+
+/// `exhaust_duration_s`, when given, in `[0, 1]` \[s\] (both controllers).
+pub(crate) fn check_exhaust_duration(exhaust_duration_s: Option<f64>) -> Result<(), ConfigError> {
+    match exhaust_duration_s {
+        Some(d) => closed("exhaust_duration_s", d, 0.0, 1.0, "s", "").run(),
+        None => Ok(()),
+    }
+}
+
 /// The injection-duration bounds both controllers share: `injection_min_s` in
 /// `[sample_period_s, 1]`, `injection_max_s` in `[injection_min_s, 1]`, `initial_injection_s`
 /// between them \[s\].
@@ -389,27 +429,11 @@ impl Config {
     /// Checks every field, in declaration order, and returns the first that is out of range.
     /// Ranges that depend on another field are checked after that field.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        closed("sample_period_s", self.sample_period_s, 1e-6, 0.01, "s", "").run()?;
-        closed(
-            "atmosphere_pressure_pa",
+        check_sampling_and_pressures(
+            self.sample_period_s,
             self.atmosphere_pressure_pa,
-            1e3,
-            1e6,
-            "Pa",
-            "",
-        )
-        .run()?;
-        Check {
-            field: "supply_pressure_pa",
-            value: self.supply_pressure_pa,
-            min: self.atmosphere_pressure_pa,
-            min_inclusive: false,
-            max: 1e8,
-            max_inclusive: true,
-            unit: "Pa",
-            bound_from: "min is atmosphere_pressure_pa",
-        }
-        .run()?;
+            ("supply_pressure_pa", self.supply_pressure_pa),
+        )?;
         check_injection_bounds(
             self.sample_period_s,
             self.injection_min_s,
@@ -434,9 +458,7 @@ impl Config {
             "",
         )
         .run()?;
-        if let Some(d) = self.exhaust_duration_s {
-            closed("exhaust_duration_s", d, 0.0, 1.0, "s", "").run()?;
-        }
+        check_exhaust_duration(self.exhaust_duration_s)?;
         self.detection.validate(
             self.sample_period_s,
             Span {

@@ -1,7 +1,10 @@
 //! The pulse-pause controller's settings: one plain struct, every field with its unit, default,
 //! meaning and range, validated once by [`PulsePauseConfig::validate`].
 
-use crate::config::{check_injection_bounds, closed, Check, ConfigError, Detection, Span};
+use crate::config::{
+    check_exhaust_duration, check_injection_bounds, check_sampling_and_pressures, closed,
+    ConfigError, Detection, Span,
+};
 
 /// The settings of the [`PulsePauseController`](crate::PulsePauseController). All pressures are
 /// absolute, in pascals; all times in seconds.
@@ -123,27 +126,11 @@ impl PulsePauseConfig {
     /// that field), and returns the first that is out of range.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let dt = self.sample_period_s;
-        closed("sample_period_s", dt, 1e-6, 0.01, "s", "").run()?;
-        closed(
-            "atmosphere_pressure_pa",
+        check_sampling_and_pressures(
+            dt,
             self.atmosphere_pressure_pa,
-            1e3,
-            1e6,
-            "Pa",
-            "",
-        )
-        .run()?;
-        Check {
-            field: "set_point_pa",
-            value: self.set_point_pa,
-            min: self.atmosphere_pressure_pa,
-            min_inclusive: false,
-            max: 1e8,
-            max_inclusive: true,
-            unit: "Pa",
-            bound_from: "min is atmosphere_pressure_pa",
-        }
-        .run()?;
+            ("set_point_pa", self.set_point_pa),
+        )?;
         let span = self.set_point_pa - self.atmosphere_pressure_pa;
         let span_note = "max is set_point_pa - atmosphere_pressure_pa";
         closed("band_pa", self.band_pa, 0.0, span, "Pa", span_note).run()?;
@@ -189,9 +176,7 @@ impl PulsePauseConfig {
             "max is injection_max_s",
         )
         .run()?;
-        if let Some(d) = self.exhaust_duration_s {
-            closed("exhaust_duration_s", d, 0.0, 1.0, "s", "").run()?;
-        }
+        check_exhaust_duration(self.exhaust_duration_s)?;
         self.detection.validate(
             dt,
             Span {
