@@ -352,6 +352,12 @@ pub(crate) fn check_sampling_and_pressures(
     .run()
 }
 
+/// A law's gain `field` in `[0, 1e-5]` \[s/Pa\] (the paper's `L_small`, `L_large`, the
+/// pulse-pause margin gain `L`).
+pub(crate) fn check_gain(field: &'static str, gain_s_per_pa: f64) -> Result<(), ConfigError> {
+    closed(field, gain_s_per_pa, 0.0, 1e-5, "s/Pa", "").run()
+}
+
 /// `exhaust_duration_s`, when given, in `[0, 1]` \[s\] (both controllers).
 pub(crate) fn check_exhaust_duration(exhaust_duration_s: Option<f64>) -> Result<(), ConfigError> {
     match exhaust_duration_s {
@@ -440,24 +446,8 @@ impl Config {
             self.injection_max_s,
             self.initial_injection_s,
         )?;
-        closed(
-            "small_gain_s_per_pa",
-            self.small_gain_s_per_pa,
-            0.0,
-            1e-5,
-            "s/Pa",
-            "",
-        )
-        .run()?;
-        closed(
-            "large_gain_s_per_pa",
-            self.large_gain_s_per_pa,
-            0.0,
-            1e-5,
-            "s/Pa",
-            "",
-        )
-        .run()?;
+        check_gain("small_gain_s_per_pa", self.small_gain_s_per_pa)?;
+        check_gain("large_gain_s_per_pa", self.large_gain_s_per_pa)?;
         check_exhaust_duration(self.exhaust_duration_s)?;
         self.detection.validate(
             self.sample_period_s,

@@ -5,6 +5,11 @@
 //! Dependencies point one way: the CLI uses this crate; this crate uses the plant
 //! (`flpec-model`, which uses the integrator `flpec-ode`) and the controller
 //! (`flpec-control`), which cannot name each other.
+//!
+//! [`text`] (how numbers and messages are written) and [`sampling`] (the Latin hypercube) are
+//! leaves that import nothing of this crate: the scenario checks, the trace and stream writers,
+//! `flpec-study` and `flpec-fit` write numbers and one-line messages through the first, and
+//! the studies' designs and the fits' starts are drawn by the second.
 #![warn(missing_docs)]
 
 pub mod batch;

@@ -2,8 +2,8 @@
 //! meaning and range, validated once by [`PulsePauseConfig::validate`].
 
 use crate::config::{
-    check_exhaust_duration, check_injection_bounds, check_sampling_and_pressures, closed,
-    ConfigError, Detection, Span,
+    check_exhaust_duration, check_gain, check_injection_bounds, check_sampling_and_pressures,
+    closed, ConfigError, Detection, Span,
 };
 
 /// The settings of the [`PulsePauseController`](crate::PulsePauseController). All pressures are
@@ -158,15 +158,7 @@ impl PulsePauseConfig {
             span_note,
         )
         .run()?;
-        closed(
-            "margin_gain_s_per_pa",
-            self.margin_gain_s_per_pa,
-            0.0,
-            1e-5,
-            "s/Pa",
-            "",
-        )
-        .run()?;
+        check_gain("margin_gain_s_per_pa", self.margin_gain_s_per_pa)?;
         closed(
             "injection_step_max_s",
             self.injection_step_max_s,
