@@ -16,7 +16,7 @@ pub struct Commands {
 }
 
 /// Why the controller had to recover in a cycle: an expected event did not come within
-/// [`Config::timeout_s`](crate::Config::timeout_s), re-sparking a misfired charge failed, or a
+/// [`Detection::timeout_s`](crate::Detection::timeout_s), re-sparking a misfired charge failed, or a
 /// sensor the controller relies on stopped reading.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Recovery {

@@ -37,7 +37,7 @@ use crate::scenario::Scenario;
 use crate::summary::Summary;
 
 /// Run `scenario` with the controller it chooses, for its summary alone: no trace rows, no
-/// observer. As [`crate::run`] otherwise (a run that fails part-way is `Ok` with
+/// observer. As [`crate::run()`] otherwise (a run that fails part-way is `Ok` with
 /// `complete = false`; `Err` means it could not start).
 pub fn summary_only(scenario: &Scenario) -> Result<Summary, SimError> {
     let controller = controller_for(scenario)?;
