@@ -31,6 +31,11 @@
 //! Nothing imports `hil`, `output`, `batch` or `replay`: the HIL plant's actuation delay is the
 //! run loop's ([`run::ActuationDelay`]) and its summary block the summary's
 //! ([`summary::HilSummary`]); `hil` re-exports both under its own name.
+//!
+//! [`text`] (how numbers and messages are written) and [`sampling`] (the Latin hypercube) are
+//! leaves that import nothing of this crate: the scenario checks, the trace and stream writers,
+//! `flpec-study` and `flpec-fit` write numbers and one-line messages through the first, and
+//! the studies' designs and the fits' starts are drawn by the second.
 #![warn(missing_docs)]
 
 pub mod batch;
@@ -40,9 +45,11 @@ pub mod output;
 pub mod record;
 pub mod replay;
 pub mod run;
+pub mod sampling;
 pub mod scenario;
 pub mod sensors;
 pub mod summary;
+pub mod text;
 
 pub use run::{run, run_with, run_with_options, Observer, RunEvent, RunOptions, SimError};
 pub use scenario::{Kind, Scenario, ScenarioError};

@@ -11,6 +11,7 @@ use super::vary::Vary;
 use crate::constraint::Constraint;
 use crate::design::Design;
 use crate::error::StudyError;
+use flpec_sim::text::one_line;
 
 /// The study file, as written.
 #[derive(Debug, Deserialize)]
@@ -121,8 +122,4 @@ impl Study {
         };
         Ok(study)
     }
-}
-
-pub(crate) fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
