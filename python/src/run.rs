@@ -133,7 +133,7 @@ impl Observer for Watch {
             return Err(io::Error::other("the Python controller raised"));
         }
         self.samples = self.samples.wrapping_add(1);
-        if self.samples % SIGNAL_CHECK_SAMPLES == 0 {
+        if self.samples.is_multiple_of(SIGNAL_CHECK_SAMPLES) {
             if self.check_signals {
                 if let Err(e) = Python::attach(|py| py.check_signals()) {
                     self.interrupt = Some(e);
