@@ -70,7 +70,8 @@ pub struct Evaluation<S = f64> {
     pub tr_k: S,
     /// Total flow out of the reservoir to the loads \[kg/s\].
     pub mdot_load: S,
-    /// The profile loads' demanded flow now \[kg/s\] (a constant between restarts).
+    /// The profile loads' and the external demanded flow now \[kg/s\] (a constant between
+    /// restarts).
     pub mdot_demand: S,
     /// The part of `mdot_demand` the regulator cannot deliver now \[kg/s\].
     pub mdot_unmet: S,
@@ -247,7 +248,8 @@ impl Engine {
         }
     }
 
-    /// The loads' total outflow from the reservoir, the profile demand, and the wall heat.
+    /// The loads' total outflow from the reservoir, the profile and external demand, and the
+    /// wall heat.
     fn load_flows<S: Scalar>(&self, ev: &mut Evaluation<S>) {
         use crate::params::LoadKind;
         let prm = &self.params;
@@ -285,6 +287,19 @@ impl Engine {
                     ev.mdot_unmet += S::constant(demand) - delivered;
                 }
             }
+        }
+        let external = self.external_demand_kg_per_s;
+        if external != 0.0 {
+            // As a profile load's demand, through a regulator to the atmosphere.
+            let delivered = S::constant(external)
+                * regulator_fraction(
+                    ev.pr_pa,
+                    prm.ambient.pressure_pa,
+                    prm.flow.regularisation_band * prm.ambient.pressure_pa,
+                );
+            ev.mdot_demand += S::constant(external);
+            ev.mdot_load += delivered;
+            ev.mdot_unmet += S::constant(external) - delivered;
         }
         ev.qdot_wall_w = (S::constant(prm.ambient.temperature_k) - ev.tr_k)
             * prm.reservoir.wall_conductance_w_per_k;

@@ -98,6 +98,9 @@ pub struct Engine {
     loads_open: u64,
     /// Each profile load's demanded flow \[kg/s\].
     load_demands: Vec<f64>,
+    /// A demanded flow out of the reservoir set from outside (an FMU's `load_mdot_kg_per_s`)
+    /// \[kg/s\], `>= 0`.
+    external_demand_kg_per_s: f64,
     outputs: Vec<OutputId>,
     output_names: Vec<&'static str>,
 }
@@ -166,6 +169,7 @@ impl Engine {
             injected_at_last_spark_kg: 0.0,
             loads_open: 0,
             load_demands: vec![0.0; n_loads],
+            external_demand_kg_per_s: 0.0,
             output_names: outputs.iter().map(|o| o.name()).collect(),
             outputs,
         })
@@ -225,6 +229,21 @@ impl Engine {
     /// Which loads are held open (bit `k` = load `k`).
     pub fn loads_open(&self) -> u64 {
         self.loads_open
+    }
+    /// The external demand now held \[kg/s\] (0 unless [`Engine::set_external_demand`]).
+    pub fn external_demand_kg_per_s(&self) -> f64 {
+        self.external_demand_kg_per_s
+    }
+    /// Hold a demanded flow out of the finite reservoir set from outside \[kg/s\] (an
+    /// importer's model of what draws air, e.g. an FMU input): drawn as a profile load's demand
+    /// is, through a regulator whose outlet is the atmosphere (delivered in full while
+    /// `P_r > P_atm (1 + flow.regularisation_band)`, not at all at or below `P_atm`), and
+    /// counted with the loads (`mdot_load`, `mdot_demand`, the ledgers' load, demanded and unmet
+    /// masses), so the mass and first-law balances close with it. Without a finite reservoir
+    /// it draws nothing. `mdot` must be finite and `>= 0` (the caller checks). As
+    /// [`Engine::set_inputs`], the caller must then settle and restart the integrator.
+    pub fn set_external_demand(&mut self, mdot_kg_per_s: f64) {
+        self.external_demand_kg_per_s = mdot_kg_per_s;
     }
     /// Set the actuator inputs. The caller must then call [`Engine::settle`] and restart the
     /// integrator, since the right-hand side changed.

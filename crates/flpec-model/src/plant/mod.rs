@@ -647,6 +647,30 @@ impl Plant {
         Ok(true)
     }
 
+    /// Hold an external demand out of the reservoir from the current time on (see
+    /// [`Engine::set_external_demand`]): like a load's new demand, a change restarts the
+    /// integrator here. Returns whether it changed. `Err` for a demand that is not finite and
+    /// `>= 0`, or one set on a plant without a finite reservoir.
+    pub fn set_external_demand(&mut self, mdot_kg_per_s: f64) -> Result<bool, PlantError> {
+        if !(mdot_kg_per_s.is_finite() && mdot_kg_per_s >= 0.0) || !self.engine.has_reservoir() {
+            return Err(PlantError::Model(crate::ModelError::InvalidParameter {
+                key: "load_mdot_kg_per_s (external demand on the reservoir)".into(),
+                value: mdot_kg_per_s,
+                allowed: if self.engine.has_reservoir() {
+                    "finite, >= 0 kg/s".into()
+                } else {
+                    "0: the plant has no finite reservoir to draw from".into()
+                },
+            }));
+        }
+        if mdot_kg_per_s.to_bits() == self.engine.external_demand_kg_per_s().to_bits() {
+            return Ok(false);
+        }
+        self.engine.set_external_demand(mdot_kg_per_s);
+        self.restart_here()?;
+        Ok(true)
+    }
+
     /// The events since the last call, in time order.
     pub fn drain_events(&mut self) -> std::vec::Drain<'_, PlantEvent> {
         self.events.drain(..)

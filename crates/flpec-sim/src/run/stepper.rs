@@ -249,6 +249,23 @@ impl Stepper {
         self.hold(t, commands, pc, out)
     }
 
+    /// Hold an external demand out of the finite reservoir, `mdot_kg_per_s` \[kg/s\], from the
+    /// current time on (an importer's model of what draws air; see
+    /// [`flpec_model::Engine::set_external_demand`]): piecewise constant between calls, added
+    /// to the scenario's `[[loads]]` and counted in the mass balance with them. Setting the
+    /// value held changes nothing; a new value restarts the integrator here, like a command.
+    /// `Err` for a value that is not finite and `>= 0`, or a plant without a finite reservoir.
+    pub fn set_external_demand(
+        &mut self,
+        mdot_kg_per_s: f64,
+        out: &mut dyn Observer,
+    ) -> Result<(), Failure> {
+        let result = self.plant.set_external_demand(mdot_kg_per_s);
+        self.forward_plant_events(out)?;
+        result?;
+        Ok(())
+    }
+
     /// The trace's columns at the current time, as a row of `trace.csv` would show them
     /// (`[0]` is `t_s`): the plant's outputs, the last sensor readings and the held
     /// commands. `Err` if an output is not finite.
