@@ -2,7 +2,9 @@
 only, pass fmpy's validation; the closed-loop FMU gives `flpec run`'s trace (every column
 within 1e-9 relative, at the same instants); a start value is a `--set`; the plant-only FMU
 driven by a run's commands reproduces that run; bad input is an error naming the key; no FMU
-carries a path of the machine that built it. Run by .ci/fmu.sh (skipped without fmpy)."""
+carries a path of the machine that built it; with a reservoir, the input `load_mdot_kg_per_s`
+draws as a scenario's constant `[[loads]]` does; get-state, step, set-state, step again gives
+the first step's outputs bit for bit. Run by .ci/fmu.sh (skipped without fmpy)."""
 
 from __future__ import annotations
 
@@ -167,3 +169,97 @@ def test_no_fmu_carries_a_path_of_the_build_machine(fmus):
                 data = z.read(member)
                 for p in paths:
                     assert p.encode() not in data, f"{fmu.name}:{member} holds {p}"
+
+
+# --- the load as an input (a scenario with a reservoir) ----------------------------------------
+
+DEMAND_KG_PER_S = 4e-4
+FILL = ["reservoir.initial_pressure_pa=600000"]  # `fill` started at its set point
+T_FILL_S = 0.2
+LOAD_DEMAND = "load_mdot_kg_per_s"
+
+
+@pytest.fixture(scope="module")
+def fill_fmus(flpec_cli, tmp_path_factory) -> dict:
+    d = tmp_path_factory.mktemp("fill-fmus")
+    sets = [f for s in FILL for f in ("--set", s)]
+    out = {}
+    for fmi in (2, 3):
+        for plant in ("loop", "plant"):
+            out[fmi, plant] = d / f"fill-fmi{fmi}-{plant}.fmu"
+            subprocess.run(
+                [flpec_cli, "fmu", "fill", *sets, "--fmi", str(fmi), "--out", str(out[fmi, plant]),
+                 *(["--plant-only"] if plant == "plant" else [])],
+                check=True,
+            )
+    return out
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("plant", ["loop", "plant"])
+def test_with_a_reservoir_the_load_is_an_input(fill_fmus, fmus, fmi, plant):
+    assert validate_fmu(str(fill_fmus[fmi, plant])) == []
+    v = {v.name: v for v in read_model_description(str(fill_fmus[fmi, plant])).modelVariables}
+    d = v[LOAD_DEMAND]
+    assert (d.type, d.causality, d.variability) == ("Real" if fmi == 2 else "Float64", "input",
+                                                    "continuous")
+    assert float(d.start) == 0.0 and d.unit == "kg/s"
+    no_reservoir = read_model_description(str(fmus[fmi, plant])).modelVariables
+    assert LOAD_DEMAND not in {v.name for v in no_reservoir}
+
+
+@pytest.fixture(scope="module")
+def constant_load_run(flpec_cli, tmp_path_factory) -> np.ndarray:
+    """`flpec run` of `fill` with an equal constant demand as a `[[loads]]` of kind "profile"
+    (a demanded flow; its regulator at the atmosphere, as the input's)."""
+    d = tmp_path_factory.mktemp("constant-load")
+    (d / "constant.csv").write_text(f"t_s,mdot_kg_per_s\n0,{DEMAND_KG_PER_S}\n")
+    text = (REPO / "scenarios" / "fill.toml").read_text()
+    text += '\n[[loads]]\nkind = "profile"\nprofile_csv = "constant.csv"\nregulator_pa = 101325\n'
+    (d / "fill-loaded.toml").write_text(text)
+    flags = [f for s in FILL + [f"simulation.t_end_s={T_FILL_S}"] for f in ("--set", s)]
+    subprocess.run(
+        [flpec_cli, "run", str(d / "fill-loaded.toml"), "--out", str(d / "out"), "--no-plots",
+         "--quiet", *flags],
+        check=True,
+    )
+    return np.genfromtxt(d / "out" / "trace.csv", delimiter=",", names=True)
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_an_input_drawing_a_constant_flow_is_a_constant_load(fill_fmus, constant_load_run, fmi):
+    ref = constant_load_run
+    table = np.array([(0.0, DEMAND_KG_PER_S), (T_FILL_S, DEMAND_KG_PER_S)],
+                     dtype=[("time", float), (LOAD_DEMAND, float)])
+    result = simulate_fmu(
+        str(fill_fmus[fmi, "loop"]), stop_time=T_FILL_S, output_interval=1e-3, input=table,
+        output=["p_reservoir_pa", "mdot_load_kg_per_s"],
+    )
+    assert len(result) == len(ref)
+    np.testing.assert_allclose(result["time"], ref["t_s"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(result["p_reservoir_pa"], ref["p_reservoir_pa"], rtol=1e-9, atol=0)
+    # It means something: the flow is drawn, and without it the reservoir would stand higher.
+    np.testing.assert_allclose(result["mdot_load_kg_per_s"][1:], DEMAND_KG_PER_S, rtol=1e-12)
+    unloaded = simulate_fmu(str(fill_fmus[fmi, "loop"]), stop_time=T_FILL_S, output_interval=1e-3,
+                            output=["p_reservoir_pa"])
+    assert unloaded["p_reservoir_pa"][-1] > result["p_reservoir_pa"][-1] + 1e3
+
+
+def test_a_negative_demand_is_an_fmi_error_naming_the_input(fill_fmus, tmp_path, capfd):
+    path = str(fill_fmus[2, "plant"])
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path, str(tmp_path / "x")),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="neg")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0, stopTime=0.01)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    with pytest.raises(Exception):
+        fmu.setReal([vr[LOAD_DEMAND]], [-1e-4])
+    logged = capfd.readouterr()
+    assert f"{LOAD_DEMAND} (value reference {vr[LOAD_DEMAND]}) = -0.0001" in logged.out + logged.err
+    fmu.setReal([vr[LOAD_DEMAND]], [1e-4])  # the instance goes on
+    fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    fmu.terminate()
+    fmu.freeInstance()

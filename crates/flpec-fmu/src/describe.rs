@@ -86,7 +86,7 @@ pub fn model_description(model: &Model, fmi: Fmi, token: &str) -> String {
             );
             let _ = writeln!(
                 x,
-                r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>"#
+                r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>"#
             );
         }
         Fmi::V3 => {
@@ -99,7 +99,7 @@ pub fn model_description(model: &Model, fmi: Fmi, token: &str) -> String {
             );
             let _ = writeln!(
                 x,
-                r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="false" canSerializeFMUState="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" fixedInternalStep="false"/>"#
+                r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="false" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" hasEventMode="false" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" fixedInternalStep="false"/>"#
             );
         }
     }
@@ -155,6 +155,7 @@ pub fn model_description(model: &Model, fmi: Fmi, token: &str) -> String {
             (Role::Parameter, _) => ("parameter", "fixed", Some("exact")),
             (Role::Output(_), Ty::Real) => ("output", "continuous", None),
             (Role::Output(_), _) => ("output", "discrete", None),
+            (Role::Input(_), Ty::Real) => ("input", "continuous", None),
             (Role::Input(_), _) => ("input", "discrete", None),
         };
         let start = match (&v.role, v.ty) {

@@ -5,7 +5,7 @@
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::instance::{Instance, Phase, Status};
+use crate::instance::{Instance, Phase, Saved, Status};
 use crate::model::{Fmi, Ty};
 
 type Component = *mut c_void;
@@ -505,9 +505,6 @@ macro_rules! unsupported {
 }
 
 unsupported! {
-    fmi2GetFMUstate: "canGetAndSetFMUstate = false",
-    fmi2SetFMUstate: "canGetAndSetFMUstate = false",
-    fmi2FreeFMUstate: "canGetAndSetFMUstate = false",
     fmi2SerializedFMUstateSize: "canSerializeFMUstate = false",
     fmi2SerializeFMUstate: "canSerializeFMUstate = false",
     fmi2DeSerializeFMUstate: "canSerializeFMUstate = false",
@@ -518,4 +515,59 @@ unsupported! {
     fmi2GetStatus: "doStep is synchronous",
     fmi2GetIntegerStatus: "doStep is synchronous",
     fmi2GetStringStatus: "doStep is synchronous",
+}
+
+/// `fmi2GetFMUstate`: a copy of the instance's whole state (a new one in `*state` if it is
+/// null, else the one there overwritten).
+///
+/// # Safety
+/// `state` points to an `fmi2FMUstate` that is null or one this function returned for `c`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut *mut c_void) -> Fmi2Status {
+    if state.is_null() {
+        return FMI2_ERROR;
+    }
+    with(c, |i| {
+        // SAFETY: a non-null `*state` is a `Saved` this function boxed and has not freed.
+        let old = (*state as *mut Saved).as_mut();
+        match i.get_state(old) {
+            Ok(Some(saved)) => {
+                *state = Box::into_raw(Box::new(saved)) as *mut c_void;
+                Status::Ok
+            }
+            result => i.status(result.map(|_| ())),
+        }
+    })
+}
+
+/// `fmi2SetFMUstate`: back to a state `fmi2GetFMUstate` copied.
+///
+/// # Safety
+/// `state` is null or one `fmi2GetFMUstate` returned for `c` and not yet freed.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: *mut c_void) -> Fmi2Status {
+    with(c, |i| {
+        // SAFETY: as the doc says.
+        let result = match (state as *const Saved).as_ref() {
+            Some(saved) => i.set_state(saved),
+            None => Err("fmi2SetFMUstate: a null state".into()),
+        };
+        i.status(result)
+    })
+}
+
+/// `fmi2FreeFMUstate`: frees `*state` and sets it null (a null one is nothing to free).
+///
+/// # Safety
+/// `state` points to null or to a state `fmi2GetFMUstate` returned for `c`, not yet freed.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut *mut c_void) -> Fmi2Status {
+    with(c, |_| {
+        if !state.is_null() && !(*state).is_null() {
+            // SAFETY: as the doc says: a box this library made.
+            drop(Box::from_raw(*state as *mut Saved));
+            *state = std::ptr::null_mut();
+        }
+        Status::Ok
+    })
 }

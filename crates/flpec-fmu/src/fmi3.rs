@@ -4,7 +4,7 @@
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::instance::{Instance, Phase, Status};
+use crate::instance::{Instance, Phase, Saved, Status};
 use crate::model::{Fmi, Ty};
 
 type Inst = *mut c_void;
@@ -513,9 +513,6 @@ unsupported! {
     fmi3SetClock: "no Clock variables",
     fmi3GetNumberOfVariableDependencies: "no dependency information",
     fmi3GetVariableDependencies: "no dependency information",
-    fmi3GetFMUState: "canGetAndSetFMUState = false",
-    fmi3SetFMUState: "canGetAndSetFMUState = false",
-    fmi3FreeFMUState: "canGetAndSetFMUState = false",
     fmi3SerializedFMUStateSize: "canSerializeFMUState = false",
     fmi3SerializeFMUState: "canSerializeFMUState = false",
     fmi3DeserializeFMUState: "canSerializeFMUState = false",
@@ -545,4 +542,59 @@ unsupported! {
     fmi3GetNumberOfContinuousStates: "co-simulation only",
     fmi3GetOutputDerivatives: "no output derivatives",
     fmi3ActivateModelPartition: "co-simulation only",
+}
+
+/// `fmi3GetFMUState`: a copy of the instance's whole state (a new one in `*state` if it is
+/// null, else the one there overwritten).
+///
+/// # Safety
+/// `state` points to an `fmi3FMUState` that is null or one this function returned for `c`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetFMUState(c: Inst, state: *mut *mut c_void) -> Fmi3Status {
+    if state.is_null() {
+        return FMI3_ERROR;
+    }
+    with(c, |i| {
+        // SAFETY: a non-null `*state` is a `Saved` this function boxed and has not freed.
+        let old = (*state as *mut Saved).as_mut();
+        match i.get_state(old) {
+            Ok(Some(saved)) => {
+                *state = Box::into_raw(Box::new(saved)) as *mut c_void;
+                Status::Ok
+            }
+            result => i.status(result.map(|_| ())),
+        }
+    })
+}
+
+/// `fmi3SetFMUState`: back to a state `fmi3GetFMUState` copied.
+///
+/// # Safety
+/// `state` is null or one `fmi3GetFMUState` returned for `c` and not yet freed.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetFMUState(c: Inst, state: *mut c_void) -> Fmi3Status {
+    with(c, |i| {
+        // SAFETY: as the doc says.
+        let result = match (state as *const Saved).as_ref() {
+            Some(saved) => i.set_state(saved),
+            None => Err("fmi3SetFMUState: a null state".into()),
+        };
+        i.status(result)
+    })
+}
+
+/// `fmi3FreeFMUState`: frees `*state` and sets it null (a null one is nothing to free).
+///
+/// # Safety
+/// `state` points to null or to a state `fmi3GetFMUState` returned for `c`, not yet freed.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3FreeFMUState(c: Inst, state: *mut *mut c_void) -> Fmi3Status {
+    with(c, |_| {
+        if !state.is_null() && !(*state).is_null() {
+            // SAFETY: as the doc says: a box this library made.
+            drop(Box::from_raw(*state as *mut Saved));
+            *state = std::ptr::null_mut();
+        }
+        Status::Ok
+    })
 }

@@ -40,6 +40,28 @@ pub enum Phase {
     Failed,
 }
 
+/// A copy of an instance's state (`fmi2GetFMUstate` / `fmi3GetFMUState`): the values, the
+/// state machine's phase and the stepper (plant, integrator, sensors, controller) whole, so
+/// that setting it back and stepping gives bit for bit what stepping from it first gave.
+pub struct Saved {
+    values: Vec<f64>,
+    phase: Phase,
+    start_s: f64,
+    stop_s: Option<f64>,
+    stepper: Option<Stepper>,
+    dirty: bool,
+}
+
+/// A copy of a stepper, or the reason there is none.
+fn copy(stepper: &Option<Stepper>) -> Result<Option<Stepper>, String> {
+    match stepper {
+        None => Ok(None),
+        Some(s) => s.try_clone().map(Some).ok_or_else(|| {
+            "the FMU state cannot be copied: the controller inside is not copyable".to_string()
+        }),
+    }
+}
+
 /// A logger: (status, category, message).
 pub type Log = Box<dyn Fn(Status, &str, &str)>;
 
@@ -222,6 +244,44 @@ impl Instance {
         Ok(())
     }
 
+    /// `getFMUstate`: a copy of everything a later step reads (into `into` if given, as FMI
+    /// lets an importer reuse a state it got before).
+    pub fn get_state(&self, into: Option<&mut Saved>) -> Result<Option<Saved>, String> {
+        let saved = Saved {
+            values: self.values.clone(),
+            phase: self.phase,
+            start_s: self.start_s,
+            stop_s: self.stop_s,
+            stepper: copy(&self.stepper)?,
+            dirty: self.dirty,
+        };
+        match into {
+            Some(old) => {
+                *old = saved;
+                Ok(None)
+            }
+            None => Ok(Some(saved)),
+        }
+    }
+
+    /// `setFMUstate`: back to `saved` (from [`Instance::get_state`] of this FMU).
+    pub fn set_state(&mut self, saved: &Saved) -> Result<(), String> {
+        if saved.values.len() != self.values.len() {
+            return Err(format!(
+                "setFMUstate: the state has {} variables, this FMU {}: not a state of this FMU",
+                saved.values.len(),
+                self.values.len()
+            ));
+        }
+        self.stepper = copy(&saved.stepper)?;
+        self.values.clone_from(&saved.values);
+        self.phase = saved.phase;
+        self.start_s = saved.start_s;
+        self.stop_s = saved.stop_s;
+        self.dirty = saved.dirty;
+        Ok(())
+    }
+
     /// `reset`: back to the state after instantiation, every value at its start.
     pub fn reset(&mut self) {
         self.values = self.model.vars.iter().map(|v| v.start).collect();
@@ -281,6 +341,11 @@ impl Instance {
                 .set_commands(self.commands(), &mut NullObserver)
                 .map_err(|e| e.to_string())?;
         }
+        if let Some(mdot) = self.demand() {
+            stepper
+                .set_external_demand(mdot, &mut NullObserver)
+                .map_err(|e| e.to_string())?;
+        }
         self.stepper = Some(stepper);
         self.dirty = false;
         self.refresh()
@@ -296,10 +361,21 @@ impl Instance {
                     Command::Injector => c.injector_open = on,
                     Command::Exhaust => c.exhaust_open = on,
                     Command::Spark => c.spark = on,
+                    Command::LoadDemand => {}
                 }
             }
         }
         c
+    }
+
+    /// The demand input's value \[kg/s\] (`None`: the FMU has no reservoir).
+    fn demand(&self) -> Option<f64> {
+        self.model
+            .vars
+            .iter()
+            .zip(&self.values)
+            .find(|(v, _)| v.role == Role::Input(Command::LoadDemand))
+            .map(|(_, x)| *x)
     }
 
     /// The outputs' values from the stepper's current state.
@@ -380,11 +456,17 @@ impl Instance {
                 }
                 self.dirty = true;
             }
-            Role::Input(_) => {
+            Role::Input(command) => {
                 if matches!(self.phase, Phase::Terminated | Phase::Failed) {
                     return Err(format!(
                         "{name} (value reference {vr}): inputs cannot be set in the {:?} state",
                         self.phase
+                    ));
+                }
+                if command == Command::LoadDemand && !(value.is_finite() && value >= 0.0) {
+                    return Err(format!(
+                        "{name} (value reference {vr}) = {value} kg/s: allowed a finite flow \
+                         >= 0 (what the importer's loads draw from the reservoir)"
                     ));
                 }
             }
@@ -398,17 +480,24 @@ impl Instance {
         Ok(())
     }
 
-    /// After a batch of `set`s: in step mode, hold the inputs' commands from now on (a
-    /// spark's rising edge ignites here).
+    /// After a batch of `set`s: in step mode, hold the inputs from now on: the commands (a
+    /// spark's rising edge ignites here) and the demand on the reservoir.
     pub fn commit_inputs(&mut self) -> Result<(), String> {
-        if self.phase != Phase::Step || !self.model.plant_only {
+        if self.phase != Phase::Step {
             return Ok(());
         }
-        let commands = self.commands();
+        let commands = self.model.plant_only.then(|| self.commands());
+        let demand = self.demand();
         let Some(stepper) = self.stepper.as_mut() else {
             return Ok(());
         };
-        let result = stepper.set_commands(commands, &mut NullObserver);
+        let mut result = Ok(());
+        if let Some(commands) = commands {
+            result = stepper.set_commands(commands, &mut NullObserver);
+        }
+        if let (Ok(()), Some(mdot)) = (&result, demand) {
+            result = stepper.set_external_demand(mdot, &mut NullObserver);
+        }
         if let Err(e) = result {
             self.phase = Phase::Failed;
             return Err(format!("t = {} s: applying the inputs: {e}", self.time_s()));

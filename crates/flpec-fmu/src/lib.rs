@@ -21,8 +21,20 @@
 //! machine, and the `rust-fmi` project's `fmi-export`/`cargo-fmi` build FMI 3.0 only and pull
 //! in about 120 crates, while FMI 2.0 is the version every importer reads.
 //!
-//! **FMU state**: `canGetAndSetFMUstate = false`. The plant's integrator, its dense output and
-//! the controllers are not `Clone` today; rollback would need that first.
+//! **The load as an input**: with a finite reservoir, both modes take `load_mdot_kg_per_s`
+//! (Real, continuous, start 0, kg/s): a flow the importer's model of the robot draws from the
+//! reservoir, added to the scenario's `[[loads]]`, held from the instant it is set over the
+//! communication step (a new value restarts the integrator there, as a command does; the same
+//! value again changes nothing), delivered as a profile load's demand is through a regulator
+//! to the atmosphere, and counted in the mass balance with the loads. A negative or non-finite
+//! value is an error naming the variable.
+//!
+//! **FMU state**: `canGetAndSetFMUstate = true` (FMI 3.0: `canGetAndSetFMUState`). A state is
+//! a copy of the instance whole: its values, its phase and the stepper (plant state, the
+//! integrator with its step size, dense output and workspace, the sensors' noise generators,
+//! the controller), so that setting it back and stepping again gives the first step's outputs
+//! bit for bit. Copying costs a few kilobytes and no solve. Serialisation is not provided
+//! (`canSerializeFMUstate = false`).
 //!
 //! Every exported function catches panics and answers a null instance, an unknown value
 //! reference, a value of the wrong type, a parameter out of its range (checked as a scenario

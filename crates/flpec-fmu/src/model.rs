@@ -37,7 +37,7 @@ impl Ty {
     }
 }
 
-/// A command a plant-only FMU takes as an input.
+/// An input: a command a plant-only FMU takes, or the demand on the reservoir.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Command {
     /// `injector_open`.
@@ -46,7 +46,13 @@ pub enum Command {
     Exhaust,
     /// `spark`: a rising edge ignites.
     Spark,
+    /// `load_mdot_kg_per_s` (Real, either mode, with a finite reservoir): a demanded flow out
+    /// of the reservoir, held over each communication step.
+    LoadDemand,
 }
+
+/// The name of the demand input.
+pub const LOAD_DEMAND: &str = "load_mdot_kg_per_s";
 
 /// Where an output's value comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -215,6 +221,7 @@ impl Model {
                     Command::Injector => "open the injector (held until changed)",
                     Command::Exhaust => "energise the exhaust solenoid (held until changed)",
                     Command::Spark => "spark: a rising edge ignites the charge",
+                    Command::LoadDemand => continue, // not a command column
                 };
                 push(
                     name.into(),
@@ -225,6 +232,19 @@ impl Model {
                     0.0,
                 );
             }
+        }
+        if engine.has_reservoir() {
+            push(
+                LOAD_DEMAND.into(),
+                Ty::Real,
+                Role::Input(Command::LoadDemand),
+                unit_of_key(LOAD_DEMAND),
+                "flow drawn from the reservoir by the importer's loads, added to the scenario's \
+                 [[loads]] and held over each communication step; delivered in full while the \
+                 reservoir is above the atmosphere (ramped to none at it), >= 0"
+                    .into(),
+                0.0,
+            );
         }
         Ok(Model {
             scenario: scenario.clone(),

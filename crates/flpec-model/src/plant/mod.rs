@@ -111,6 +111,9 @@ impl Default for Budget {
 }
 
 /// The engine, its integrator and its state, advanced from outside (see the module docs).
+/// `Clone` copies it whole (the integrator's step size, dense output and workspace too): the
+/// copy advances bit for bit as the original would.
+#[derive(Clone)]
 pub struct Plant {
     engine: Engine,
     solver: Solver,

@@ -3,13 +3,16 @@
 
 use flpec_control::{Commands, Controller, CycleRecord, Output, Sample};
 
+use crate::run::CloneableController;
+
 /// A controller whose commands reach the actuators `n` samples late: at sample `k` it hands
 /// the wrapped controller the sample and returns the commands it returned at sample `k - n`
 /// (all off for the first `n` samples). What the controller detected is reported at the
 /// sample it detected it, and its cycles are its own (a cycle's `t_spark_s` is when the spark
 /// was *commanded*; the plant sparks `n` samples later). Allocates once, at construction.
-pub struct ActuationDelay {
-    inner: Box<dyn Controller>,
+/// `C` is the wrapped controller's type (a [`CloneableController`] one makes the delay one).
+pub struct ActuationDelay<C: Controller + ?Sized = dyn Controller> {
+    inner: Box<C>,
     /// The last `n` commands, oldest at `next`.
     queue: Vec<Commands>,
     next: usize,
@@ -18,10 +21,27 @@ pub struct ActuationDelay {
 impl ActuationDelay {
     /// `inner` delayed by `samples` (at least 1; see [`with_actuation_delay`] for 0).
     pub fn new(inner: Box<dyn Controller>, samples: u32) -> ActuationDelay {
+        ActuationDelay::of(inner, samples)
+    }
+}
+
+impl<C: Controller + ?Sized> ActuationDelay<C> {
+    /// `inner` (of any controller type) delayed by `samples` (at least 1).
+    pub fn of(inner: Box<C>, samples: u32) -> ActuationDelay<C> {
         ActuationDelay {
             inner,
             queue: vec![Commands::default(); samples.max(1) as usize],
             next: 0,
+        }
+    }
+}
+
+impl Clone for ActuationDelay<dyn CloneableController> {
+    fn clone(&self) -> Self {
+        ActuationDelay {
+            inner: self.inner.clone_box(),
+            queue: self.queue.clone(),
+            next: self.next,
         }
     }
 }
@@ -36,7 +56,7 @@ pub fn with_actuation_delay(controller: Box<dyn Controller>, samples: u32) -> Bo
     }
 }
 
-impl Controller for ActuationDelay {
+impl<C: Controller + ?Sized> Controller for ActuationDelay<C> {
     fn on_sample(&mut self, sample: &Sample) -> Output {
         let out = self.inner.on_sample(sample);
         let due = std::mem::replace(&mut self.queue[self.next], out.commands);

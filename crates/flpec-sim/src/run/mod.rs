@@ -7,10 +7,12 @@
 //! command change). Instants are `k dt`, computed from their index (never accumulated), and a
 //! sample comes before a row at the same instant.
 
+mod cloneable;
 mod error;
 mod events;
 mod stepper;
 
+pub use cloneable::CloneableController;
 pub use error::{Failure, SimError};
 pub use events::{CommandEdge, Observer, RunEvent, SparkRecord};
 pub use stepper::{NullObserver, Stepper};
@@ -26,6 +28,14 @@ use crate::summary::{RunEnd, Summary, SummaryBuilder};
 
 /// The controller a scenario chooses, built from its settings.
 pub fn controller_for(scenario: &Scenario) -> Result<Box<dyn Controller>, ScenarioError> {
+    let controller: Box<dyn Controller> = cloneable_controller_for(scenario)?;
+    Ok(controller)
+}
+
+/// [`controller_for`] as a controller that can be copied, state and all.
+pub fn cloneable_controller_for(
+    scenario: &Scenario,
+) -> Result<Box<dyn CloneableController>, ScenarioError> {
     let dt_sample = 1.0 / scenario.sensors.sample_rate_hz;
     let config_error = |e: flpec_control::ConfigError| ScenarioError::Range {
         origin: String::new(),
@@ -33,7 +43,7 @@ pub fn controller_for(scenario: &Scenario) -> Result<Box<dyn Controller>, Scenar
         value: e.value.to_string(),
         allowed: e.to_string(),
     };
-    let controller: Box<dyn Controller> = match scenario.controller_type() {
+    let controller: Box<dyn CloneableController> = match scenario.controller_type() {
         // One path for the closed-loop controllers, shared with `flpec replay`.
         ControllerType::Iterative => Box::new(
             scenario
@@ -67,7 +77,11 @@ pub fn controller_for(scenario: &Scenario) -> Result<Box<dyn Controller>, Scenar
     };
     // [hil] actuation_delay_samples (issue 28); at 0 the controller itself.
     let delay = scenario.hil.actuation_delay_samples;
-    Ok(crate::hil::with_actuation_delay(controller, delay))
+    Ok(if delay == 0 {
+        controller // bitwise the same run as without a delay
+    } else {
+        Box::new(crate::hil::ActuationDelay::of(controller, delay))
+    })
 }
 
 /// The plant a scenario describes, at `t = 0`, with the run's horizon set.

@@ -26,7 +26,8 @@ use flpec_model::plant::{Actuators, Applied, PlantEvent};
 use flpec_model::Plant;
 
 use super::error::Failure;
-use super::{columns, controller_for, plant_for, CommandEdge, RunEvent, RunOptions, SimError};
+use super::{cloneable_controller_for, columns, plant_for, CloneableController};
+use super::{CommandEdge, RunEvent, RunOptions, SimError};
 use super::{Observer, SparkRecord};
 use crate::scenario::{Kind, Scenario, ScenarioError};
 use crate::sensors::Sensors;
@@ -37,12 +38,34 @@ pub struct NullObserver;
 
 impl Observer for NullObserver {}
 
+/// The controller a stepper holds: one from outside, or the scenario's own (which can be
+/// copied, so that the stepper can be: [`Stepper::try_clone`]).
+enum Held {
+    Plain(Box<dyn Controller>),
+    Cloneable(Box<dyn CloneableController>),
+}
+
+impl Held {
+    fn as_mut(&mut self) -> &mut dyn Controller {
+        match self {
+            Held::Plain(c) => c.as_mut(),
+            Held::Cloneable(c) => c.as_mut(),
+        }
+    }
+    fn as_ref(&self) -> &dyn Controller {
+        match self {
+            Held::Plain(c) => c.as_ref(),
+            Held::Cloneable(c) => c.as_ref(),
+        }
+    }
+}
+
 /// The plant, its sensors and (closed loop) the scenario's controller, advanced from outside.
 pub struct Stepper {
     scenario: Scenario,
     plant: Plant,
     /// `None`: plant-only, the commands come from [`Stepper::set_commands`].
-    controller: Option<Box<dyn Controller>>,
+    controller: Option<Held>,
     sensors: Sensors,
     dt_sample: f64,
     dt_out: f64,
@@ -72,8 +95,10 @@ pub struct Stepper {
 impl Stepper {
     /// The closed loop of `scenario` with the controller it chooses, at `t = 0`.
     pub fn closed_loop(scenario: &Scenario, options: &RunOptions<'_>) -> Result<Stepper, SimError> {
-        let controller = controller_for(scenario)?;
-        Stepper::new(scenario, Some(controller), options)
+        let controller = cloneable_controller_for(scenario)?;
+        let mut stepper = Stepper::new(scenario, None, options)?;
+        stepper.controller = Some(Held::Cloneable(controller));
+        Ok(stepper)
     }
 
     /// The plant of `scenario` and its sensors, at `t = 0`, every command off: a controller
@@ -121,7 +146,7 @@ impl Stepper {
         Ok(Stepper {
             scenario: scenario.clone(),
             plant,
-            controller,
+            controller: controller.map(Held::Plain),
             sensors: Sensors::new(&scenario.sensors),
             dt_sample: 1.0 / scenario.sensors.sample_rate_hz,
             dt_out: scenario.simulation.output_interval_s,
@@ -167,7 +192,46 @@ impl Stepper {
 
     /// The controller, `None` for a plant-only stepper.
     pub fn controller(&self) -> Option<&dyn Controller> {
-        self.controller.as_deref()
+        self.controller.as_ref().map(Held::as_ref)
+    }
+
+    /// A copy of the stepper, state and all (the plant, its integrator, the sensors' noise
+    /// generators, the controller): advancing the copy gives bit for bit what advancing the
+    /// original would. `None` if its controller came from outside ([`Stepper::new`] with a
+    /// controller) and so cannot be copied; [`Stepper::closed_loop`]'s and plant-only
+    /// steppers always can.
+    pub fn try_clone(&self) -> Option<Stepper> {
+        let controller = match &self.controller {
+            None => None,
+            Some(Held::Cloneable(c)) => Some(Held::Cloneable(c.clone_box())),
+            Some(Held::Plain(_)) => return None,
+        };
+        Some(Stepper {
+            scenario: self.scenario.clone(),
+            plant: self.plant.clone(),
+            controller,
+            sensors: self.sensors.clone(),
+            dt_sample: self.dt_sample,
+            dt_out: self.dt_out,
+            t_end: self.t_end,
+            held: self.held,
+            spark_in_period: self.spark_in_period,
+            sensed_pp: self.sensed_pp,
+            sensed_pr: self.sensed_pr,
+            next_load_change_s: self.next_load_change_s,
+            loads_open: self.loads_open,
+            load_demands: self.load_demands.clone(),
+            sparks_commanded: self.sparks_commanded,
+            columns: self.columns.clone(),
+            row: self.row.clone(),
+            outputs: self.outputs.clone(),
+            plant_events: self.plant_events.clone(),
+            trace: self.trace,
+            probes_s: self.probes_s.clone(),
+            next_sample: self.next_sample,
+            next_out: self.next_out,
+            next_probe: self.next_probe,
+        })
     }
 
     /// The scenario it runs.
@@ -360,7 +424,7 @@ impl Stepper {
             truth: &truth,
             sensed: &sensed,
         })?;
-        let Some(controller) = self.controller.as_mut() else {
+        let Some(controller) = self.controller.as_mut().map(Held::as_mut) else {
             return Ok(()); // plant-only: the commands come from outside
         };
         let decided = controller.on_sample(&sensed);
