@@ -229,8 +229,11 @@ def constant_load_run(flpec_cli, tmp_path_factory) -> np.ndarray:
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_an_input_drawing_a_constant_flow_is_a_constant_load(fill_fmus, constant_load_run, fmi):
     ref = constant_load_run
-    table = np.array([(0.0, DEMAND_KG_PER_S), (T_FILL_S, DEMAND_KG_PER_S)],
-                     dtype=[("time", float), (LOAD_DEMAND, float)])
+    # One row: fmpy holds it. (Between two rows fmpy interpolates a continuous input, and
+    # (1 - w) v + w v lands an ulp off v at some instants: each is a new value of the
+    # piecewise-constant input, so the FMU restarts its integrator there, which a run with a
+    # constant load does not.)
+    table = np.array([(0.0, DEMAND_KG_PER_S)], dtype=[("time", float), (LOAD_DEMAND, float)])
     result = simulate_fmu(
         str(fill_fmus[fmi, "loop"]), stop_time=T_FILL_S, output_interval=1e-3, input=table,
         output=["p_reservoir_pa", "mdot_load_kg_per_s"],
@@ -238,11 +241,12 @@ def test_an_input_drawing_a_constant_flow_is_a_constant_load(fill_fmus, constant
     assert len(result) == len(ref)
     np.testing.assert_allclose(result["time"], ref["t_s"], rtol=0, atol=1e-12)
     np.testing.assert_allclose(result["p_reservoir_pa"], ref["p_reservoir_pa"], rtol=1e-9, atol=0)
-    # It means something: the flow is drawn, and without it the reservoir would stand higher.
+    # It means something: the flow is drawn, and without it the reservoir would stand higher
+    # at 40 ms (before the controller's first injection answers the fall).
     np.testing.assert_allclose(result["mdot_load_kg_per_s"][1:], DEMAND_KG_PER_S, rtol=1e-12)
     unloaded = simulate_fmu(str(fill_fmus[fmi, "loop"]), stop_time=T_FILL_S, output_interval=1e-3,
                             output=["p_reservoir_pa"])
-    assert unloaded["p_reservoir_pa"][-1] > result["p_reservoir_pa"][-1] + 1e3
+    assert unloaded["p_reservoir_pa"][40] > result["p_reservoir_pa"][40] + 1e3
 
 
 def test_a_negative_demand_is_an_fmi_error_naming_the_input(fill_fmus, tmp_path, capfd):
@@ -261,5 +265,64 @@ def test_a_negative_demand_is_an_fmi_error_naming_the_input(fill_fmus, tmp_path,
     assert f"{LOAD_DEMAND} (value reference {vr[LOAD_DEMAND]}) = -0.0001" in logged.out + logged.err
     fmu.setReal([vr[LOAD_DEMAND]], [1e-4])  # the instance goes on
     fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+# --- FMU state: get, step, set, step again ------------------------------------------------------
+
+
+def open_slave(path: Path, tmp: Path, fmi: int):
+    from fmpy.fmi3 import FMU3Slave
+
+    md = read_model_description(str(path))
+    cls = FMU2Slave if fmi == 2 else FMU3Slave
+    fmu = cls(guid=md.guid, unzipDirectory=extract(str(path), str(tmp)), instanceName="state",
+              modelIdentifier=md.coSimulation.modelIdentifier)
+    fmu.instantiate()
+    if fmi == 2:
+        fmu.setupExperiment(startTime=0.0, stopTime=T_END_S)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        get, get_state, set_state, free = (fmu.getReal, fmu.getFMUstate, fmu.setFMUstate,
+                                           fmu.freeFMUstate)
+    else:
+        fmu.enterInitializationMode(startTime=0.0, stopTime=T_END_S)
+        fmu.exitInitializationMode()
+        get, get_state, set_state, free = (fmu.getFloat64, fmu.getFMUState, fmu.setFMUState,
+                                           fmu.freeFMUState)
+    assert md.coSimulation.canGetAndSetFMUstate
+    reals = [v.valueReference for v in md.modelVariables
+             if v.causality == "output" and v.type in ("Real", "Float64")]
+    return fmu, md, reals, get, get_state, set_state, free
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("plant", ["loop", "plant"])
+def test_set_state_then_step_is_the_first_step_bit_for_bit(fmus, fmi, plant, tmp_path):
+    fmu, md, reals, get, get_state, set_state, free = open_slave(fmus[fmi, plant], tmp_path, fmi)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+
+    def step(t: float, n: int) -> np.ndarray:
+        """`n` steps of 1e-4 s from `t` (plant only: an injection and a spark in between)."""
+        out = []
+        for k in range(n):
+            if plant == "plant":
+                fmu.setBoolean([vr["injector_open"], vr["spark"]], [k < 20, k == 40])
+            fmu.doStep(currentCommunicationPoint=t + k * DT_S, communicationStepSize=DT_S)
+            out.append(get(reals))
+        return np.array(out)
+
+    step(0.0, 200)  # 20 ms in: the loop is firing
+    state = get_state()
+    first = step(0.02, 100)
+    set_state(state)
+    again = step(0.02, 100)
+    assert np.array_equal(first.view(np.uint64), again.view(np.uint64))
+    # It means something: the window moves the plant (and the spark fires in it).
+    assert not np.array_equal(first[0], first[-1])
+    get_state_into = get_state()  # a second state, and freeing both, are fine
+    free(get_state_into)
+    free(state)
     fmu.terminate()
     fmu.freeInstance()

@@ -18,7 +18,7 @@ fn scenario(extra: &str) -> Scenario {
         "external-demand test",
         &text,
         &[
-            "simulation.t_end_s=0.04".into(),
+            "simulation.t_end_s=0.2".into(),
             "reservoir.initial_pressure_pa=600000".into(),
         ],
     )
@@ -35,11 +35,11 @@ fn stepper(s: &Scenario) -> Stepper {
     Stepper::closed_loop(s, &options).expect("stepper")
 }
 
-/// `(t, p_reservoir_pa)` at every 1 ms.
+/// `(t, p_reservoir_pa)` at every 1 ms to 0.2 s (the controller fires from about 0.05 s).
 fn reservoir_pressures(stepper: &mut Stepper, demand: Option<f64>) -> Vec<(f64, f64)> {
     let i = stepper.column("p_reservoir_pa").expect("p_reservoir_pa");
     let mut out = Vec::new();
-    for k in 0..=40 {
+    for k in 0..=200 {
         let t = k as f64 * 1e-3;
         stepper.advance_to(t, &mut NullObserver).expect("advances");
         if let (0, Some(d)) = (k, demand) {
@@ -71,8 +71,9 @@ fn a_constant_external_demand_draws_as_a_constant_profile_load() {
         assert_eq!(a.0, b.0);
         let rel = (a.1 - b.1).abs() / a.1.abs();
         assert!(rel <= 1e-9, "t = {} s: {} vs {} Pa", a.0, a.1, b.1);
-        if a.0 >= 0.01 {
-            assert!(b.1 < c.1, "t = {} s: the demand lowers P_r", a.0);
+        if (0.01..=0.05).contains(&a.0) {
+            // before the controller's first injection: the demand alone lowers P_r
+            assert!(b.1 < c.1 - 100.0, "t = {} s: the demand lowers P_r", a.0);
         }
     }
     std::fs::remove_dir_all(&dir).ok();
@@ -89,7 +90,7 @@ fn a_constant_external_demand_draws_as_a_constant_profile_load() {
         "energy {}",
         balance.energy.relative
     );
-    let drawn = DEMAND_KG_PER_S * 0.04;
+    let drawn = DEMAND_KG_PER_S * 0.2;
     assert!(
         (balance.mass.load_out_kg - drawn).abs() <= 1e-9 * drawn,
         "load out {} kg, demanded {drawn} kg",
@@ -104,7 +105,7 @@ fn a_demand_held_again_changes_nothing_and_bad_demands_are_refused() {
     let mut again = stepper(&plain);
     let a = reservoir_pressures(&mut once, Some(DEMAND_KG_PER_S));
     let i = again.column("p_reservoir_pa").unwrap();
-    for k in 0..=40 {
+    for k in 0..=200 {
         again
             .advance_to(k as f64 * 1e-3, &mut NullObserver)
             .unwrap();
@@ -122,7 +123,10 @@ fn a_demand_held_again_changes_nothing_and_bad_demands_are_refused() {
             .set_external_demand(bad, &mut NullObserver)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("load_mdot_kg_per_s") && e.contains(">= 0"), "{e}");
+        assert!(
+            e.contains("load_mdot_kg_per_s") && e.contains(">= 0"),
+            "{e}"
+        );
     }
     let closed = Scenario::load("closed-loop", &["simulation.t_end_s=0.001".into()]).unwrap();
     let e = stepper(&closed)
