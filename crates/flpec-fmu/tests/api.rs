@@ -297,3 +297,57 @@ fn fmi3_logs_through_its_callback_and_reads_time() {
         "{messages:?}"
     );
 }
+
+/// `fmi2GetFMUstate` into a state it returned before overwrites it; setting it and stepping
+/// again gives that step's outputs bit for bit; a null state is refused; freeing nulls it.
+#[test]
+fn an_fmu_state_got_again_in_place_is_the_later_one() {
+    let s = long_scenario();
+    let model = Model::new(&s, false).unwrap();
+    let (dir, guid) = resources("state2", &s, false, Fmi::V2);
+    let uri = CString::new(format!("file://{}/", dir.display())).unwrap();
+    let guid = CString::new(guid).unwrap();
+    let vrs: Vec<u32> = ["pp_pa", "pc_pa", "xv_m", "fuel_energy_j"]
+        .iter()
+        .map(|n| vr(&model, n))
+        .collect();
+    unsafe {
+        let c = fmi2::fmi2Instantiate(
+            c"s".as_ptr(),
+            1,
+            guid.as_ptr(),
+            uri.as_ptr(),
+            std::ptr::null(),
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        assert_eq!(fmi2::fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 0.1), 0);
+        assert_eq!(fmi2::fmi2EnterInitializationMode(c), 0);
+        assert_eq!(fmi2::fmi2ExitInitializationMode(c), 0);
+        let read = || {
+            let mut v = [0.0; 4];
+            assert_eq!(fmi2::fmi2GetReal(c, vrs.as_ptr(), 4, v.as_mut_ptr()), 0);
+            v.map(f64::to_bits)
+        };
+        let mut state: *mut c_void = std::ptr::null_mut();
+        assert_eq!(fmi2::fmi2GetFMUstate(c, &mut state), 0);
+        assert!(!state.is_null());
+        assert_eq!(fmi2::fmi2DoStep(c, 0.0, 0.03, 1), 0);
+        let kept = state;
+        assert_eq!(fmi2::fmi2GetFMUstate(c, &mut state), 0); // now at 0.03 s, in place
+        assert_eq!(state, kept);
+        assert_eq!(fmi2::fmi2DoStep(c, 0.03, 0.02, 1), 0);
+        let first = read();
+        assert_eq!(fmi2::fmi2SetFMUstate(c, state), 0);
+        assert_eq!(fmi2::fmi2DoStep(c, 0.03, 0.02, 1), 0);
+        assert_eq!(read(), first);
+        assert_ne!(first[3], 0.0f64.to_bits(), "sparks fired by then");
+        assert_eq!(fmi2::fmi2SetFMUstate(c, std::ptr::null_mut()), 3);
+        assert_eq!(fmi2::fmi2FreeFMUstate(c, &mut state), 0);
+        assert!(state.is_null());
+        assert_eq!(fmi2::fmi2FreeFMUstate(c, &mut state), 0); // nothing to free
+        assert_eq!(fmi2::fmi2Terminate(c), 0);
+        fmi2::fmi2FreeInstance(c);
+    }
+}
