@@ -105,14 +105,12 @@ fn a_demand_held_again_changes_nothing_and_bad_demands_are_refused() {
     let mut again = stepper(&plain);
     let a = reservoir_pressures(&mut once, Some(DEMAND_KG_PER_S));
     let i = again.column("p_reservoir_pa").unwrap();
-    for k in 0..=200 {
-        again
-            .advance_to(k as f64 * 1e-3, &mut NullObserver)
-            .unwrap();
+    for &(t, p) in &a {
+        again.advance_to(t, &mut NullObserver).unwrap();
         again
             .set_external_demand(DEMAND_KG_PER_S, &mut NullObserver)
             .unwrap();
-        assert_eq!(again.row_now().unwrap()[i].to_bits(), a[k].1.to_bits());
+        assert_eq!(again.row_now().unwrap()[i].to_bits(), p.to_bits());
     }
     assert_eq!(
         once.plant().stats().command_restarts,

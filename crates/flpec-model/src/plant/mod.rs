@@ -655,7 +655,8 @@ impl Plant {
     /// integrator here. Returns whether it changed. `Err` for a demand that is not finite and
     /// `>= 0`, or one set on a plant without a finite reservoir.
     pub fn set_external_demand(&mut self, mdot_kg_per_s: f64) -> Result<bool, PlantError> {
-        if !(mdot_kg_per_s.is_finite() && mdot_kg_per_s >= 0.0) || !self.engine.has_reservoir() {
+        let valid = mdot_kg_per_s.is_finite() && mdot_kg_per_s >= 0.0;
+        if !(valid && self.engine.has_reservoir()) {
             return Err(PlantError::Model(crate::ModelError::InvalidParameter {
                 key: "load_mdot_kg_per_s (external demand on the reservoir)".into(),
                 value: mdot_kg_per_s,
