@@ -2,7 +2,8 @@
 # FMU export (issue 22): fmpy from PyPI into the venv .ci/run made (or a fresh one), then the
 # FMU tests (python/tests/test_fmu.py: validation of the FMI 2.0 and 3.0 FMUs, the closed
 # loop against `flpec run`, start values, the plant only driven by a run's commands, bad
-# input) and the plant-only example closed by a Python controller.
+# input, the load input against a constant load, FMU state get/set bit for bit) and the
+# plant-only example closed by a Python controller.
 # Usage: .ci/fmu.sh [VENV]; needs the release `flpec` built (FLPEC_CLI or target/release).
 set -euo pipefail
 cd "$(dirname "$0")/.."
