@@ -150,6 +150,9 @@ fn in_words(engine: &Engine, t_s: f64) -> impl FnOnce(OdeError) -> PlantError + 
 }
 
 /// The engine, its integrator and its state, advanced from outside (see the module docs).
+/// `Clone` copies it whole (the integrator's step size, dense output and workspace too): the
+/// copy advances bit for bit as the original would.
+#[derive(Clone)]
 pub struct Plant {
     engine: Engine,
     solver: Solver,
@@ -682,6 +685,31 @@ impl Plant {
             return Ok(false);
         }
         self.engine.set_loads(open, demands);
+        self.restart_here()?;
+        Ok(true)
+    }
+
+    /// Hold an external demand out of the reservoir from the current time on (see
+    /// [`Engine::set_external_demand`]): like a load's new demand, a change restarts the
+    /// integrator here. Returns whether it changed. `Err` for a demand that is not finite and
+    /// `>= 0`, or one set on a plant without a finite reservoir.
+    pub fn set_external_demand(&mut self, mdot_kg_per_s: f64) -> Result<bool, PlantError> {
+        let valid = mdot_kg_per_s.is_finite() && mdot_kg_per_s >= 0.0;
+        if !(valid && self.engine.has_reservoir()) {
+            return Err(PlantError::Model(crate::ModelError::InvalidParameter {
+                key: "load_mdot_kg_per_s (external demand on the reservoir)".into(),
+                value: mdot_kg_per_s,
+                allowed: if self.engine.has_reservoir() {
+                    "finite, >= 0 kg/s".into()
+                } else {
+                    "0: the plant has no finite reservoir to draw from".into()
+                },
+            }));
+        }
+        if mdot_kg_per_s.to_bits() == self.engine.external_demand_kg_per_s().to_bits() {
+            return Ok(false);
+        }
+        self.engine.set_external_demand(mdot_kg_per_s);
         self.restart_here()?;
         Ok(true)
     }
