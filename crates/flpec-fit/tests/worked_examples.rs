@@ -130,7 +130,7 @@ fn outputs_are_written_and_fitted_toml_runs() {
         Scenario::load(dir.join("fitted.toml").to_str().unwrap(), &[]).expect("a scenario");
     assert_eq!(fitted_scenario.name, "injection-fitted");
     assert_eq!(
-        fitted_scenario.injector.cd_area_m2,
+        fitted_scenario.plant.injector.cd_area_m2,
         files.report.parameters[0].value
     );
     std::fs::remove_dir_all(&dir).ok();

@@ -117,6 +117,7 @@ impl Model {
     /// needs files an FMU does not carry (a load's demand profile).
     pub fn new(scenario: &Scenario, plant_only: bool) -> Result<Model, SimError> {
         if let Some(i) = scenario
+            .plant
             .loads
             .iter()
             .position(|l| !l.profile_csv.is_empty())
@@ -124,7 +125,7 @@ impl Model {
             return Err(SimError::Scenario(flpec_sim::ScenarioError::Range {
                 origin: "flpec fmu".into(),
                 key: format!("loads[{i}].profile_csv"),
-                value: format!("{:?}", scenario.loads[i].profile_csv),
+                value: format!("{:?}", scenario.plant.loads[i].profile_csv),
                 allowed: "no demand profile (an FMU does not carry the CSV yet)".into(),
             }));
         }

@@ -156,9 +156,9 @@ pub fn run_to_dir_with(
             kind: scenario.kind.as_str(),
             trace: &memory.trace,
             cycles: &cycles,
-            supply_pressure_pa: scenario.supply.pressure_pa,
-            atmosphere_pressure_pa: scenario.ambient.pressure_pa,
-            supply: scenario.reservoir.is_finite().then(|| {
+            supply_pressure_pa: scenario.plant.supply.pressure_pa,
+            atmosphere_pressure_pa: scenario.plant.ambient.pressure_pa,
+            supply: scenario.plant.reservoir.is_finite().then(|| {
                 let d = flpec_control::PulsePauseConfig::default();
                 SupplyBand {
                     set_point_pa: scenario.controller.set_point_pa.unwrap_or(d.set_point_pa),

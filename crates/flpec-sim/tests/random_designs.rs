@@ -107,8 +107,8 @@ fn random_designs_hold_their_stops_end_in_time_and_close_their_balances() {
         // The event location's own tolerance: a stop is found within a few nanoseconds, where
         // a valve at 1 m/s is a few nm past it (the findings were 67 % to 235 % past).
         let round_off = 1e-6;
-        let cv = s.combustion_valve.max_lift_m;
-        let ev = s.exhaust_valve.max_lift_m;
+        let cv = s.plant.combustion_valve.max_lift_m;
+        let ev = s.plant.exhaust_valve.max_lift_m;
         assert!(
             x.xv_max <= cv * (1.0 + round_off),
             "{tag}: combustion valve {} > {cv}",
@@ -124,7 +124,7 @@ fn random_designs_hold_their_stops_end_in_time_and_close_their_balances() {
             "{tag}: exhaust valve below its seat {}",
             x.xev_min
         );
-        let (lo, hi) = (s.piston.min_volume_m3, s.piston.max_volume_m3);
+        let (lo, hi) = (s.plant.piston.min_volume_m3, s.plant.piston.max_volume_m3);
         assert!(
             x.ve_min >= lo - (hi - lo) * round_off,
             "{tag}: V_e {} < {lo}",
@@ -205,9 +205,9 @@ fn a_stop_met_just_after_a_sample_time_does_not_end_the_run() {
         let summary = run(&s, &mut [&mut x]).unwrap();
         assert!(summary.complete, "{sets:?}: {:?}", summary.failure);
         assert_eq!(summary.t_reached_s, summary.t_end_s);
-        let (lo, hi) = (s.piston.min_volume_m3, s.piston.max_volume_m3);
+        let (lo, hi) = (s.plant.piston.min_volume_m3, s.plant.piston.max_volume_m3);
         assert!(x.ve_min >= lo - (hi - lo) * 1e-6 && x.ve_max <= hi + (hi - lo) * 1e-6);
-        assert!(x.xev_max <= s.exhaust_valve.max_lift_m * (1.0 + 1e-6));
+        assert!(x.xev_max <= s.plant.exhaust_valve.max_lift_m * (1.0 + 1e-6));
         assert!(summary.energy_balance.relative < 1e-5, "{sets:?}");
     }
 }
@@ -256,6 +256,6 @@ fn a_part_caught_at_the_start_of_a_long_step_does_not_stall_the_run() {
         "{} steps",
         summary.solver.steps
     );
-    assert!(x.xv_max <= s.combustion_valve.max_lift_m * (1.0 + 1e-6));
+    assert!(x.xv_max <= s.plant.combustion_valve.max_lift_m * (1.0 + 1e-6));
     assert!(summary.energy_balance.relative < 1e-5);
 }

@@ -36,12 +36,12 @@ fn injection_choked_slope_matches_closed_form() {
     let (s, m) = run_builtin("injection", &[]);
     assert_balances(&s);
     let p = Scenario::load("injection", &[]).unwrap();
-    let (gamma, r) = (p.gas.gamma_c, p.gas.r_j_per_kg_k);
+    let (gamma, r) = (p.plant.gas.gamma_c, p.plant.gas.r_j_per_kg_k);
     let (ps, ts, vc, cda) = (
-        p.supply.pressure_pa,
-        p.supply.temperature_k,
-        p.combustion_chamber.volume_m3,
-        p.injector.cd_area_m2,
+        p.plant.supply.pressure_pa,
+        p.plant.supply.temperature_k,
+        p.plant.combustion_chamber.volume_m3,
+        p.plant.injector.cd_area_m2,
     );
     let c1 = (gamma / r * (2.0 / (gamma + 1.0)).powf((gamma + 1.0) / (gamma - 1.0))).sqrt();
     let pcr = (2.0 / (gamma + 1.0)).powf(gamma / (gamma - 1.0));

@@ -85,7 +85,11 @@ pub fn plant_for(scenario: &Scenario) -> Result<Plant, SimError> {
         min_step_s: s.min_step_s,
         ..Options::default()
     };
-    let mut plant = Plant::new(scenario.plant(), scenario.kind.configuration(), options)?;
+    let mut plant = Plant::new(
+        scenario.plant.clone(),
+        scenario.kind.configuration(),
+        options,
+    )?;
     plant.set_horizon(s.t_end_s)?;
     plant.set_land_on_targets(s.land_on_samples);
     plant.set_budget(flpec_model::plant::Budget {
@@ -101,7 +105,7 @@ fn columns(scenario: &Scenario, plant: &Plant) -> Vec<String> {
     columns.extend(plant.engine().output_names().iter().map(|s| s.to_string()));
     if scenario.kind == Kind::ClosedLoop {
         columns.push("pp_sensor_pa".into());
-        if scenario.reservoir.is_finite() {
+        if scenario.plant.reservoir.is_finite() {
             columns.push("p_reservoir_sensor_pa".into());
         }
         columns.extend(["injector_open".into(), "exhaust_open".into()]);

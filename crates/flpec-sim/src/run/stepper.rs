@@ -128,15 +128,15 @@ impl Stepper {
             t_end,
             held: Commands::default(),
             spark_in_period: false,
-            sensed_pp: scenario.ambient.pressure_pa,
+            sensed_pp: scenario.plant.ambient.pressure_pa,
             sensed_pr: f64::NAN,
-            next_load_change_s: if scenario.loads.is_empty() {
+            next_load_change_s: if scenario.plant.loads.is_empty() {
                 f64::INFINITY
             } else {
                 0.0
             },
             loads_open: 0,
-            load_demands: vec![0.0; scenario.loads.len()],
+            load_demands: vec![0.0; scenario.plant.loads.len()],
             sparks_commanded: 0,
             row: Vec::with_capacity(columns.len()),
             outputs: Vec::with_capacity(columns.len()),
@@ -276,7 +276,7 @@ impl Stepper {
     fn apply_loads(&mut self, t: f64, out: &mut dyn Observer) -> Result<(), Failure> {
         let mut next = f64::INFINITY;
         self.loads_open = 0;
-        for (k, load) in self.scenario.loads.iter().enumerate() {
+        for (k, load) in self.scenario.plant.loads.iter().enumerate() {
             if load.is_open_at(t) {
                 self.loads_open |= 1u64 << k;
             }
@@ -329,7 +329,7 @@ impl Stepper {
             pp = f64::NAN;
         }
         self.sensed_pp = pp;
-        if self.scenario.reservoir.is_finite() {
+        if self.scenario.plant.reservoir.is_finite() {
             self.sensed_pr = self.sensors.sample_reservoir(truth.pr_pa);
         }
         let sensed = Sample {
@@ -470,7 +470,7 @@ impl Stepper {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         if self.scenario.kind == Kind::ClosedLoop {
             self.row.push(self.sensed_pp);
-            if self.scenario.reservoir.is_finite() {
+            if self.scenario.plant.reservoir.is_finite() {
                 self.row.push(self.sensed_pr);
             }
             self.row.push(b(self.held.injector_open));

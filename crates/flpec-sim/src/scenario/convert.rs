@@ -1,31 +1,10 @@
 //! From a scenario to what the plant, the integrator and the controller take.
 
-use flpec_model::PlantParams;
 use flpec_ode::Method;
 
 use super::{ControllerType, Kind, Scenario, ScenarioError, MIN_DEFAULT_HYSTERESIS_PA};
 
 impl Scenario {
-    /// The plant's parameters.
-    pub fn plant(&self) -> PlantParams {
-        PlantParams {
-            ambient: self.ambient.clone(),
-            supply: self.supply.clone(),
-            gas: self.gas.clone(),
-            combustion_chamber: self.combustion_chamber.clone(),
-            injector: self.injector.clone(),
-            reservoir: self.reservoir.clone(),
-            loads: self.loads.clone(),
-            breathe_in: self.breathe_in.clone(),
-            combustion: self.combustion.clone(),
-            combustion_valve: self.combustion_valve.clone(),
-            exhaust_valve: self.exhaust_valve.clone(),
-            piston: self.piston.clone(),
-            pump: self.pump.clone(),
-            flow: self.flow.clone(),
-        }
-    }
-
     /// The integration method named by `simulation.method`.
     pub fn method(&self) -> Result<Method, ScenarioError> {
         Method::from_name(&self.simulation.method).ok_or_else(|| {
@@ -59,8 +38,8 @@ impl Scenario {
         });
         flpec_control::Config {
             sample_period_s: 1.0 / self.sensors.sample_rate_hz,
-            atmosphere_pressure_pa: self.ambient.pressure_pa,
-            supply_pressure_pa: self.supply.pressure_pa,
+            atmosphere_pressure_pa: self.plant.ambient.pressure_pa,
+            supply_pressure_pa: self.plant.supply.pressure_pa,
             initial_injection_s: c.initial_injection_s,
             small_gain_s_per_pa: c.small_gain_s_per_pa,
             large_gain_s_per_pa: c.large_gain_s_per_pa,
@@ -123,9 +102,9 @@ impl Scenario {
     /// `controller.supply_pressure_source = "fixed"`), else the constant.
     pub fn supply_pressure_source(&self) -> flpec_control::SupplyPressureSource {
         use flpec_control::SupplyPressureSource as S;
-        match self.controller.supply_pressure_source.as_deref() {
-            Some(name) => S::from_name(name).unwrap_or_default(),
-            None if self.reservoir.is_finite() => S::Sensor,
+        match self.controller.supply_pressure_source {
+            Some(source) => source.into(),
+            None if self.plant.reservoir.is_finite() => S::Sensor,
             None => S::Fixed,
         }
     }

@@ -9,15 +9,11 @@
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
-
-use flpec_model::params::{
-    Ambient, BreatheIn, Combustion, CombustionChamber, CombustionValveParams, ExhaustValveParams,
-    FlowParams, GasSection, Injector, Load, PistonParams, PumpParams, Reservoir, Supply,
-};
+use flpec_model::PlantParams;
 
 mod convert;
 mod error;
+mod layout;
 mod overrides;
 pub mod profile;
 mod schema;
@@ -27,7 +23,8 @@ mod validate;
 pub use error::ScenarioError;
 pub use schema::{
     ControllerSettings, ControllerType, Faults, HilSettings, Kind, Schedule, SensorSettings,
-    SimulationSettings, MAX_ACTUATION_DELAY_SAMPLES, MIN_DEFAULT_HYSTERESIS_PA,
+    SimulationSettings, SupplyPressureSourceSetting, MAX_ACTUATION_DELAY_SAMPLES,
+    MIN_DEFAULT_HYSTERESIS_PA,
 };
 
 pub use units::{unit_of_key, KeyUnit, KEY_UNITS};
@@ -103,83 +100,38 @@ impl ScenarioText {
 }
 
 /// A whole scenario file.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+///
+/// The plant's sections are one [`PlantParams`] here and top-level tables in the file
+/// (`[piston]`, `[gas]`, ... beside `[simulation]` and `[controller]`): module `layout` writes
+/// and reads that layout, so a new plant section is added in `flpec-model` alone.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
     /// Scenario name, used for the default output folder.
     pub name: String,
     /// One line on what it shows.
-    #[serde(default)]
     pub description: String,
     /// What it simulates.
     pub kind: Kind,
     /// `[simulation]`
-    #[serde(default)]
     pub simulation: SimulationSettings,
     /// `[schedule]` (injection and open-combustion).
-    #[serde(default)]
     pub schedule: Schedule,
-    /// `[ambient]`
-    #[serde(default)]
-    pub ambient: Ambient,
-    /// `[supply]`
-    #[serde(default)]
-    pub supply: Supply,
-    /// `[gas]`
-    #[serde(default)]
-    pub gas: GasSection,
-    /// `[combustion_chamber]`
-    #[serde(default)]
-    pub combustion_chamber: CombustionChamber,
-    /// `[injector]`
-    #[serde(default)]
-    pub injector: Injector,
-    /// `[reservoir]`: a finite reservoir when `volume_m3 > 0`.
-    #[serde(default)]
-    pub reservoir: Reservoir,
-    /// `[[loads]]` drawing from the reservoir.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub loads: Vec<Load>,
-    /// `[breathe_in]`
-    #[serde(default)]
-    pub breathe_in: BreatheIn,
-    /// `[combustion]`
-    #[serde(default)]
-    pub combustion: Combustion,
-    /// `[combustion_valve]`
-    #[serde(default)]
-    pub combustion_valve: CombustionValveParams,
-    /// `[exhaust_valve]`
-    #[serde(default)]
-    pub exhaust_valve: ExhaustValveParams,
-    /// `[piston]`
-    #[serde(default)]
-    pub piston: PistonParams,
-    /// `[pump]`
-    #[serde(default)]
-    pub pump: PumpParams,
-    /// `[flow]`
-    #[serde(default)]
-    pub flow: FlowParams,
+    /// The plant: `[ambient]`, `[supply]`, `[gas]`, ..., `[[loads]]`, ..., `[flow]`, each a
+    /// top-level table of the file ([`PlantParams::SECTIONS`]).
+    pub plant: PlantParams,
     /// `[sensors]`
-    #[serde(default)]
     pub sensors: SensorSettings,
     /// `[controller]`
-    #[serde(default)]
     pub controller: ControllerSettings,
     /// `[faults]`
-    #[serde(default)]
     pub faults: Faults,
-    /// `[hil]`
-    #[serde(default, skip_serializing_if = "HilSettings::is_default")]
+    /// `[hil]` (left out of a written file when every key has its default).
     pub hil: HilSettings,
     /// The sections the file and the `--set` flags gave (for the warnings about sections a
     /// scenario's kind or controller ignores); not part of the file format.
-    #[serde(skip)]
     pub sections_given: Vec<String>,
     /// Each profile load's demand `(t_s, mdot_kg_per_s)` rows, read at load from its CSV
-    /// (empty for other loads).
-    #[serde(skip)]
+    /// (empty for other loads); not part of the file format.
     pub load_profiles: Vec<Vec<(f64, f64)>>,
 }
 
@@ -290,7 +242,7 @@ impl Scenario {
                 }
             })?;
         scenario.sections_given = sections_given;
-        scenario.load_profiles = profile::read_profiles(origin, &scenario.loads)?;
+        scenario.load_profiles = profile::read_profiles(origin, &scenario.plant.loads)?;
         scenario.validate().map_err(|e| match e {
             ScenarioError::Range {
                 key,
@@ -317,20 +269,7 @@ impl Scenario {
             kind,
             simulation: Default::default(),
             schedule: Default::default(),
-            ambient: Default::default(),
-            supply: Default::default(),
-            gas: Default::default(),
-            combustion_chamber: Default::default(),
-            injector: Default::default(),
-            reservoir: Default::default(),
-            loads: Vec::new(),
-            breathe_in: Default::default(),
-            combustion: Default::default(),
-            combustion_valve: Default::default(),
-            exhaust_valve: Default::default(),
-            piston: Default::default(),
-            pump: Default::default(),
-            flow: Default::default(),
+            plant: PlantParams::default(),
             sensors: Default::default(),
             controller: Default::default(),
             faults: Default::default(),

@@ -218,8 +218,9 @@ pub struct ControllerSettings {
     pub max_resparks: Option<u32>,
     /// The paper's law on a finite reservoir: `"sensor"` reads `P_s` from the reservoir
     /// sensor (the default with a finite reservoir), `"fixed"` uses `supply.pressure_pa`.
+    /// Any other spelling is refused with these two named.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub supply_pressure_source: Option<String>,
+    pub supply_pressure_source: Option<SupplyPressureSourceSetting>,
 }
 
 impl Default for ControllerSettings {
@@ -248,6 +249,27 @@ impl Default for ControllerSettings {
             ignition_rise_pa: None,
             max_resparks: None,
             supply_pressure_source: None,
+        }
+    }
+}
+
+/// Where the paper's law reads `P_s` (`[controller] supply_pressure_source`), as a scenario
+/// file spells it: the controller crate's [`flpec_control::SupplyPressureSource`], which has no
+/// serde (it builds without dependencies).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SupplyPressureSourceSetting {
+    /// `"fixed"`: `supply.pressure_pa`.
+    Fixed,
+    /// `"sensor"`: the reservoir pressure sensor.
+    Sensor,
+}
+
+impl From<SupplyPressureSourceSetting> for flpec_control::SupplyPressureSource {
+    fn from(s: SupplyPressureSourceSetting) -> Self {
+        match s {
+            SupplyPressureSourceSetting::Fixed => flpec_control::SupplyPressureSource::Fixed,
+            SupplyPressureSourceSetting::Sensor => flpec_control::SupplyPressureSource::Sensor,
         }
     }
 }

@@ -3,15 +3,9 @@
 
 use super::{ControllerType, Kind, Scenario, ScenarioError};
 
-/// A number as a person writes it: `0.045`, `6e5`, `1e308`, never 300 digits.
-pub(crate) fn compact(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+/// A number as a person writes it: `0.045`, `6e5`, `1e308`, never 300 digits (the plant's
+/// own printer, so that a range reads the same from every layer).
+pub(crate) use flpec_model::params::compact;
 
 /// `Err` naming `key`, `v` and `allowed` unless `ok`.
 fn require(ok: bool, key: &str, v: f64, allowed: impl ToString) -> Result<(), ScenarioError> {
@@ -32,39 +26,8 @@ fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
     )
 }
 
-/// The plant's sections, whose values must lie within [`PLAUSIBLE_FACTOR`] of the default.
-const PLANT_SECTIONS: [&str; 12] = [
-    "ambient",
-    "supply",
-    "gas",
-    "combustion_chamber",
-    "injector",
-    "breathe_in",
-    "combustion",
-    "combustion_valve",
-    "exhaust_valve",
-    "piston",
-    "pump",
-    "flow",
-];
-
-/// A plant parameter with a positive default must lie within this factor of it either way:
-/// three orders of magnitude covers every device of this kind that could be built (a piston
-/// of 0.5 g to 500 kg, a chamber of 0.07 cm^3 to 70 l), and refuses the values that would
-/// only fail later inside the integrator (`piston.mass_kg = 1e308`).
-pub const PLAUSIBLE_FACTOR: f64 = 1e3;
-
-/// Tighter physical ranges where the factor rule is too loose: (key suffix, low, high, unit).
-const PHYSICAL: [(&str, f64, f64, &str); 4] = [
-    ("gas.gamma_", 1.01, 1.7, "(a ratio of specific heats)"),
-    ("temperature_k", 150.0, 3000.0, "K"),
-    ("ambient.pressure_pa", 1e4, 2e5, "Pa"),
-    ("supply.pressure_pa", 1e4, 1e8, "Pa"),
-];
-
 /// Every numeric leaf of a TOML table outside arrays, by dotted key under `prefix`: `(key,
-/// value, written as an integer)`. One walk for the plausibility check here and for the FMU's
-/// parameter list (`flpec-fmu`).
+/// value, written as an integer)`: the FMU's parameter list (`flpec-fmu`).
 pub fn numeric_leaves(prefix: &str, v: &toml::Value, out: &mut Vec<(String, f64, bool)>) {
     match v {
         toml::Value::Table(t) => {
@@ -84,60 +47,13 @@ pub fn numeric_leaves(prefix: &str, v: &toml::Value, out: &mut Vec<(String, f64,
 }
 
 impl Scenario {
-    /// The plant's parameters within the orders of magnitude a real device could have
-    /// ([`PLAUSIBLE_FACTOR`] of the default, or the physical range of [`PHYSICAL`]).
-    fn validate_plausible(&self) -> Result<(), ScenarioError> {
-        let (Ok(given), Ok(default)) = (
-            toml::Value::try_from(self),
-            toml::Value::try_from(Scenario::default_for(self.kind)),
-        ) else {
-            return Ok(()); // serialising our own structs cannot fail
-        };
-        let (mut g, mut d) = (Vec::new(), Vec::new());
-        for sec in PLANT_SECTIONS {
-            if let (Some(a), Some(b)) = (given.get(sec), default.get(sec)) {
-                numeric_leaves(sec, a, &mut g);
-                numeric_leaves(sec, b, &mut d);
-            }
-        }
-        for (key, v, _) in g {
-            if let Some((_, lo, hi, unit)) = PHYSICAL
-                .iter()
-                .find(|(k, ..)| key.ends_with(k) || key.starts_with(k))
-            {
-                require(
-                    v.is_finite() && (*lo..=*hi).contains(&v),
-                    &key,
-                    v,
-                    format!("[{}, {}] {unit}", compact(*lo), compact(*hi)),
-                )?;
-                continue;
-            }
-            let Some(&(_, dv, _)) = d.iter().find(|(k, ..)| *k == key) else {
-                continue;
-            };
-            if dv > 0.0 && v > 0.0 {
-                let (lo, hi) = (dv / PLAUSIBLE_FACTOR, dv * PLAUSIBLE_FACTOR);
-                require(
-                    (lo..=hi).contains(&v),
-                    &key,
-                    v,
-                    format!(
-                        "[{}, {}] (1000x either side of the default {}: a device that could be built)",
-                        compact(lo),
-                        compact(hi),
-                        compact(dv)
-                    ),
-                )?;
-            }
-        }
-        Ok(())
-    }
-
     /// Validate every value once; the error names the key, the value and the allowed range.
+    /// The plant's keys are the plant's to check ([`flpec_model::params::PLANT_KEYS`] holds
+    /// each one's range), the controllers' the controller crate's; this layer checks only the
+    /// sections it owns (`[simulation]`, `[schedule]`, `[sensors]`, `[faults]`, `[hil]`) and
+    /// the conditions between a controller and the plant.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        self.validate_plausible()?;
-        self.plant().validate().map_err(|e| match e {
+        self.plant.validate().map_err(|e| match e {
             flpec_model::ModelError::InvalidParameter {
                 key,
                 value,
@@ -159,15 +75,15 @@ impl Scenario {
 
     /// Loads: at most 64; a profile load names its CSV.
     fn validate_loads(&self) -> Result<(), ScenarioError> {
-        if self.loads.len() > 64 {
+        if self.plant.loads.len() > 64 {
             return Err(ScenarioError::range(
                 "",
                 "loads",
-                format!("{} loads", self.loads.len()),
+                format!("{} loads", self.plant.loads.len()),
                 "at most 64",
             ));
         }
-        for (i, l) in self.loads.iter().enumerate() {
+        for (i, l) in self.plant.loads.iter().enumerate() {
             if l.kind == flpec_model::params::LoadKind::Profile && l.profile_csv.is_empty() {
                 return Err(ScenarioError::range(
                     "",
@@ -191,16 +107,16 @@ impl Scenario {
                 format!("\"schedule\" for kind = \"{}\"", self.kind.as_str()),
             ));
         }
-        if !self.reservoir.is_finite() {
+        if !self.plant.reservoir.is_finite() {
             return Err(ScenarioError::range(
                 "",
                 "reservoir.volume_m3",
-                compact(self.reservoir.volume_m3),
+                compact(self.plant.reservoir.volume_m3),
                 "> 0 (the on-demand controller holds a finite reservoir)",
             ));
         }
         let c = self.pulse_pause_config();
-        if c.upper_edge_pa() > self.supply.pressure_pa {
+        if c.upper_edge_pa() > self.plant.supply.pressure_pa {
             return Err(ScenarioError::range(
                 "",
                 "controller.set_point_pa",
@@ -208,8 +124,8 @@ impl Scenario {
                 format!(
                     "set_point_pa + band_pa/2 <= supply.pressure_pa = {} (the reservoir's rated \
                      pressure), i.e. <= {}",
-                    compact(self.supply.pressure_pa),
-                    compact(self.supply.pressure_pa - 0.5 * c.band_pa)
+                    compact(self.plant.supply.pressure_pa),
+                    compact(self.plant.supply.pressure_pa - 0.5 * c.band_pa)
                 ),
             ));
         }

@@ -86,9 +86,9 @@ impl SummaryBuilder {
             kind: scenario.kind.as_str(),
             t_end_s: scenario.simulation.t_end_s,
             isothermal: (
-                scenario.gas.r_j_per_kg_k,
-                scenario.ambient.temperature_k,
-                (scenario.supply.pressure_pa / scenario.ambient.pressure_pa).ln(),
+                scenario.plant.gas.r_j_per_kg_k,
+                scenario.plant.ambient.temperature_k,
+                (scenario.plant.supply.pressure_pa / scenario.plant.ambient.pressure_pa).ln(),
             ),
             sparks: Vec::new(),
             cycles: Vec::new(),
@@ -98,7 +98,7 @@ impl SummaryBuilder {
             has_pump: scenario.kind == crate::scenario::Kind::ClosedLoop,
             valve_lift_offs: 0,
             piston_last: None,
-            supply: scenario.reservoir.is_finite().then(|| {
+            supply: scenario.plant.reservoir.is_finite().then(|| {
                 let d = flpec_control::PulsePauseConfig::default();
                 super::supply::SupplyTracker::new(
                     scenario.controller.set_point_pa.unwrap_or(d.set_point_pa),
@@ -106,9 +106,9 @@ impl SummaryBuilder {
                 )
             }),
             ambient: (
-                scenario.gas.r_j_per_kg_k,
-                scenario.ambient.temperature_k,
-                scenario.ambient.pressure_pa,
+                scenario.plant.gas.r_j_per_kg_k,
+                scenario.plant.ambient.temperature_k,
+                scenario.plant.ambient.pressure_pa,
             ),
         }
     }

@@ -3,10 +3,15 @@
 //! Every struct is a section of a scenario file (`[piston]`, `[combustion_valve]`, ...), every
 //! field carries its SI unit in its name, unknown keys are errors, and [`PlantParams::validate`]
 //! names the dotted key, the value and the allowed range of the first value that is out of range.
+//! Each key's unit, words and range live once, in [`PLANT_KEYS`] and [`LOAD_KEYS`] (module
+//! `keys`): the scenario layer and the FMU ask [`plant_key`] instead of keeping their own.
 
 use serde::{Deserialize, Serialize};
 
 use crate::ModelError;
+
+mod keys;
+pub use keys::{compact, plant_key, KeyRange, PlantKey, LOAD_KEYS, PLANT_KEYS};
 
 /// The surrounding atmosphere: a boundary that holds no state.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -456,54 +461,107 @@ impl Default for FlowParams {
     }
 }
 
-/// Every parameter of the plant (MODEL.md section 10).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PlantParams {
+/// Writes [`PlantParams`] and the one walk over its sections, from one list: the struct, its
+/// section names ([`PlantParams::SECTIONS`]), and the (de)serialisation of one section at a
+/// time that lets a scenario file hold the sections at its top level beside its own
+/// ([`PlantParams::deserialize_section`], [`PlantParams::serialize_sections`]).
+macro_rules! plant_sections {
+    ($( $(#[$meta:meta])* $field:ident: $ty:ty, )*) => {
+        /// Every parameter of the plant (MODEL.md section 10), one field per section of a
+        /// scenario file.
+        ///
+        /// A new plant section is one line in the `plant_sections!` list in
+        /// `flpec-model/src/params/mod.rs` (its struct beside the others, its keys' ranges in
+        /// [`PLANT_KEYS`]); the scenario file, its validation, `flpec params` and the FMU's
+        /// parameter list follow from it.
+        #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields, default)]
+        pub struct PlantParams {
+            $( $(#[$meta])* pub $field: $ty, )*
+        }
+
+        impl PlantParams {
+            /// The sections' names, as a scenario file's tables, in the order they are written.
+            pub const SECTIONS: &'static [&'static str] = &[$(stringify!($field)),*];
+
+            /// Deserialise the section `name` from the map's next value into `self`; `false`
+            /// (nothing read) when the plant has no section of that name.
+            pub fn deserialize_section<'de, A: serde::de::MapAccess<'de>>(
+                &mut self,
+                name: &str,
+                map: &mut A,
+            ) -> Result<bool, A::Error> {
+                match name {
+                    $( stringify!($field) => self.$field = map.next_value()?, )*
+                    _ => return Ok(false),
+                }
+                Ok(true)
+            }
+
+            /// Serialise every section as a field of the caller's struct, in [`Self::SECTIONS`]
+            /// order; an empty list of `[[loads]]` is left out.
+            pub fn serialize_sections<S: serde::ser::SerializeStruct>(
+                &self,
+                s: &mut S,
+            ) -> Result<(), S::Error> {
+                $(
+                    if omitted(&self.$field) {
+                        s.skip_field(stringify!($field))?;
+                    } else {
+                        s.serialize_field(stringify!($field), &self.$field)?;
+                    }
+                )*
+                Ok(())
+            }
+        }
+    };
+}
+
+/// Whether a section is left out of a written file: an empty list (of `[[loads]]`).
+fn omitted<T: 'static>(section: &T) -> bool {
+    (section as &dyn core::any::Any)
+        .downcast_ref::<Vec<Load>>()
+        .is_some_and(Vec::is_empty)
+}
+
+plant_sections! {
     /// `[ambient]`
-    pub ambient: Ambient,
+    ambient: Ambient,
     /// `[supply]`
-    pub supply: Supply,
+    supply: Supply,
     /// `[gas]`
-    pub gas: GasSection,
+    gas: GasSection,
     /// `[combustion_chamber]`
-    pub combustion_chamber: CombustionChamber,
+    combustion_chamber: CombustionChamber,
     /// `[injector]`
-    pub injector: Injector,
+    injector: Injector,
     /// `[reservoir]`
-    pub reservoir: Reservoir,
+    reservoir: Reservoir,
     /// `[[loads]]` on the reservoir.
     #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub loads: Vec<Load>,
+    loads: Vec<Load>,
     /// `[breathe_in]`
-    pub breathe_in: BreatheIn,
+    breathe_in: BreatheIn,
     /// `[combustion]`
-    pub combustion: Combustion,
+    combustion: Combustion,
     /// `[combustion_valve]`
-    pub combustion_valve: CombustionValveParams,
+    combustion_valve: CombustionValveParams,
     /// `[exhaust_valve]`
-    pub exhaust_valve: ExhaustValveParams,
+    exhaust_valve: ExhaustValveParams,
     /// `[piston]`
-    pub piston: PistonParams,
+    piston: PistonParams,
     /// `[pump]`
-    pub pump: PumpParams,
+    pump: PumpParams,
     /// `[flow]`
-    pub flow: FlowParams,
+    flow: FlowParams,
 }
 
-/// Checks one value against a range and names the key when it is outside.
-struct Check<'a> {
+/// Checks values against their ranges and keeps the first that is outside.
+struct Check {
     first: Option<ModelError>,
-    _p: core::marker::PhantomData<&'a ()>,
 }
 
-impl Check<'_> {
-    fn new() -> Self {
-        Self {
-            first: None,
-            _p: core::marker::PhantomData,
-        }
-    }
+impl Check {
     fn fail(&mut self, key: &str, value: f64, allowed: String) {
         if self.first.is_none() {
             self.first = Some(ModelError::InvalidParameter {
@@ -513,92 +571,44 @@ impl Check<'_> {
             });
         }
     }
-    fn positive(&mut self, key: &str, v: f64) {
-        if !(v.is_finite() && v > 0.0) {
-            self.fail(key, v, "> 0 and finite".into());
-        }
-    }
-    fn non_negative(&mut self, key: &str, v: f64) {
-        if !(v.is_finite() && v >= 0.0) {
-            self.fail(key, v, ">= 0 and finite".into());
-        }
-    }
-    fn within(
-        &mut self,
-        key: &str,
-        v: f64,
-        lo: f64,
-        lo_inclusive: bool,
-        hi: f64,
-        hi_inclusive: bool,
-    ) {
-        let lo_ok = if lo_inclusive { v >= lo } else { v > lo };
-        let hi_ok = if hi_inclusive { v <= hi } else { v < hi };
-        if !(v.is_finite() && lo_ok && hi_ok) {
-            let l = if lo_inclusive { '[' } else { '(' };
-            let h = if hi_inclusive { ']' } else { ')' };
-            self.fail(key, v, format!("{l}{lo}, {hi}{h}"));
-        }
-    }
-    fn gamma(&mut self, key: &str, v: f64) {
-        if !(v.is_finite() && v > 1.0 && v <= 5.0 / 3.0 + 1e-12) {
-            self.fail(key, v, "(1, 5/3]".into());
+    fn range(&mut self, key: &str, range: &KeyRange, v: f64) {
+        if !range.allows(v) {
+            self.fail(key, v, range.allowed());
         }
     }
     fn less(&mut self, key: &str, v: f64, other_key: &str, other: f64) {
         if v.is_finite() && other.is_finite() && v >= other {
-            self.fail(key, v, format!("< {other_key} = {other}"));
+            self.fail(key, v, format!("< {other_key} = {}", compact(other)));
         }
     }
 }
 
 impl PlantParams {
-    /// Validate every value; the error names the first offending dotted key, its value and
-    /// the allowed range.
+    /// Validate every value: each against its range in [`PLANT_KEYS`] and [`LOAD_KEYS`], then
+    /// the conditions between keys (a stem narrower than its head, the piston's volumes in
+    /// order, a finite reservoir where the injector or a load draws from it). The error names
+    /// the first offending dotted key, its value and the allowed range.
     pub fn validate(&self) -> Result<(), ModelError> {
-        let mut c = Check::new();
-        self.check_boundaries_and_gases(&mut c);
-        self.check_combustion(&mut c);
-        self.check_valves(&mut c);
-        self.check_piston_and_pump(&mut c);
+        let mut c = Check { first: None };
+        for k in PLANT_KEYS {
+            c.range(k.key, &k.range(), (k.get)(self));
+        }
+        for (i, l) in self.loads.iter().enumerate() {
+            for k in LOAD_KEYS {
+                let name = k.key.trim_start_matches("loads.");
+                c.range(&format!("loads[{i}].{name}"), &k.range(), (k.get)(l));
+            }
+        }
+        self.check_between_keys(&mut c);
         match c.first {
             Some(e) => Err(e),
             None => Ok(()),
         }
     }
 
-    /// `ambient`, `supply`, `gas`, `combustion_chamber`, `injector`, `breathe_in`.
-    fn check_boundaries_and_gases(&self, c: &mut Check) {
-        c.positive("ambient.pressure_pa", self.ambient.pressure_pa);
-        c.positive("ambient.temperature_k", self.ambient.temperature_k);
-        c.positive("supply.pressure_pa", self.supply.pressure_pa);
-        c.positive("supply.temperature_k", self.supply.temperature_k);
-        let g = &self.gas;
-        c.gamma("gas.gamma_c", g.gamma_c);
-        c.gamma("gas.gamma_e", g.gamma_e);
-        c.gamma("gas.gamma_p", g.gamma_p);
-        c.gamma("gas.gamma_atmosphere", g.gamma_atmosphere);
-        c.gamma("gas.gamma_supply", g.gamma_supply);
-        c.positive("gas.r_j_per_kg_k", g.r_j_per_kg_k);
-        c.positive(
-            "combustion_chamber.volume_m3",
-            self.combustion_chamber.volume_m3,
-        );
-        c.non_negative("injector.cd_area_m2", self.injector.cd_area_m2);
-        c.non_negative("breathe_in.cd_area_m2", self.breathe_in.cd_area_m2);
-        self.check_reservoir(c);
-    }
-
-    /// `reservoir`, `injector.source`, `loads`.
-    fn check_reservoir(&self, c: &mut Check) {
+    /// The conditions between keys.
+    fn check_between_keys(&self, c: &mut Check) {
         let r = &self.reservoir;
-        c.non_negative("reservoir.volume_m3", r.volume_m3);
-        c.positive("reservoir.initial_pressure_pa", r.initial_pressure_pa);
-        c.positive("reservoir.initial_temperature_k", r.initial_temperature_k);
-        c.non_negative(
-            "reservoir.wall_conductance_w_per_k",
-            r.wall_conductance_w_per_k,
-        );
         if !r.is_finite() && self.injector.source == InjectorSource::Reservoir {
             c.fail(
                 "reservoir.volume_m3",
@@ -613,93 +623,20 @@ impl PlantParams {
                 "> 0 (loads draw from a finite reservoir)".into(),
             );
         }
-        c.within(
-            "injector.fuel_mass_fraction",
-            self.injector.fuel_mass_fraction,
-            0.0,
-            true,
-            1.0,
-            false,
-        );
-        for (i, l) in self.loads.iter().enumerate() {
-            c.non_negative(&format!("loads[{i}].cd_area_m2"), l.cd_area_m2);
-            c.positive(&format!("loads[{i}].period_s"), l.period_s);
-            c.within(&format!("loads[{i}].duty"), l.duty, 0.0, true, 1.0, true);
-            c.non_negative(&format!("loads[{i}].phase_s"), l.phase_s);
-            c.positive(&format!("loads[{i}].regulator_pa"), l.regulator_pa);
-        }
-    }
-
-    /// `combustion`.
-    fn check_combustion(&self, c: &mut Check) {
-        let b = &self.combustion;
-        c.non_negative(
-            "combustion.heating_value_j_per_kg",
-            b.heating_value_j_per_kg,
-        );
-        c.positive("combustion.k_per_s", b.k_per_s);
-        c.non_negative("combustion.a_k", b.a_k);
-        if !(b.damping_ratio.is_finite() && b.damping_ratio >= 1.0) {
-            c.fail(
-                "combustion.damping_ratio",
-                b.damping_ratio,
-                ">= 1 (the reaction is irreversible, paper after (17))".into(),
-            );
-        }
-    }
-
-    /// `combustion_valve`, `exhaust_valve`.
-    fn check_valves(&self, c: &mut Check) {
-        let v = &self.combustion_valve;
-        c.positive("combustion_valve.head_radius_m", v.head_radius_m);
-        c.positive("combustion_valve.stem_radius_m", v.stem_radius_m);
+        let (v, e) = (&self.combustion_valve, &self.exhaust_valve);
         c.less(
             "combustion_valve.stem_radius_m",
             v.stem_radius_m,
             "combustion_valve.head_radius_m",
             v.head_radius_m,
         );
-        c.positive("combustion_valve.max_lift_m", v.max_lift_m);
-        c.positive("combustion_valve.mass_kg", v.mass_kg);
-        c.non_negative("combustion_valve.latch_force_n", v.latch_force_n);
-        c.positive("combustion_valve.latch_decay_m", v.latch_decay_m);
-        c.non_negative("combustion_valve.em_force_n", v.em_force_n);
-        c.within("combustion_valve.cd", v.cd, 0.0, false, 1.0, true);
-        let e = &self.exhaust_valve;
-        c.positive("exhaust_valve.head_radius_m", e.head_radius_m);
-        c.positive("exhaust_valve.stem_radius_m", e.stem_radius_m);
         c.less(
             "exhaust_valve.stem_radius_m",
             e.stem_radius_m,
             "exhaust_valve.head_radius_m",
             e.head_radius_m,
         );
-        c.positive("exhaust_valve.max_lift_m", e.max_lift_m);
-        c.positive("exhaust_valve.mass_kg", e.mass_kg);
-        c.non_negative("exhaust_valve.spring_n_per_m", e.spring_n_per_m);
-        c.non_negative("exhaust_valve.preload_m", e.preload_m);
-        c.non_negative("exhaust_valve.damping_n_s_per_m", e.damping_n_s_per_m);
-        c.non_negative("exhaust_valve.solenoid_force_n", e.solenoid_force_n);
-        c.within("exhaust_valve.cd", e.cd, 0.0, false, 1.0, true);
-    }
-
-    /// `piston`, `pump`, `flow`.
-    fn check_piston_and_pump(&self, c: &mut Check) {
         let p = &self.piston;
-        c.positive("piston.area_m2", p.area_m2);
-        c.positive("piston.mass_kg", p.mass_kg);
-        c.positive("piston.stiffness_n_per_m", p.stiffness_n_per_m);
-        c.within(
-            "piston.damping_ratio",
-            p.damping_ratio,
-            0.0,
-            true,
-            10.0,
-            true,
-        );
-        c.positive("piston.min_volume_m3", p.min_volume_m3);
-        c.positive("piston.relaxed_volume_m3", p.relaxed_volume_m3);
-        c.positive("piston.max_volume_m3", p.max_volume_m3);
         c.less(
             "piston.min_volume_m3",
             p.min_volume_m3,
@@ -717,19 +654,6 @@ impl PlantParams {
             p.relaxed_volume_m3,
             "piston.max_volume_m3",
             p.max_volume_m3,
-        );
-        let u = &self.pump;
-        c.positive("pump.dead_volume_m3", u.dead_volume_m3);
-        c.non_negative("pump.inlet_cd_area_m2", u.inlet_cd_area_m2);
-        c.non_negative("pump.outlet_cd_area_m2", u.outlet_cd_area_m2);
-        c.non_negative("pump.cracking_pa", u.cracking_pa);
-        c.within(
-            "flow.regularisation_band",
-            self.flow.regularisation_band,
-            0.0,
-            false,
-            0.1,
-            true,
         );
     }
 }
@@ -741,6 +665,152 @@ mod tests {
     #[test]
     fn defaults_are_valid() {
         PlantParams::default().validate().unwrap();
+    }
+
+    /// Every numeric leaf of the plant's sections, by dotted key (a load's as `loads.NAME`).
+    fn numeric_keys() -> Vec<String> {
+        fn walk(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
+            match v {
+                toml::Value::Table(t) => {
+                    for (k, v) in t {
+                        walk(&format!("{prefix}.{k}"), v, out)
+                    }
+                }
+                toml::Value::Array(a) => a.iter().for_each(|v| walk(prefix, v, out)),
+                toml::Value::Float(_) | toml::Value::Integer(_) => {
+                    out.push(prefix.trim_start_matches('.').to_string())
+                }
+                _ => {}
+            }
+        }
+        let p = PlantParams {
+            loads: vec![Load::default()],
+            ..Default::default()
+        };
+        let mut out = Vec::new();
+        walk("", &toml::Value::try_from(&p).unwrap(), &mut out);
+        out.dedup();
+        out
+    }
+
+    #[test]
+    fn every_numeric_key_has_one_entry_with_a_unit_words_and_a_range_holding_its_default() {
+        let keys = numeric_keys();
+        let listed: Vec<&str> = PLANT_KEYS
+            .iter()
+            .map(|k| k.key)
+            .chain(LOAD_KEYS.iter().map(|k| k.key))
+            .collect();
+        let mut sorted = listed.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), listed.len(), "a key listed twice");
+        let mut want: Vec<&str> = keys.iter().map(String::as_str).collect();
+        want.sort_unstable();
+        assert_eq!(
+            sorted, want,
+            "the tables and the structs' numeric fields differ"
+        );
+        let p = PlantParams::default();
+        for k in PLANT_KEYS {
+            assert!(k.allows((k.get)(&p)), "{k:?} refuses its default");
+            assert!(
+                k.min < k.max && k.min.is_finite() && k.max.is_finite(),
+                "{k:?}"
+            );
+            assert!(!k.words.is_empty(), "{k:?}");
+        }
+        for k in LOAD_KEYS {
+            assert!(
+                k.allows((k.get)(&Load::default())),
+                "{k:?} refuses its default"
+            );
+            assert!(k.min < k.max && !k.words.is_empty(), "{k:?}");
+        }
+    }
+
+    #[test]
+    fn each_range_is_what_validate_refuses_at_both_ends() {
+        // Just outside each end, the validation names the key and the table's range.
+        for k in PLANT_KEYS {
+            for v in [
+                k.min - k.min.abs().max(1e-300) * 1e-3,
+                k.max * 1.001,
+                f64::NAN,
+            ] {
+                let mut p = PlantParams::default();
+                let toml::Value::Table(mut t) = toml::Value::try_from(&p).unwrap() else {
+                    unreachable!()
+                };
+                let (sec, name) = k.key.split_once('.').unwrap();
+                t[sec].as_table_mut().unwrap()[name] = toml::Value::Float(v);
+                p = toml::Value::Table(t).try_into().unwrap();
+                assert_eq!((k.get)(&p).to_bits(), v.to_bits(), "{}", k.key);
+                let e = p.validate().unwrap_err().to_string();
+                assert!(
+                    e.contains(k.key) && e.ends_with(&format!("allowed {}", k.allowed())),
+                    "{}: {e}",
+                    k.key
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_two_refusals_of_gamma_c_give_one_range() {
+        let range = |v: f64| {
+            let mut p = PlantParams::default();
+            p.gas.gamma_c = v;
+            let e = p.validate().unwrap_err().to_string();
+            e.rsplit("allowed ").next().unwrap().to_string()
+        };
+        assert_eq!(range(1.005), "[1.01, 1.67]");
+        assert_eq!(range(1.69), "[1.01, 1.67]");
+        let mut p = PlantParams::default();
+        p.gas.gamma_c = 5.0 / 3.0;
+        p.validate().unwrap();
+    }
+
+    #[test]
+    fn reservoir_and_pump_keys_have_bounds() {
+        for (set, key) in [
+            (
+                (|p: &mut PlantParams| p.reservoir.initial_temperature_k = 1.0)
+                    as fn(&mut PlantParams),
+                "reservoir.initial_temperature_k",
+            ),
+            (
+                |p| p.reservoir.initial_temperature_k = 1e9,
+                "reservoir.initial_temperature_k",
+            ),
+            (
+                |p| p.pump.cracking_pa = 9_223_372_036_854_775_807.0,
+                "pump.cracking_pa",
+            ),
+            (
+                |p| p.exhaust_valve.spring_n_per_m = 0.0,
+                "exhaust_valve.spring_n_per_m",
+            ),
+            (
+                |p| p.combustion.heating_value_j_per_kg = 0.0,
+                "combustion.heating_value_j_per_kg",
+            ),
+        ] {
+            let mut p = PlantParams::default();
+            set(&mut p);
+            let e = p.validate().unwrap_err().to_string();
+            assert!(e.contains(key), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_section_is_written_and_read_by_name() {
+        assert_eq!(PlantParams::SECTIONS.len(), 14);
+        assert_eq!(PlantParams::SECTIONS[0], "ambient");
+        assert!(PlantParams::SECTIONS.contains(&"loads"));
+        assert_eq!(plant_key("piston.mass_kg").unwrap().unit, "kg");
+        assert_eq!(plant_key("loads[0].regulator_pa").unwrap().unit, "Pa");
+        assert!(plant_key("loads[x].duty").is_none() && plant_key("piston.mass").is_none());
     }
 
     #[test]
