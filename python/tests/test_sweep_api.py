@@ -206,7 +206,7 @@ def test_sobol_indices_are_the_clis(flpec_cli, tmp_path):
 
 def test_a_bad_vary_or_design_names_its_key():
     cases = [
-        ({"piston.mass_kg": (-1, 0.6)}, {}, "piston.mass_kg", [-1, 0.6], "> 0 and finite"),
+        ({"piston.mass_kg": (-1, 0.6)}, {}, "piston.mass_kg", [-1, 0.6], "[0.0005, 500] kg"),
         ({"piston.mas_kg": (0.4, 0.6)}, {}, "piston.mas_kg", [0.4, 0.6], None),
         ({"piston.mass_kg": "normal:0.5"}, {}, "piston.mass_kg", "normal:0.5", None),
         ({"piston.mass_kg": (0.4, 0.6)}, {"design": "grd:3"}, "design", "grd:3", "lhs:N"),

@@ -84,7 +84,7 @@ fn bad_input_exits_2_naming_the_key() {
     }
     let range = flpec(&["run", &write(&d, "n.toml", &cases[2].1), "--out", &o]);
     assert!(
-        String::from_utf8_lossy(&range.stderr).contains("> 0"),
+        String::from_utf8_lossy(&range.stderr).contains("allowed [8.5e-9, 0.0085] m3"),
         "range not stated"
     );
     assert_refused(

@@ -97,7 +97,8 @@ impl<'de> Visitor<'de> for ScenarioVisitor {
                 "hil" => s.hil = map.next_value()?,
                 other => {
                     if !s.plant.deserialize_section(other, &mut map)? {
-                        return Err(de::Error::unknown_field(other, &FIELDS));
+                        // Refused as its value is read, so that the error's path is the name.
+                        map.next_value_seed(Unknown(other))?;
                     }
                 }
             }
@@ -105,6 +106,16 @@ impl<'de> Visitor<'de> for ScenarioVisitor {
         s.name = name.ok_or_else(|| de::Error::missing_field("name"))?;
         s.kind = kind.ok_or_else(|| de::Error::missing_field("kind"))?;
         Ok(s)
+    }
+}
+
+/// A top-level name no section takes: reading its value is the `unknown field` error.
+struct Unknown<'a>(&'a str);
+
+impl<'de> de::DeserializeSeed<'de> for Unknown<'_> {
+    type Value = ();
+    fn deserialize<D: Deserializer<'de>>(self, _: D) -> Result<(), D::Error> {
+        Err(de::Error::unknown_field(self.0, &FIELDS))
     }
 }
 
@@ -138,7 +149,7 @@ mod tests {
         )
         .unwrap_err()
         .to_string();
-        assert!(e.contains("pistn"), "{e}");
+        assert!(e.starts_with("f.toml: pistn: unknown field `pistn`"), "{e}");
         for sec in FIELDS {
             assert!(e.contains(&format!("`{sec}`")), "{sec} not named: {e}");
         }

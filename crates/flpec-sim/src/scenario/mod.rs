@@ -27,7 +27,7 @@ pub use schema::{
     MIN_DEFAULT_HYSTERESIS_PA,
 };
 
-pub use units::{unit_of_key, KeyUnit, KEY_UNITS};
+pub use units::{key_info, unit_of_key, KeyInfo, KeyUnit, KEY_UNITS};
 pub use validate::numeric_leaves;
 
 use overrides::{apply_set, one_line};

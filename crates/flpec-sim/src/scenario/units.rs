@@ -81,9 +81,109 @@ pub fn unit_of_key(key: &str) -> Option<KeyUnit> {
     })
 }
 
+/// What a scenario key's owner says of it: the plant's keys from
+/// [`flpec_model::params::plant_key`] (unit, words and range), the controllers' from
+/// `flpec_control::settings` ([`ITERATIVE_KEYS`](flpec_control::settings::ITERATIVE_KEYS),
+/// [`ON_DEMAND_KEYS`](flpec_control::settings::ON_DEMAND_KEYS): unit and the range in words,
+/// its ends bounded by other settings, so no fixed `min`/`max`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct KeyInfo {
+    /// The unit its name ends in (`None`: dimensionless).
+    pub unit: Option<KeyUnit>,
+    /// What it is, in words (the plant's), or its allowed range in words (a controller's).
+    pub words: &'static str,
+    /// The least allowed value, where it is a fixed number.
+    pub min: Option<f64>,
+    /// The greatest allowed value, where it is a fixed number.
+    pub max: Option<f64>,
+}
+
+/// The owner's unit, words and range of a dotted scenario key (`piston.mass_kg`,
+/// `loads[0].duty`, `controller.band_pa`); `None` for a key no owner table lists (the
+/// `[simulation]`, `[sensors]`, `[faults]`, `[hil]` and `[schedule]` keys are checked in
+/// `validate.rs` and not yet tabled). What an FMU's `modelDescription.xml` declares as a
+/// parameter's `min`, `max` and `description`.
+///
+/// ```
+/// use flpec_sim::scenario::key_info;
+/// let k = key_info("gas.gamma_c").unwrap();
+/// assert_eq!((k.min, k.max, k.unit), (Some(1.01), Some(1.67), None));
+/// assert_eq!(key_info("piston.mass_kg").unwrap().unit.map(|u| u.symbol), Some("kg"));
+/// assert!(key_info("controller.band_pa").unwrap().words.contains("Pa"));
+/// ```
+pub fn key_info(key: &str) -> Option<KeyInfo> {
+    if let Some(k) = flpec_model::params::plant_key(key) {
+        return Some(KeyInfo {
+            unit: unit_of_key(key),
+            words: k.words,
+            min: Some(k.min),
+            max: Some(k.max),
+        });
+    }
+    let name = key.strip_prefix("controller.")?;
+    use flpec_control::ControllerKind as C;
+    let k = [C::Iterative, C::OnDemand]
+        .into_iter()
+        .find_map(|kind| kind.key(name))?
+        .1;
+    Some(KeyInfo {
+        unit: unit_of_key(key),
+        words: k.allowed,
+        min: None,
+        max: None,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_plant_key_has_the_unit_its_name_ends_in_and_a_range() {
+        use flpec_model::params::{LOAD_KEYS, PLANT_KEYS};
+        let keys = PLANT_KEYS
+            .iter()
+            .map(|k| (k.key, k.unit))
+            .chain(LOAD_KEYS.iter().map(|k| (k.key, k.unit)));
+        for (key, unit) in keys {
+            let info = key_info(key).unwrap_or_else(|| panic!("{key}: no owner"));
+            assert_eq!(info.unit.map_or("", |u| u.symbol), unit, "{key}");
+            let (lo, hi) = (info.min.unwrap(), info.max.unwrap());
+            assert!(lo < hi, "{key}");
+        }
+    }
+
+    #[test]
+    fn every_controller_key_of_a_scenario_has_an_owner_with_a_unit_and_a_range() {
+        let s = crate::Scenario::load("air-supply", &[]).unwrap();
+        let toml::Value::Table(t) = toml::Value::try_from(&s.controller).unwrap() else {
+            unreachable!()
+        };
+        let mut keys: Vec<String> = t.keys().filter(|k| *k != "type").cloned().collect();
+        for k in [
+            "exhaust_duration_s",
+            "detection_hysteresis_pa",
+            "supply_pressure_source",
+        ] {
+            keys.push(k.into());
+        }
+        for name in keys {
+            let key = format!("controller.{name}");
+            let info = key_info(&key).unwrap_or_else(|| panic!("{key}: no owner"));
+            assert!(
+                info.words.starts_with(['[', '('])
+                    || info.words.starts_with("0 (")
+                    || info.words.starts_with("a whole"),
+                "{key}: {}",
+                info.words
+            );
+            if let Some(u) = info.unit {
+                assert!(info.words.contains(u.symbol), "{key}: {}", info.words);
+            }
+        }
+        assert!(key_info("controller.no_such_key").is_none());
+        assert!(key_info("simulation.t_end_s").is_none());
+    }
 
     #[test]
     fn longest_ending_wins_and_bare_words_have_no_unit() {
