@@ -17,6 +17,18 @@
 //! | [`scalar`] | the number type the laws are written over; dual numbers for derivatives | - |
 //!
 //! The model knows nothing of the controller, and nothing of the integrator beyond its trait.
+//!
+//! ## The plant's keys have one owner: this crate
+//!
+//! Each plant key's unit, words and allowed range live once, in [`params::PLANT_KEYS`] and
+//! [`params::LOAD_KEYS`]; [`params::PlantParams::validate`] checks against them, and the
+//! scenario layer, the FMU's declared ranges and every message ask [`params::plant_key`].
+//! A new plant section goes in one place, `params/mod.rs`: its struct beside the others, one
+//! line in the `plant_sections!` list (which writes [`PlantParams`], its section names and
+//! the by-name (de)serialisation a scenario file is read and written with), and its keys'
+//! rows in `params/keys.rs` (a test refuses a numeric field without a row). Nothing in
+//! `flpec-sim` lists the sections: a scenario file, its validation, `flpec params` and the
+//! FMU's parameter list follow.
 #![warn(missing_docs)]
 
 pub mod combustion;

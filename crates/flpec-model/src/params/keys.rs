@@ -29,9 +29,10 @@
 
 use super::{Load, PlantParams};
 
-/// One key of the plant: its unit, what it is, its allowed range, and where its value is.
+/// One key: its unit, what it is, its allowed range, and where its value is in the `T` that
+/// holds it (the plant's keys here; the scenario's own sections use it too, in `flpec-sim`).
 #[derive(Clone, Copy)]
-pub struct PlantKey<T: 'static> {
+pub struct KeySpec<T: 'static> {
     /// The dotted key (`"gas.gamma_c"`); a load's key as `"loads.cd_area_m2"` (each
     /// `loads[i].cd_area_m2`).
     pub key: &'static str,
@@ -52,7 +53,7 @@ pub struct PlantKey<T: 'static> {
     pub get: fn(&T) -> f64,
 }
 
-impl<T> core::fmt::Debug for PlantKey<T> {
+impl<T> core::fmt::Debug for KeySpec<T> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         write!(f, "{} = {} {}", self.key, self.allowed(), self.words)
     }
@@ -108,7 +109,28 @@ impl KeyRange {
     }
 }
 
-impl<T> PlantKey<T> {
+impl<T> KeySpec<T> {
+    /// A key allowed in `[min, max]`.
+    pub const fn closed(
+        key: &'static str,
+        unit: &'static str,
+        words: &'static str,
+        min: f64,
+        max: f64,
+        get: fn(&T) -> f64,
+    ) -> KeySpec<T> {
+        closed(key, unit, words, min, max, get)
+    }
+    /// A key allowed in `(0, max]`: positive, however small.
+    pub const fn positive_to(
+        key: &'static str,
+        unit: &'static str,
+        words: &'static str,
+        max: f64,
+        get: fn(&T) -> f64,
+    ) -> KeySpec<T> {
+        positive_to(key, unit, words, max, get)
+    }
     /// The key without where its value is.
     pub fn range(&self) -> KeyRange {
         KeyRange {
@@ -149,8 +171,8 @@ const fn closed<T>(
     min: f64,
     max: f64,
     get: fn(&T) -> f64,
-) -> PlantKey<T> {
-    PlantKey {
+) -> KeySpec<T> {
+    KeySpec {
         key,
         unit,
         words,
@@ -169,8 +191,8 @@ const fn positive_to<T>(
     words: &'static str,
     max: f64,
     get: fn(&T) -> f64,
-) -> PlantKey<T> {
-    PlantKey {
+) -> KeySpec<T> {
+    KeySpec {
         min: 0.0,
         min_inclusive: false,
         ..closed(key, unit, words, 0.0, max, get)
@@ -184,7 +206,7 @@ const PRESSURE_PA: (f64, f64) = (1e4, 1e8);
 /// Every key of the plant's sections (not the loads: [`LOAD_KEYS`]), in the order of the
 /// structs' fields.
 #[rustfmt::skip]
-pub const PLANT_KEYS: &[PlantKey<PlantParams>] = &[
+pub const PLANT_KEYS: &[KeySpec<PlantParams>] = &[
     closed("ambient.pressure_pa", "Pa", "P_atm, the atmosphere's pressure, absolute (a boundary)", 1e4, 2e5, |p| p.ambient.pressure_pa),
     closed("ambient.temperature_k", "K", "T_atm, the atmosphere's temperature", TEMPERATURE_K.0, TEMPERATURE_K.1, |p| p.ambient.temperature_k),
     closed("supply.pressure_pa", "Pa", "P_s, the supply's pressure, absolute (a boundary)", PRESSURE_PA.0, PRESSURE_PA.1, |p| p.supply.pressure_pa),
@@ -240,7 +262,7 @@ pub const PLANT_KEYS: &[PlantKey<PlantParams>] = &[
 
 /// Every numeric key of one `[[loads]]` entry, `loads[i].NAME` in messages.
 #[rustfmt::skip]
-pub const LOAD_KEYS: &[PlantKey<Load>] = &[
+pub const LOAD_KEYS: &[KeySpec<Load>] = &[
     closed("loads.cd_area_m2", "m2", "Cd a, the load orifice's effective area (orifice, switched; 0: closed)", 0.0, 1e-4, |l| l.cd_area_m2),
     closed("loads.period_s", "s", "the switched load's period", 5e-4, 1e4, |l| l.period_s),
     closed("loads.duty", "", "the fraction of the period a switched load is open", 0.0, 1.0, |l| l.duty),
@@ -263,10 +285,7 @@ pub fn plant_key(key: &str) -> Option<KeyRange> {
         return LOAD_KEYS
             .iter()
             .find(|k| k.key.strip_prefix("loads.") == Some(name))
-            .map(PlantKey::range);
+            .map(KeySpec::range);
     }
-    PLANT_KEYS
-        .iter()
-        .find(|k| k.key == key)
-        .map(PlantKey::range)
+    PLANT_KEYS.iter().find(|k| k.key == key).map(KeySpec::range)
 }

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::ModelError;
 
 mod keys;
-pub use keys::{compact, plant_key, KeyRange, PlantKey, LOAD_KEYS, PLANT_KEYS};
+pub use keys::{compact, plant_key, KeyRange, KeySpec, LOAD_KEYS, PLANT_KEYS};
 
 /// The surrounding atmosphere: a boundary that holds no state.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

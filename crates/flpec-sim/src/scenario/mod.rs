@@ -5,7 +5,20 @@
 //! - `schema`'s sections are the file's tables, each a plain serde struct with defaults;
 //! - `overrides` applies `--set KEY=VALUE` by dotted key before deserialising;
 //! - `validate` checks every value once, naming the key and its allowed range;
-//! - `convert` turns a scenario into what the plant and the controller take.
+//! - `convert` turns a scenario into what the plant and the controller take;
+//! - `layout` writes and reads the file's layout: the scenario's own sections and the plant's
+//!   (one [`flpec_model::PlantParams`] in [`Scenario::plant`]) side by side at the top level;
+//! - `units` gives a key's unit from its name, and [`key_info`] what its owner says of it.
+//!
+//! One owner per key: a plant key's range, unit and words are the plant's
+//! ([`flpec_model::params::PLANT_KEYS`]), a controller key's the controller crate's
+//! (`flpec_control::settings::ITERATIVE_KEYS`, `ON_DEMAND_KEYS`, checked by its
+//! `Config::validate`); this module keeps the ranges of its own sections only (`[simulation]`,
+//! `[schedule]`, `[sensors]`, `[faults]`, `[hil]`, in `validate`), and the conditions between a
+//! controller and the plant. A string-valued key is an enum (`kind`, `controller.type`,
+//! `controller.supply_pressure_source`, `injector.source`, `combustion.charge_basis`,
+//! `loads[].kind`), so an unknown spelling is refused with the allowed ones; the one string
+//! kept as text, `simulation.method`, is checked against the integrator's names (any case).
 
 use std::path::Path;
 
@@ -24,7 +37,7 @@ pub use error::ScenarioError;
 pub use schema::{
     ControllerSettings, ControllerType, Faults, HilSettings, Kind, Schedule, SensorSettings,
     SimulationSettings, SupplyPressureSourceSetting, MAX_ACTUATION_DELAY_SAMPLES,
-    MIN_DEFAULT_HYSTERESIS_PA,
+    MIN_DEFAULT_HYSTERESIS_PA, SCENARIO_KEYS,
 };
 
 pub use units::{key_info, unit_of_key, KeyInfo, KeyUnit, KEY_UNITS};

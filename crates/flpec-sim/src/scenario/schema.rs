@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use flpec_model::params::KeySpec;
 use flpec_model::Configuration;
 
 /// What a scenario simulates.
@@ -347,3 +348,28 @@ impl HilSettings {
         *self == HilSettings::default()
     }
 }
+
+/// The fixed ranges of the scenario's own numeric keys (`[simulation]`, `[schedule]`,
+/// `[sensors]`, `[hil]`), kept with the types that use them as the plant keeps its own
+/// ([`flpec_model::params::PLANT_KEYS`]). What a key's range also owes to other keys (the
+/// trace's interval and the step bounds to `t_end_s`, the noise bandwidth to the Nyquist
+/// frequency, a dropout's end to its start) is checked after these, in `validate.rs`.
+#[rustfmt::skip]
+pub const SCENARIO_KEYS: &[KeySpec<super::Scenario>] = &[
+    KeySpec::positive_to("simulation.t_end_s", "s", "the run's end time", 1e4, |s| s.simulation.t_end_s),
+    KeySpec::closed("simulation.rtol", "", "the integrator's relative tolerance", 1e-13, 0.1, |s| s.simulation.rtol),
+    KeySpec::closed("simulation.atol", "", "the integrator's absolute tolerance, in each state's unit", 1e-14, 1.0, |s| s.simulation.atol),
+    KeySpec::positive_to("simulation.output_interval_s", "s", "the interval of trace.csv rows (at least t_end_s / 1e7)", 1e4, |s| s.simulation.output_interval_s),
+    KeySpec::closed("simulation.max_step_s", "s", "the largest step (0: unbounded; else at least t_end_s / 1e6)", 0.0, 1e4, |s| s.simulation.max_step_s),
+    KeySpec::closed("simulation.min_step_s", "s", "the least step (below max_step_s and t_end_s / 1000)", 0.0, 10.0, |s| s.simulation.min_step_s),
+    KeySpec::closed("simulation.max_steps", "", "the integrator's steps at most", 1.0, 1e15, |s| s.simulation.max_steps as f64),
+    KeySpec::positive_to("simulation.max_wall_s", "s", "the wall time at most (a run that takes longer stops with exit 1)", 1e6, |s| s.simulation.max_wall_s),
+    KeySpec::closed("schedule.injection_start_s", "s", "when the scheduled injection opens", 0.0, 1e4, |s| s.schedule.injection_start_s),
+    KeySpec::closed("schedule.injection_duration_s", "s", "how long the scheduled injection stays open", 0.0, 1e4, |s| s.schedule.injection_duration_s),
+    KeySpec::closed("sensors.sample_rate_hz", "Hz", "the sample rate of the sensors and the controller", 100.0, 1e7, |s| s.sensors.sample_rate_hz),
+    KeySpec::closed("sensors.pump_noise_std_pa", "Pa", "the standard deviation of the white noise per sample on P_p, before the filter", 0.0, 1e6, |s| s.sensors.pump_noise_std_pa),
+    KeySpec::closed("sensors.chamber_noise_std_pa", "Pa", "the same on P_c and P_e", 0.0, 1e6, |s| s.sensors.chamber_noise_std_pa),
+    KeySpec::positive_to("sensors.noise_bandwidth_hz", "Hz", "the bandwidth of the noise filter (below the Nyquist frequency)", 5e6, |s| s.sensors.noise_bandwidth_hz),
+    KeySpec::closed("sensors.reservoir_noise_std_pa", "Pa", "the same on the reservoir pressure sensor", 0.0, 1e6, |s| s.sensors.reservoir_noise_std_pa),
+    KeySpec::closed("hil.actuation_delay_samples", "", "samples between the sample a command answers and the one it is first held from", 0.0, MAX_ACTUATION_DELAY_SAMPLES as f64, |s| s.hil.actuation_delay_samples as f64),
+];

@@ -82,7 +82,8 @@ pub fn unit_of_key(key: &str) -> Option<KeyUnit> {
 }
 
 /// What a scenario key's owner says of it: the plant's keys from
-/// [`flpec_model::params::plant_key`] (unit, words and range), the controllers' from
+/// [`flpec_model::params::plant_key`] (unit, words and range), the scenario's own sections'
+/// from [`super::SCENARIO_KEYS`] (the same), the controllers' from
 /// `flpec_control::settings` ([`ITERATIVE_KEYS`](flpec_control::settings::ITERATIVE_KEYS),
 /// [`ON_DEMAND_KEYS`](flpec_control::settings::ON_DEMAND_KEYS): unit and the range in words,
 /// its ends bounded by other settings, so no fixed `min`/`max`).
@@ -99,9 +100,9 @@ pub struct KeyInfo {
 }
 
 /// The owner's unit, words and range of a dotted scenario key (`piston.mass_kg`,
-/// `loads[0].duty`, `controller.band_pa`); `None` for a key no owner table lists (the
-/// `[simulation]`, `[sensors]`, `[faults]`, `[hil]` and `[schedule]` keys are checked in
-/// `validate.rs` and not yet tabled). What an FMU's `modelDescription.xml` declares as a
+/// `loads[0].duty`, `simulation.rtol`, `controller.band_pa`); `None` for a key no owner table
+/// lists (`sensors.seed`, `schedule.spark_s`, the `[faults]` keys: each checked in
+/// `validate.rs` without a fixed range). What an FMU's `modelDescription.xml` can declare as a
 /// parameter's `min`, `max` and `description`.
 ///
 /// ```
@@ -112,7 +113,11 @@ pub struct KeyInfo {
 /// assert!(key_info("controller.band_pa").unwrap().words.contains("Pa"));
 /// ```
 pub fn key_info(key: &str) -> Option<KeyInfo> {
-    if let Some(k) = flpec_model::params::plant_key(key) {
+    let own = super::SCENARIO_KEYS.iter().find(|k| k.key == key);
+    if let Some(k) = own
+        .map(|k| k.range())
+        .or_else(|| flpec_model::params::plant_key(key))
+    {
         return Some(KeyInfo {
             unit: unit_of_key(key),
             words: k.words,
@@ -139,12 +144,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_plant_key_has_the_unit_its_name_ends_in_and_a_range() {
+    fn every_plant_and_scenario_key_has_the_unit_its_name_ends_in_and_a_range() {
         use flpec_model::params::{LOAD_KEYS, PLANT_KEYS};
         let keys = PLANT_KEYS
             .iter()
             .map(|k| (k.key, k.unit))
-            .chain(LOAD_KEYS.iter().map(|k| (k.key, k.unit)));
+            .chain(LOAD_KEYS.iter().map(|k| (k.key, k.unit)))
+            .chain(
+                crate::scenario::SCENARIO_KEYS
+                    .iter()
+                    .map(|k| (k.key, k.unit)),
+            );
         for (key, unit) in keys {
             let info = key_info(key).unwrap_or_else(|| panic!("{key}: no owner"));
             assert_eq!(info.unit.map_or("", |u| u.symbol), unit, "{key}");
@@ -182,7 +192,8 @@ mod tests {
             }
         }
         assert!(key_info("controller.no_such_key").is_none());
-        assert!(key_info("simulation.t_end_s").is_none());
+        assert_eq!(key_info("simulation.t_end_s").unwrap().max, Some(1e4));
+        assert!(key_info("sensors.seed").is_none());
     }
 
     #[test]
@@ -229,5 +240,20 @@ mod tests {
         }
         walk("", &toml::Value::Table(table), &mut missing);
         assert!(missing.is_empty(), "keys with no unit: {missing:?}");
+    }
+
+    #[test]
+    fn the_scenarios_own_keys_hold_their_defaults_and_are_refused_outside_with_their_range() {
+        let s = crate::Scenario::load("closed-loop", &[]).unwrap();
+        for k in crate::scenario::SCENARIO_KEYS {
+            assert!(k.allows((k.get)(&s)), "{k:?}");
+            let above = k.max * 10.0 + 1.0;
+            let flag = format!("{}={above:e}", k.key);
+            let e = crate::Scenario::load("closed-loop", &[flag.clone()])
+                .map(|_| ())
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(k.key), "{flag}: {e}");
+        }
     }
 }

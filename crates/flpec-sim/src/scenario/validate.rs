@@ -16,16 +16,6 @@ fn require(ok: bool, key: &str, v: f64, allowed: impl ToString) -> Result<(), Sc
     }
 }
 
-/// `v` finite and within `[lo, hi]`.
-fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
-    require(
-        v.is_finite() && (lo..=hi).contains(&v),
-        key,
-        v,
-        format!("[{}, {}]", compact(lo), compact(hi)),
-    )
-}
-
 /// Every numeric leaf of a TOML table outside arrays, by dotted key under `prefix`: `(key,
 /// value, written as an integer)`: the FMU's parameter list (`flpec-fmu`).
 pub fn numeric_leaves(prefix: &str, v: &toml::Value, out: &mut Vec<(String, f64, bool)>) {
@@ -60,11 +50,8 @@ impl Scenario {
                 allowed,
             } => ScenarioError::range("", &key, compact(value), allowed),
         })?;
-        self.validate_simulation()?;
-        self.validate_schedule()?;
-        self.validate_sensors()?;
+        self.validate_own_keys()?;
         self.validate_faults()?;
-        self.validate_hil()?;
         match self.controller_type() {
             ControllerType::Iterative => self.validate_controller()?,
             ControllerType::OnDemand => self.validate_on_demand()?,
@@ -139,40 +126,18 @@ impl Scenario {
         })
     }
 
-    fn validate_simulation(&self) -> Result<(), ScenarioError> {
+    /// The fixed ranges of [`super::SCENARIO_KEYS`], then what a key owes to another.
+    fn validate_own_keys(&self) -> Result<(), ScenarioError> {
+        for k in super::SCENARIO_KEYS {
+            let v = (k.get)(self);
+            require(k.allows(v), k.key, v, k.allowed())?;
+        }
         let s = &self.simulation;
-        require(
-            s.t_end_s.is_finite() && s.t_end_s > 0.0 && s.t_end_s <= 1e4,
-            "simulation.t_end_s",
-            s.t_end_s,
-            "(0, 1e4] s",
-        )?;
-        within("simulation.rtol", s.rtol, 1e-13, 0.1)?;
-        within("simulation.atol", s.atol, 1e-14, 1.0)?;
-        require(s.max_steps >= 1, "simulation.max_steps", 0.0, ">= 1")?;
-        require(
-            s.max_wall_s.is_finite() && s.max_wall_s > 0.0,
-            "simulation.max_wall_s",
-            s.max_wall_s,
-            "> 0 and finite",
-        )?;
-        require(
-            s.output_interval_s.is_finite() && s.output_interval_s > 0.0,
-            "simulation.output_interval_s",
-            s.output_interval_s,
-            "> 0 and finite",
-        )?;
         require(
             s.t_end_s / s.output_interval_s <= 1e7,
             "simulation.output_interval_s",
             s.output_interval_s,
             format!(">= t_end_s / 1e7 = {}", compact(s.t_end_s / 1e7)),
-        )?;
-        require(
-            s.max_step_s.is_finite() && s.max_step_s >= 0.0,
-            "simulation.max_step_s",
-            s.max_step_s,
-            ">= 0 (0 = unbounded)",
         )?;
         require(
             s.max_step_s == 0.0 || s.max_step_s >= s.t_end_s * 1e-6,
@@ -184,9 +149,7 @@ impl Scenario {
             ),
         )?;
         require(
-            s.min_step_s.is_finite()
-                && s.min_step_s >= 0.0
-                && (s.max_step_s == 0.0 || s.min_step_s < s.max_step_s),
+            s.max_step_s == 0.0 || s.min_step_s < s.max_step_s,
             "simulation.min_step_s",
             s.min_step_s,
             ">= 0 and below simulation.max_step_s",
@@ -198,39 +161,13 @@ impl Scenario {
             format!("below t_end_s / 1000 = {} s", compact(1e-3 * s.t_end_s)),
         )?;
         self.method()?;
-        Ok(())
-    }
-
-    fn validate_schedule(&self) -> Result<(), ScenarioError> {
-        let sc = &self.schedule;
-        let non_negative = |key, v: f64| require(v.is_finite() && v >= 0.0, key, v, ">= 0");
-        non_negative("schedule.injection_start_s", sc.injection_start_s)?;
-        non_negative("schedule.injection_duration_s", sc.injection_duration_s)?;
-        if let Some(t) = sc.spark_s {
-            non_negative("schedule.spark_s", t)?;
+        if let Some(t) = self.schedule.spark_s {
+            require(t.is_finite() && t >= 0.0, "schedule.spark_s", t, ">= 0")?;
         }
-        Ok(())
-    }
-
-    fn validate_sensors(&self) -> Result<(), ScenarioError> {
         let n = &self.sensors;
-        within("sensors.sample_rate_hz", n.sample_rate_hz, 100.0, 1e7)?;
-        for (key, v) in [
-            ("sensors.pump_noise_std_pa", n.pump_noise_std_pa),
-            ("sensors.chamber_noise_std_pa", n.chamber_noise_std_pa),
-        ] {
-            require(
-                v.is_finite() && (0.0..=1e6).contains(&v),
-                key,
-                v,
-                "[0, 1e6] Pa",
-            )?;
-        }
         let nyquist = 0.5 * n.sample_rate_hz;
         require(
-            n.noise_bandwidth_hz.is_finite()
-                && n.noise_bandwidth_hz > 0.0
-                && n.noise_bandwidth_hz < nyquist,
+            n.noise_bandwidth_hz < nyquist,
             "sensors.noise_bandwidth_hz",
             n.noise_bandwidth_hz,
             format!("(0, {}) (below the Nyquist frequency)", compact(nyquist)),
@@ -249,20 +186,6 @@ impl Scenario {
                 ">= 0, with faults.pp_sensor_dropout_end_s after it (both or neither)",
             )),
         }
-    }
-
-    fn validate_hil(&self) -> Result<(), ScenarioError> {
-        let n = self.hil.actuation_delay_samples;
-        let max = super::MAX_ACTUATION_DELAY_SAMPLES;
-        if n > max {
-            return Err(ScenarioError::range(
-                "",
-                "hil.actuation_delay_samples",
-                n.to_string(),
-                format!("[0, {max}] samples"),
-            ));
-        }
-        Ok(())
     }
 
     fn validate_controller(&self) -> Result<(), ScenarioError> {
