@@ -21,7 +21,7 @@ def test_out_of_range_names_key_value_and_allowed():
         flpec.scenario("closed-loop", **{"piston.mass_kg": -1.0})
     assert e.value.key == "piston.mass_kg"
     assert e.value.value == -1.0
-    assert "> 0" in e.value.allowed
+    assert e.value.allowed == "[0.0005, 500] kg"
     assert e.value.origin == "override piston.mass_kg=-1.0"
     assert "piston.mass_kg" in str(e.value)
 

@@ -249,7 +249,7 @@ mod tests {
             assert!(k.allows((k.get)(&s)), "{k:?}");
             let above = k.max * 10.0 + 1.0;
             let flag = format!("{}={above:e}", k.key);
-            let e = crate::Scenario::load("closed-loop", &[flag.clone()])
+            let e = crate::Scenario::load("closed-loop", std::slice::from_ref(&flag))
                 .map(|_| ())
                 .unwrap_err()
                 .to_string();
