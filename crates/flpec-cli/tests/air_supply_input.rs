@@ -161,7 +161,11 @@ fn a_reservoir_of_zero_volume_is_refused() {
     );
     // A negative volume: 0 (the infinite reservoir) would be allowed without the loads.
     let out = run(&d, &s, &["reservoir.volume_m3=-1e-4"]);
-    assert_refused(&out, &d, &["reservoir.volume_m3 = -0.0001", "allowed >= 0"]);
+    assert_refused(
+        &out,
+        &d,
+        &["reservoir.volume_m3 = -0.0001", "allowed [0, 1] m3"],
+    );
     // The built-in scenario through --set.
     let out = run(&d, "air-supply", &["reservoir.volume_m3=0"]);
     assert_refused(&out, &d, &["reservoir.volume_m3 = 0", "> 0"]);

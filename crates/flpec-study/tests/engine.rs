@@ -25,7 +25,10 @@ fn keys_are_checked_against_the_scenario() {
     );
     let s = study(&["piston.mass_kg=-1:1"], "grid:2").unwrap();
     let e = EngineModel::new(&s).err().unwrap().to_string();
-    assert!(e.contains("piston.mass_kg") && e.contains("> 0"), "{e}");
+    assert!(
+        e.contains("piston.mass_kg") && e.contains("allowed [0.0005, 500] kg"),
+        "{e}"
+    );
 }
 
 #[test]
