@@ -15,14 +15,8 @@
 /// A number as a person writes it in a message: `0.045`, `600000`, `1e308`, never 300 digits.
 /// Plain for `1e-4 <= |v| < 1e6`, for 0 and for values that are not finite (`inf`, `NaN`),
 /// else with an exponent (`6.5e-7`); either way the shortest digits that read back to `v`.
-pub fn compact(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+/// One printer: the plant's key table writes its ranges with it too.
+pub use flpec_model::params::compact;
 
 /// The shortest text that reads back to the bits of `v` (`0.1`, `6.5e-7`, `1e21`), as the
 /// trace, the controller streams and the study tables write numbers; empty for none or a value

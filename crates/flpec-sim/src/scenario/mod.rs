@@ -5,19 +5,28 @@
 //! - `schema`'s sections are the file's tables, each a plain serde struct with defaults;
 //! - `overrides` applies `--set KEY=VALUE` by dotted key before deserialising;
 //! - `validate` checks every value once, naming the key and its allowed range;
-//! - `convert` turns a scenario into what the plant and the controller take.
+//! - `convert` turns a scenario into what the plant and the controller take;
+//! - `layout` writes and reads the file's layout: the scenario's own sections and the plant's
+//!   (one [`flpec_model::PlantParams`] in [`Scenario::plant`]) side by side at the top level;
+//! - `units` gives a key's unit from its name, and [`key_info`] what its owner says of it.
+//!
+//! One owner per key: a plant key's range, unit and words are the plant's
+//! ([`flpec_model::params::PLANT_KEYS`]), a controller key's the controller crate's
+//! (`flpec_control::settings::ITERATIVE_KEYS`, `ON_DEMAND_KEYS`, checked by its
+//! `Config::validate`); this module keeps the ranges of its own sections only (`[simulation]`,
+//! `[schedule]`, `[sensors]`, `[faults]`, `[hil]`, in `validate`), and the conditions between a
+//! controller and the plant. A string-valued key is an enum (`kind`, `controller.type`,
+//! `controller.supply_pressure_source`, `injector.source`, `combustion.charge_basis`,
+//! `loads[].kind`), so an unknown spelling is refused with the allowed ones; the one string
+//! kept as text, `simulation.method`, is checked against the integrator's names (any case).
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
-
-use flpec_model::params::{
-    Ambient, BreatheIn, Combustion, CombustionChamber, CombustionValveParams, ExhaustValveParams,
-    FlowParams, GasSection, Injector, Load, PistonParams, PumpParams, Reservoir, Supply,
-};
+use flpec_model::PlantParams;
 
 mod convert;
 mod error;
+mod layout;
 mod overrides;
 pub mod profile;
 mod schema;
@@ -27,10 +36,11 @@ mod validate;
 pub use error::ScenarioError;
 pub use schema::{
     ControllerSettings, ControllerType, Faults, HilSettings, Kind, Schedule, SensorSettings,
-    SimulationSettings, MAX_ACTUATION_DELAY_SAMPLES, MIN_DEFAULT_HYSTERESIS_PA,
+    SimulationSettings, SupplyPressureSourceSetting, MAX_ACTUATION_DELAY_SAMPLES,
+    MIN_DEFAULT_HYSTERESIS_PA, SCENARIO_KEYS,
 };
 
-pub use units::{unit_of_key, KeyUnit, KEY_UNITS};
+pub use units::{key_info, unit_of_key, KeyInfo, KeyUnit, KEY_UNITS};
 pub use validate::numeric_leaves;
 
 use crate::text::one_line;
@@ -109,83 +119,38 @@ impl ScenarioText {
 }
 
 /// A whole scenario file.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+///
+/// The plant's sections are one [`PlantParams`] here and top-level tables in the file
+/// (`[piston]`, `[gas]`, ... beside `[simulation]` and `[controller]`): module `layout` writes
+/// and reads that layout, so a new plant section is added in `flpec-model` alone.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
     /// Scenario name, used for the default output folder.
     pub name: String,
     /// One line on what it shows.
-    #[serde(default)]
     pub description: String,
     /// What it simulates.
     pub kind: Kind,
     /// `[simulation]`
-    #[serde(default)]
     pub simulation: SimulationSettings,
     /// `[schedule]` (injection and open-combustion).
-    #[serde(default)]
     pub schedule: Schedule,
-    /// `[ambient]`
-    #[serde(default)]
-    pub ambient: Ambient,
-    /// `[supply]`
-    #[serde(default)]
-    pub supply: Supply,
-    /// `[gas]`
-    #[serde(default)]
-    pub gas: GasSection,
-    /// `[combustion_chamber]`
-    #[serde(default)]
-    pub combustion_chamber: CombustionChamber,
-    /// `[injector]`
-    #[serde(default)]
-    pub injector: Injector,
-    /// `[reservoir]`: a finite reservoir when `volume_m3 > 0`.
-    #[serde(default)]
-    pub reservoir: Reservoir,
-    /// `[[loads]]` drawing from the reservoir.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub loads: Vec<Load>,
-    /// `[breathe_in]`
-    #[serde(default)]
-    pub breathe_in: BreatheIn,
-    /// `[combustion]`
-    #[serde(default)]
-    pub combustion: Combustion,
-    /// `[combustion_valve]`
-    #[serde(default)]
-    pub combustion_valve: CombustionValveParams,
-    /// `[exhaust_valve]`
-    #[serde(default)]
-    pub exhaust_valve: ExhaustValveParams,
-    /// `[piston]`
-    #[serde(default)]
-    pub piston: PistonParams,
-    /// `[pump]`
-    #[serde(default)]
-    pub pump: PumpParams,
-    /// `[flow]`
-    #[serde(default)]
-    pub flow: FlowParams,
+    /// The plant: `[ambient]`, `[supply]`, `[gas]`, ..., `[[loads]]`, ..., `[flow]`, each a
+    /// top-level table of the file ([`PlantParams::SECTIONS`]).
+    pub plant: PlantParams,
     /// `[sensors]`
-    #[serde(default)]
     pub sensors: SensorSettings,
     /// `[controller]`
-    #[serde(default)]
     pub controller: ControllerSettings,
     /// `[faults]`
-    #[serde(default)]
     pub faults: Faults,
-    /// `[hil]`
-    #[serde(default, skip_serializing_if = "HilSettings::is_default")]
+    /// `[hil]` (left out of a written file when every key has its default).
     pub hil: HilSettings,
     /// The sections the file and the `--set` flags gave (for the warnings about sections a
     /// scenario's kind or controller ignores); not part of the file format.
-    #[serde(skip)]
     pub sections_given: Vec<String>,
     /// Each profile load's demand `(t_s, mdot_kg_per_s)` rows, read at load from its CSV
-    /// (empty for other loads).
-    #[serde(skip)]
+    /// (empty for other loads); not part of the file format.
     pub load_profiles: Vec<Vec<(f64, f64)>>,
 }
 
@@ -296,7 +261,7 @@ impl Scenario {
                 }
             })?;
         scenario.sections_given = sections_given;
-        scenario.load_profiles = profile::read_profiles(origin, &scenario.loads)?;
+        scenario.load_profiles = profile::read_profiles(origin, &scenario.plant.loads)?;
         scenario.validate().map_err(|e| match e {
             ScenarioError::Range {
                 key,
@@ -323,20 +288,7 @@ impl Scenario {
             kind,
             simulation: Default::default(),
             schedule: Default::default(),
-            ambient: Default::default(),
-            supply: Default::default(),
-            gas: Default::default(),
-            combustion_chamber: Default::default(),
-            injector: Default::default(),
-            reservoir: Default::default(),
-            loads: Vec::new(),
-            breathe_in: Default::default(),
-            combustion: Default::default(),
-            combustion_valve: Default::default(),
-            exhaust_valve: Default::default(),
-            piston: Default::default(),
-            pump: Default::default(),
-            flow: Default::default(),
+            plant: PlantParams::default(),
             sensors: Default::default(),
             controller: Default::default(),
             faults: Default::default(),

@@ -14,49 +14,8 @@ fn require(ok: bool, key: &str, v: f64, allowed: impl ToString) -> Result<(), Sc
     }
 }
 
-/// `v` finite and within `[lo, hi]`.
-fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
-    require(
-        v.is_finite() && (lo..=hi).contains(&v),
-        key,
-        v,
-        format!("[{}, {}]", compact(lo), compact(hi)),
-    )
-}
-
-/// The plant's sections, whose values must lie within [`PLAUSIBLE_FACTOR`] of the default.
-const PLANT_SECTIONS: [&str; 12] = [
-    "ambient",
-    "supply",
-    "gas",
-    "combustion_chamber",
-    "injector",
-    "breathe_in",
-    "combustion",
-    "combustion_valve",
-    "exhaust_valve",
-    "piston",
-    "pump",
-    "flow",
-];
-
-/// A plant parameter with a positive default must lie within this factor of it either way:
-/// three orders of magnitude covers every device of this kind that could be built (a piston
-/// of 0.5 g to 500 kg, a chamber of 0.07 cm^3 to 70 l), and refuses the values that would
-/// only fail later inside the integrator (`piston.mass_kg = 1e308`).
-pub const PLAUSIBLE_FACTOR: f64 = 1e3;
-
-/// Tighter physical ranges where the factor rule is too loose: (key suffix, low, high, unit).
-const PHYSICAL: [(&str, f64, f64, &str); 4] = [
-    ("gas.gamma_", 1.01, 1.7, "(a ratio of specific heats)"),
-    ("temperature_k", 150.0, 3000.0, "K"),
-    ("ambient.pressure_pa", 1e4, 2e5, "Pa"),
-    ("supply.pressure_pa", 1e4, 1e8, "Pa"),
-];
-
 /// Every numeric leaf of a TOML table outside arrays, by dotted key under `prefix`: `(key,
-/// value, written as an integer)`. One walk for the plausibility check here and for the FMU's
-/// parameter list (`flpec-fmu`).
+/// value, written as an integer)`: the FMU's parameter list (`flpec-fmu`).
 pub fn numeric_leaves(prefix: &str, v: &toml::Value, out: &mut Vec<(String, f64, bool)>) {
     match v {
         toml::Value::Table(t) => {
@@ -76,71 +35,21 @@ pub fn numeric_leaves(prefix: &str, v: &toml::Value, out: &mut Vec<(String, f64,
 }
 
 impl Scenario {
-    /// The plant's parameters within the orders of magnitude a real device could have
-    /// ([`PLAUSIBLE_FACTOR`] of the default, or the physical range of [`PHYSICAL`]).
-    fn validate_plausible(&self) -> Result<(), ScenarioError> {
-        let (Ok(given), Ok(default)) = (
-            toml::Value::try_from(self),
-            toml::Value::try_from(Scenario::default_for(self.kind)),
-        ) else {
-            return Ok(()); // serialising our own structs cannot fail
-        };
-        let (mut g, mut d) = (Vec::new(), Vec::new());
-        for sec in PLANT_SECTIONS {
-            if let (Some(a), Some(b)) = (given.get(sec), default.get(sec)) {
-                numeric_leaves(sec, a, &mut g);
-                numeric_leaves(sec, b, &mut d);
-            }
-        }
-        for (key, v, _) in g {
-            if let Some((_, lo, hi, unit)) = PHYSICAL
-                .iter()
-                .find(|(k, ..)| key.ends_with(k) || key.starts_with(k))
-            {
-                require(
-                    v.is_finite() && (*lo..=*hi).contains(&v),
-                    &key,
-                    v,
-                    format!("[{}, {}] {unit}", compact(*lo), compact(*hi)),
-                )?;
-                continue;
-            }
-            let Some(&(_, dv, _)) = d.iter().find(|(k, ..)| *k == key) else {
-                continue;
-            };
-            if dv > 0.0 && v > 0.0 {
-                let (lo, hi) = (dv / PLAUSIBLE_FACTOR, dv * PLAUSIBLE_FACTOR);
-                require(
-                    (lo..=hi).contains(&v),
-                    &key,
-                    v,
-                    format!(
-                        "[{}, {}] (1000x either side of the default {}: a device that could be built)",
-                        compact(lo),
-                        compact(hi),
-                        compact(dv)
-                    ),
-                )?;
-            }
-        }
-        Ok(())
-    }
-
     /// Validate every value once; the error names the key, the value and the allowed range.
+    /// The plant's keys are the plant's to check ([`flpec_model::params::PLANT_KEYS`] holds
+    /// each one's range), the controllers' the controller crate's; this layer checks only the
+    /// sections it owns (`[simulation]`, `[schedule]`, `[sensors]`, `[faults]`, `[hil]`) and
+    /// the conditions between a controller and the plant.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        self.validate_plausible()?;
-        self.plant().validate().map_err(|e| match e {
+        self.plant.validate().map_err(|e| match e {
             flpec_model::ModelError::InvalidParameter {
                 key,
                 value,
                 allowed,
             } => ScenarioError::range("", &key, compact(value), allowed),
         })?;
-        self.validate_simulation()?;
-        self.validate_schedule()?;
-        self.validate_sensors()?;
+        self.validate_own_keys()?;
         self.validate_faults()?;
-        self.validate_hil()?;
         match self.controller_type() {
             ControllerType::Iterative => self.validate_controller()?,
             ControllerType::OnDemand => self.validate_on_demand()?,
@@ -151,15 +60,15 @@ impl Scenario {
 
     /// Loads: at most 64; a profile load names its CSV.
     fn validate_loads(&self) -> Result<(), ScenarioError> {
-        if self.loads.len() > 64 {
+        if self.plant.loads.len() > 64 {
             return Err(ScenarioError::range(
                 "",
                 "loads",
-                format!("{} loads", self.loads.len()),
+                format!("{} loads", self.plant.loads.len()),
                 "at most 64",
             ));
         }
-        for (i, l) in self.loads.iter().enumerate() {
+        for (i, l) in self.plant.loads.iter().enumerate() {
             if l.kind == flpec_model::params::LoadKind::Profile && l.profile_csv.is_empty() {
                 return Err(ScenarioError::range(
                     "",
@@ -183,16 +92,16 @@ impl Scenario {
                 format!("\"schedule\" for kind = \"{}\"", self.kind.as_str()),
             ));
         }
-        if !self.reservoir.is_finite() {
+        if !self.plant.reservoir.is_finite() {
             return Err(ScenarioError::range(
                 "",
                 "reservoir.volume_m3",
-                compact(self.reservoir.volume_m3),
+                compact(self.plant.reservoir.volume_m3),
                 "> 0 (the on-demand controller holds a finite reservoir)",
             ));
         }
         let c = self.pulse_pause_config();
-        if c.upper_edge_pa() > self.supply.pressure_pa {
+        if c.upper_edge_pa() > self.plant.supply.pressure_pa {
             return Err(ScenarioError::range(
                 "",
                 "controller.set_point_pa",
@@ -200,8 +109,8 @@ impl Scenario {
                 format!(
                     "set_point_pa + band_pa/2 <= supply.pressure_pa = {} (the reservoir's rated \
                      pressure), i.e. <= {}",
-                    compact(self.supply.pressure_pa),
-                    compact(self.supply.pressure_pa - 0.5 * c.band_pa)
+                    compact(self.plant.supply.pressure_pa),
+                    compact(self.plant.supply.pressure_pa - 0.5 * c.band_pa)
                 ),
             ));
         }
@@ -215,40 +124,18 @@ impl Scenario {
         })
     }
 
-    fn validate_simulation(&self) -> Result<(), ScenarioError> {
+    /// The fixed ranges of [`super::SCENARIO_KEYS`], then what a key owes to another.
+    fn validate_own_keys(&self) -> Result<(), ScenarioError> {
+        for k in super::SCENARIO_KEYS {
+            let v = (k.get)(self);
+            require(k.allows(v), k.key, v, k.allowed())?;
+        }
         let s = &self.simulation;
-        require(
-            s.t_end_s.is_finite() && s.t_end_s > 0.0 && s.t_end_s <= 1e4,
-            "simulation.t_end_s",
-            s.t_end_s,
-            "(0, 1e4] s",
-        )?;
-        within("simulation.rtol", s.rtol, 1e-13, 0.1)?;
-        within("simulation.atol", s.atol, 1e-14, 1.0)?;
-        require(s.max_steps >= 1, "simulation.max_steps", 0.0, ">= 1")?;
-        require(
-            s.max_wall_s.is_finite() && s.max_wall_s > 0.0,
-            "simulation.max_wall_s",
-            s.max_wall_s,
-            "> 0 and finite",
-        )?;
-        require(
-            s.output_interval_s.is_finite() && s.output_interval_s > 0.0,
-            "simulation.output_interval_s",
-            s.output_interval_s,
-            "> 0 and finite",
-        )?;
         require(
             s.t_end_s / s.output_interval_s <= 1e7,
             "simulation.output_interval_s",
             s.output_interval_s,
             format!(">= t_end_s / 1e7 = {}", compact(s.t_end_s / 1e7)),
-        )?;
-        require(
-            s.max_step_s.is_finite() && s.max_step_s >= 0.0,
-            "simulation.max_step_s",
-            s.max_step_s,
-            ">= 0 (0 = unbounded)",
         )?;
         require(
             s.max_step_s == 0.0 || s.max_step_s >= s.t_end_s * 1e-6,
@@ -260,9 +147,7 @@ impl Scenario {
             ),
         )?;
         require(
-            s.min_step_s.is_finite()
-                && s.min_step_s >= 0.0
-                && (s.max_step_s == 0.0 || s.min_step_s < s.max_step_s),
+            s.max_step_s == 0.0 || s.min_step_s < s.max_step_s,
             "simulation.min_step_s",
             s.min_step_s,
             ">= 0 and below simulation.max_step_s",
@@ -274,39 +159,13 @@ impl Scenario {
             format!("below t_end_s / 1000 = {} s", compact(1e-3 * s.t_end_s)),
         )?;
         self.method()?;
-        Ok(())
-    }
-
-    fn validate_schedule(&self) -> Result<(), ScenarioError> {
-        let sc = &self.schedule;
-        let non_negative = |key, v: f64| require(v.is_finite() && v >= 0.0, key, v, ">= 0");
-        non_negative("schedule.injection_start_s", sc.injection_start_s)?;
-        non_negative("schedule.injection_duration_s", sc.injection_duration_s)?;
-        if let Some(t) = sc.spark_s {
-            non_negative("schedule.spark_s", t)?;
+        if let Some(t) = self.schedule.spark_s {
+            require(t.is_finite() && t >= 0.0, "schedule.spark_s", t, ">= 0")?;
         }
-        Ok(())
-    }
-
-    fn validate_sensors(&self) -> Result<(), ScenarioError> {
         let n = &self.sensors;
-        within("sensors.sample_rate_hz", n.sample_rate_hz, 100.0, 1e7)?;
-        for (key, v) in [
-            ("sensors.pump_noise_std_pa", n.pump_noise_std_pa),
-            ("sensors.chamber_noise_std_pa", n.chamber_noise_std_pa),
-        ] {
-            require(
-                v.is_finite() && (0.0..=1e6).contains(&v),
-                key,
-                v,
-                "[0, 1e6] Pa",
-            )?;
-        }
         let nyquist = 0.5 * n.sample_rate_hz;
         require(
-            n.noise_bandwidth_hz.is_finite()
-                && n.noise_bandwidth_hz > 0.0
-                && n.noise_bandwidth_hz < nyquist,
+            n.noise_bandwidth_hz < nyquist,
             "sensors.noise_bandwidth_hz",
             n.noise_bandwidth_hz,
             format!("(0, {}) (below the Nyquist frequency)", compact(nyquist)),
@@ -325,20 +184,6 @@ impl Scenario {
                 ">= 0, with faults.pp_sensor_dropout_end_s after it (both or neither)",
             )),
         }
-    }
-
-    fn validate_hil(&self) -> Result<(), ScenarioError> {
-        let n = self.hil.actuation_delay_samples;
-        let max = super::MAX_ACTUATION_DELAY_SAMPLES;
-        if n > max {
-            return Err(ScenarioError::range(
-                "",
-                "hil.actuation_delay_samples",
-                n.to_string(),
-                format!("[0, {max}] samples"),
-            ));
-        }
-        Ok(())
     }
 
     fn validate_controller(&self) -> Result<(), ScenarioError> {
