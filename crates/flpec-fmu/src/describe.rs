@@ -169,6 +169,12 @@ pub fn model_description(model: &Model, fmi: Fmi, token: &str) -> String {
             .filter(|_| v.ty == Ty::Real)
             .map(|u| format!(r#" unit="{}""#, escape(u.symbol)))
             .unwrap_or_default();
+        let bound = |name: &str, b: Option<f64>| match (b, v.ty) {
+            (Some(b), Ty::Integer) => format!(r#" {name}="{}""#, b as i64),
+            (Some(b), Ty::Real) => format!(r#" {name}="{}""#, number(b)),
+            _ => String::new(),
+        };
+        let unit = format!("{unit}{}{}", bound("min", v.min), bound("max", v.max));
         let initial = initial
             .map(|i| format!(r#" initial="{i}""#))
             .unwrap_or_default();

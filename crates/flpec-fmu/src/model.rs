@@ -3,7 +3,7 @@
 //! `modelDescription.xml`) read, so the two agree by construction.
 
 use flpec_sim::run::{RunOptions, Stepper};
-use flpec_sim::scenario::{unit_of_key, KeyUnit};
+use flpec_sim::scenario::{key_info, unit_of_key, KeyUnit};
 use flpec_sim::{Scenario, SimError};
 
 /// Which FMI version an FMU is written for.
@@ -93,6 +93,12 @@ pub struct Variable {
     pub description: String,
     /// Start value (parameters, inputs; Booleans as 0/1).
     pub start: f64,
+    /// The least and greatest allowed value, as its owner's table states them
+    /// ([`key_info`]; for an Integer only where they fit 32 bits): declared as `min`/`max`.
+    /// An open end (`(0, 1]`) is declared at its bound, which the FMU itself still refuses.
+    pub min: Option<f64>,
+    /// See `min`.
+    pub max: Option<f64>,
 }
 
 include!(concat!(env!("OUT_DIR"), "/key_docs.rs"));
@@ -147,6 +153,8 @@ impl Model {
                 unit,
                 description,
                 start,
+                min: None,
+                max: None,
             });
         };
         for (key, value, integer) in numeric_keys(scenario) {
@@ -246,6 +254,20 @@ impl Model {
                     .into(),
                 0.0,
             );
+        }
+        for v in vars.iter_mut().filter(|v| v.role == Role::Parameter) {
+            let Some(info) = key_info(&v.name) else {
+                continue;
+            };
+            if !KEY_DOCS.iter().any(|(k, _)| *k == v.name) && !info.words.is_empty() {
+                v.description = match v.unit {
+                    Some(u) => format!("{} [{}]", info.words, u.symbol),
+                    None => info.words.to_string(),
+                };
+            }
+            let fits = |x: &f64| v.ty != Ty::Integer || x.abs() <= f64::from(i32::MAX);
+            v.min = info.min.filter(fits);
+            v.max = info.max.filter(fits);
         }
         Ok(Model {
             scenario: scenario.clone(),
