@@ -232,7 +232,8 @@ pub fn optimize_command(a: OptimizeArgs) -> Result<Exit, Exit> {
             .iter()
             .map(|c| Constraint::parse(c).map_err(|e| StudyError::bad(format!("--constraint {e}"))))
             .collect::<Result<Vec<_>, _>>()?;
-        let model = EngineModel::for_keys(&a.scenario, &a.sets, &variables, SensorSeed::Common)?;
+        let sets = flpec_sim::scenario::Override::parse_all(&a.sets)?;
+        let model = EngineModel::for_keys(&a.scenario, &sets, &variables, SensorSeed::Common)?;
         let (metric, sense) = match (&a.maximize, &a.minimize) {
             (Some(m), _) => (m.clone(), Sense::Maximize),
             (None, Some(m)) => (m.clone(), Sense::Minimize),

@@ -16,6 +16,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use flpec_sim::plots::Columns;
 use flpec_sim::run::controller_for;
+use flpec_sim::scenario::{lookup, Override, ScenarioBase};
 use flpec_sim::{run_with_options, Observer, RunEvent, RunOptions, Scenario};
 
 use crate::data::Measured;
@@ -71,8 +72,9 @@ pub struct Simulated {
 
 /// A scenario, its free keys, the data and how residuals are weighed.
 pub struct Problem {
-    origin: String,
-    base_toml: String,
+    /// The starting scenario as a base (every value, defaults included): each iterate is
+    /// [`ScenarioBase::at`] the fitted keys' overrides.
+    base: ScenarioBase,
     /// The scenario at the starting values (with `set` applied).
     pub scenario: Scenario,
     /// The free keys.
@@ -160,16 +162,6 @@ pub(crate) fn num(v: f64) -> String {
     }
 }
 
-/// The value at dotted `key` of a TOML table.
-fn lookup<'t>(table: &'t toml::Table, key: &str) -> Option<&'t toml::Value> {
-    let mut parts = key.split('.');
-    let mut v = table.get(parts.next()?)?;
-    for p in parts {
-        v = v.as_table()?.get(p)?;
-    }
-    Some(v)
-}
-
 /// The real-valued keys under the section of `key` (for messages).
 fn numeric_keys_near(table: &toml::Table, key: &str) -> String {
     let section = key.rsplit_once('.').map_or("", |(s, _)| s);
@@ -251,11 +243,9 @@ impl Problem {
         let data = data.select(&signals)?;
         data.check_span(scenario.simulation.t_end_s, &scenario.name)?;
 
-        let base_toml = scenario.to_toml();
         let origin = format!("scenario {} (fitted)", scenario.name);
-        let table: toml::Table = base_toml
-            .parse()
-            .map_err(|e| FitError::spec(&origin, format!("cannot re-read the scenario: {e}")))?;
+        let base = ScenarioBase::of(&scenario, &origin);
+        let table = base.table();
         if spec.param.is_empty() {
             return Err(FitError::spec(
                 "flpec fit",
@@ -272,7 +262,7 @@ impl Problem {
                     "the key is given twice; allowed: each key once",
                 ));
             }
-            let start = match lookup(&table, &arg.key) {
+            let start = match base.get(&arg.key) {
                 Some(toml::Value::Float(v)) => *v,
                 Some(v) => {
                     return Err(FitError::spec(
@@ -281,7 +271,7 @@ impl Problem {
                             "`{}` = {v} is not a real number; allowed: a real-valued key of scenario {} ({})",
                             arg.key,
                             scenario.name,
-                            numeric_keys_near(&table, &arg.key)
+                            numeric_keys_near(table, &arg.key)
                         ),
                     ))
                 }
@@ -292,7 +282,7 @@ impl Problem {
                             "no key `{}` in scenario {}; allowed: a real-valued key ({}; all: flpec params {})",
                             arg.key,
                             scenario.name,
-                            numeric_keys_near(&table, &arg.key),
+                            numeric_keys_near(table, &arg.key),
                             name
                         ),
                     ))
@@ -324,8 +314,7 @@ impl Problem {
                 ));
             }
             for bound in [lo, hi] {
-                let set = vec![format!("{}={bound:e}", arg.key)];
-                if let Err(e) = Scenario::from_toml(&origin, &base_toml, &set) {
+                if let Err(e) = base.at(&[Override::new(&arg.key, bound)]) {
                     return Err(FitError::spec(
                         origin,
                         format!(
@@ -387,8 +376,7 @@ impl Problem {
             .map(|v| FAILED_RUN_PENALTY * v.iter().fold(1.0_f64, |m, x| m.max(x.abs())))
             .collect();
         let mut problem = Problem {
-            origin,
-            base_toml,
+            base,
             scenario,
             parameters,
             data,
@@ -449,22 +437,18 @@ impl Problem {
         self.simulations.load(Ordering::Relaxed)
     }
 
-    /// The `--set` strings that put `x` at the fitted keys.
-    pub fn sets_for(&self, x: &[f64]) -> Vec<String> {
+    /// The overrides that put `x` at the fitted keys.
+    pub fn sets_for(&self, x: &[f64]) -> Vec<Override> {
         self.parameters
             .iter()
             .zip(x)
-            .map(|(p, v)| format!("{}={v:e}", p.key))
+            .map(|(p, &v)| Override::new(&p.key, v))
             .collect()
     }
 
     /// The scenario with the fitted keys at `x`.
     pub fn scenario_at(&self, x: &[f64]) -> Result<Scenario, FitError> {
-        Ok(Scenario::from_toml(
-            &self.origin,
-            &self.base_toml,
-            &self.sets_for(x),
-        )?)
+        Ok(self.base.at(&self.sets_for(x))?)
     }
 
     fn simulate_with_columns(&self, x: &[f64]) -> Result<(Simulated, Vec<String>), FitError> {

@@ -1,6 +1,8 @@
 //! The engine as a [`Model`]: each point is one scenario run through the library, in this
-//! process, with the varied keys applied as `--set KEY=VALUE` overrides.
+//! process, with the varied keys applied as typed [`Override`]s of the base scenario's table
+//! ([`ScenarioBase::at`]).
 
+use flpec_sim::scenario::{Override, ScenarioBase};
 use flpec_sim::{Scenario, ScenarioError, SimError, Summary};
 
 use crate::metrics;
@@ -8,12 +10,11 @@ use crate::model::{Evaluation, Model, Point, Status};
 use crate::spec::{Draw, SensorSeed, Study, Variable};
 use crate::StudyError;
 
-/// The one call that runs a scenario for a study: base scenario text plus `KEY=VALUE`
-/// overrides in, summary out. Every study run goes through here (and only here), so a change
-/// of the simulation API is a change of this function alone. No trace, events or plots are
-/// recorded.
-pub fn run_scenario(base: &BaseScenario, sets: &[String]) -> Result<Summary, SimError> {
-    let scenario = Scenario::from_toml(&base.origin, &base.text, sets)?;
+/// The one call that runs a scenario for a study: base scenario plus overrides in, summary
+/// out. Every study run goes through here (and only here), so a change of the simulation API
+/// is a change of this function alone. No trace, events or plots are recorded.
+pub fn run_scenario(base: &ScenarioBase, overrides: &[Override]) -> Result<Summary, SimError> {
+    let scenario = base.at(overrides)?;
     let controller = flpec_sim::run::controller_for(&scenario)?;
     let options = flpec_sim::RunOptions {
         trace: false,
@@ -22,44 +23,25 @@ pub fn run_scenario(base: &BaseScenario, sets: &[String]) -> Result<Summary, Sim
     flpec_sim::run_with_options(&scenario, controller, &options, &mut [])
 }
 
-/// A base scenario as text (built-in or read once from its file), with its origin for
-/// messages.
-#[derive(Clone, Debug)]
-pub struct BaseScenario {
-    /// `built-in scenario NAME` or the path.
-    pub origin: String,
-    /// The TOML text.
-    pub text: String,
-}
-
-impl BaseScenario {
-    /// Read a built-in scenario by name, or a file.
-    pub fn load(source: &str) -> Result<BaseScenario, ScenarioError> {
-        let flpec_sim::scenario::ScenarioText { origin, text } =
-            flpec_sim::scenario::ScenarioText::read(source)?;
-        Ok(BaseScenario { origin, text })
-    }
-}
-
 /// The engine model of a study.
 pub struct EngineModel {
-    base: BaseScenario,
-    sets: Vec<String>,
+    base: ScenarioBase,
+    sets: Vec<Override>,
     variables: Vec<Variable>,
     sensor_seed: SensorSeed,
     names: Vec<String>,
-    /// The base scenario, resolved (with the study's `--set`s).
+    /// The base scenario, resolved (with the study's overrides).
     pub scenario: Scenario,
+    /// The same as a base: every value, defaults included, for [`base_value`](Self::base_value).
+    resolved: ScenarioBase,
 }
 
-/// A number as a TOML value for `--set` (integers without a decimal point).
-fn toml_number(v: f64, integer: bool) -> String {
+/// A varied key's value as a TOML value (an integer key's as an integer).
+fn toml_number(v: f64, integer: bool) -> toml::Value {
     if integer {
-        format!("{}", v as i64)
+        toml::Value::Integer(v as i64)
     } else {
-        // Debug keeps every digit and uses an exponent for small and large magnitudes,
-        // both of which TOML reads back exactly.
-        format!("{v:?}")
+        toml::Value::Float(v)
     }
 }
 
@@ -76,15 +58,16 @@ impl EngineModel {
         )
     }
 
-    /// The same from its parts: base scenario (name or path), its `--set`s, the varied keys.
+    /// The same from its parts: base scenario (name or path), its overrides, the varied keys.
     pub fn for_keys(
         source: &str,
-        sets: &[String],
+        sets: &[Override],
         variables: &[Variable],
         sensor_seed: SensorSeed,
     ) -> Result<EngineModel, StudyError> {
-        let base = BaseScenario::load(source)?;
-        let scenario = Scenario::from_toml(&base.origin, &base.text, sets)?;
+        let base = ScenarioBase::read(source)?;
+        let scenario = base.at(sets)?;
+        let resolved = ScenarioBase::of(&scenario, base.origin());
         let model = EngineModel {
             base,
             sets: sets.to_vec(),
@@ -92,20 +75,21 @@ impl EngineModel {
             sensor_seed,
             names: metrics::NAMES.iter().map(|s| s.to_string()).collect(),
             scenario,
+            resolved,
         };
         for v in variables {
-            let probes: Vec<Vec<String>> = match v.draw {
+            let probes: Vec<Override> = match v.draw {
                 Draw::Value { integer } => v
                     .distribution
                     .probe_values()
                     .into_iter()
-                    .map(|x| vec![format!("{}={}", v.key, toml_number(x, integer))])
+                    .map(|x| Override::new(&v.key, toml_number(x, integer)))
                     .collect(),
-                Draw::Misfires { .. } => vec![vec![format!("{}=[0]", v.key)]],
+                Draw::Misfires { .. } => vec![Override::new(&v.key, vec![0_i64])],
             };
             for probe in probes {
-                let sets: Vec<String> = model.sets.iter().cloned().chain(probe.clone()).collect();
-                Scenario::from_toml(&model.base.origin, &model.base.text, &sets).map_err(|e| {
+                let sets: Vec<Override> = model.sets.iter().cloned().chain([probe]).collect();
+                model.base.at(&sets).map_err(|e| {
                     StudyError::bad(format!(
                         "--vary {}: {}",
                         v.key,
@@ -117,44 +101,40 @@ impl EngineModel {
         Ok(model)
     }
 
-    /// The `--set` overrides of a point (the study's own first).
-    pub fn sets_for(&self, point: &Point) -> Vec<String> {
+    /// The overrides of a point (the study's own first).
+    pub fn sets_for(&self, point: &Point) -> Vec<Override> {
         let mut sets = self.sets.clone();
         for (i, v) in self.variables.iter().enumerate() {
             match (&v.draw, point.lists.get(i).and_then(Option::as_ref)) {
                 (Draw::Misfires { .. }, Some(list)) => {
-                    let items: Vec<String> = list.iter().map(u32::to_string).collect();
-                    sets.push(format!("{}=[{}]", v.key, items.join(", ")));
+                    let items: Vec<i64> = list.iter().map(|&s| i64::from(s)).collect();
+                    sets.push(Override::new(&v.key, items));
                 }
                 (Draw::Value { integer }, _) => {
-                    sets.push(format!(
-                        "{}={}",
-                        v.key,
-                        toml_number(point.values[i], *integer)
+                    sets.push(Override::new(
+                        &v.key,
+                        toml_number(point.values[i], *integer),
                     ));
                 }
                 (Draw::Misfires { .. }, None) => {}
             }
         }
         if self.sensor_seed == SensorSeed::PerRun {
-            // TOML integers are signed 64-bit: keep the seed within them.
-            sets.push(format!("sensors.seed={}", point.seed >> 1));
+            // TOML integers are signed 64-bit: keep the seed within them (a u64 shifted right
+            // by one always fits).
+            sets.push(Override::new("sensors.seed", (point.seed >> 1) as i64));
         }
         sets
     }
 
     /// The full scenario of a point, as TOML (valid for `flpec run`).
     pub fn scenario_toml(&self, point: &Point) -> Result<String, ScenarioError> {
-        Scenario::from_toml(&self.base.origin, &self.base.text, &self.sets_for(point))
-            .map(|s| s.to_toml())
+        self.base.at(&self.sets_for(point)).map(|s| s.to_toml())
     }
 
-    /// The base scenario's value of a number-valued key, if it has one.
+    /// The base scenario's value of a number-valued key (defaults included), if it has one.
     pub fn base_value(&self, key: &str) -> Option<f64> {
-        let mut v = toml::Value::try_from(&self.scenario).ok()?;
-        for part in key.split('.') {
-            v = v.as_table()?.get(part)?.clone();
-        }
+        let v = self.resolved.get(key)?;
         v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
     }
 }

@@ -32,6 +32,7 @@
 
 use std::path::Path;
 
+use flpec_sim::scenario::Override;
 use serde::{Deserialize, Serialize};
 
 use crate::constraint::Constraint;
@@ -361,8 +362,9 @@ pub enum SensorSeed {
 pub struct Study {
     /// The base scenario: a built-in name or a path.
     pub scenario: String,
-    /// `--set` overrides of the base scenario, applied before the varied keys.
-    pub sets: Vec<String>,
+    /// Overrides of the base scenario (the file's `set` and the `--set` flags, read once by
+    /// `Override::parse`), applied before the varied keys.
+    pub sets: Vec<Override>,
     /// The varied keys, in column order.
     pub variables: Vec<Variable>,
     /// The design.
@@ -521,7 +523,7 @@ impl Study {
     /// A study from command-line flags: base scenario, `--set`s, `--vary`s, `--design`, seed.
     pub fn from_flags(
         scenario: &str,
-        sets: &[String],
+        sets: &[Override],
         varies: &[String],
         design: &str,
         seed: u64,
@@ -620,7 +622,7 @@ impl Study {
             .collect::<Result<Vec<_>, _>>()?;
         let study = Study {
             scenario,
-            sets: file.set,
+            sets: Override::parse_all(&file.set)?,
             variables,
             design,
             seed: file.seed.unwrap_or(1),
@@ -655,7 +657,7 @@ impl Study {
         if let Some(s) = &o.scenario {
             study.scenario = s.clone();
         }
-        study.sets.extend(o.sets.iter().cloned());
+        study.sets.extend(Override::parse_all(&o.sets)?);
         for flag in &o.varies {
             study.variables.push(Variable::from_flag(flag)?);
         }

@@ -1,6 +1,7 @@
 //! The engine as a study model: keys checked against the scenario at setup, the overrides of
 //! a point, and the metrics of a short closed-loop run.
 
+use flpec_sim::scenario::Override;
 use flpec_study::spec::SensorSeed;
 use flpec_study::{EngineModel, Model, Overrides, Point, Status, Study, Variable};
 
@@ -34,7 +35,7 @@ fn a_point_becomes_overrides_and_a_short_run_gives_metrics() {
         Variable::from_flag("piston.mass_kg=0.3:1").unwrap(),
         Variable::from_flag("faults.misfire_sparks=misfire:0.5").unwrap(),
     ];
-    let sets = vec!["simulation.t_end_s=0.2".to_string()];
+    let sets = vec![Override::new("simulation.t_end_s", 0.2)];
     let m = EngineModel::for_keys("closed-loop", &sets, &variables, SensorSeed::PerRun).unwrap();
     assert_eq!(m.base_value("piston.mass_kg"), Some(0.5));
     assert_eq!(m.base_value("supply.pressure_pa"), Some(653e3));
@@ -47,10 +48,10 @@ fn a_point_becomes_overrides_and_a_short_run_gives_metrics() {
     assert_eq!(
         m.sets_for(&p),
         [
-            "simulation.t_end_s=0.2",
-            "piston.mass_kg=0.45",
-            "faults.misfire_sparks=[1, 2]",
-            "sensors.seed=21"
+            Override::new("simulation.t_end_s", 0.2),
+            Override::new("piston.mass_kg", 0.45),
+            Override::new("faults.misfire_sparks", vec![1_i64, 2]),
+            Override::new("sensors.seed", 21_i64),
         ]
     );
     let e = m.evaluate(&p);

@@ -3,11 +3,12 @@
 //! the allowed range.
 //!
 //! - `schema`'s sections are the file's tables, each a plain serde struct with defaults;
-//! - `overrides` applies `--set KEY=VALUE` by dotted key before deserialising;
+//! - `overrides`: an [`Override`] is a dotted key and a typed TOML value, read from text only
+//!   by [`Override::parse`] (the CLI's `--set KEY=VALUE`), applied before deserialising;
+//! - `base`: a [`ScenarioBase`] is the parsed table and its origin; [`ScenarioBase::at`] is
+//!   the one call that resolves overrides into a validated [`Scenario`];
 //! - `validate` checks every value once, naming the key and its allowed range;
 //! - `convert` turns a scenario into what the plant and the controller take.
-
-use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
@@ -16,6 +17,7 @@ use flpec_model::params::{
     FlowParams, GasSection, Injector, Load, PistonParams, PumpParams, Reservoir, Supply,
 };
 
+mod base;
 mod convert;
 mod error;
 mod overrides;
@@ -24,7 +26,9 @@ mod schema;
 mod units;
 mod validate;
 
+pub use base::ScenarioBase;
 pub use error::ScenarioError;
+pub use overrides::{lookup, Override};
 pub use schema::{
     ControllerSettings, ControllerType, Faults, HilSettings, Kind, Schedule, SensorSettings,
     SimulationSettings, MAX_ACTUATION_DELAY_SAMPLES, MIN_DEFAULT_HYSTERESIS_PA,
@@ -33,7 +37,7 @@ pub use schema::{
 pub use units::{unit_of_key, KeyUnit, KEY_UNITS};
 pub use validate::numeric_leaves;
 
-use overrides::{apply_set, one_line};
+use overrides::one_line;
 
 /// The built-in scenarios, name and file text (the files under `scenarios/`).
 pub const BUILT_IN: [(&str, &str); 7] = [
@@ -63,44 +67,6 @@ pub const BUILT_IN: [(&str, &str); 7] = [
         include_str!("../../../../scenarios/load-step.toml"),
     ),
 ];
-
-/// A scenario's text and where it came from: the one place that decides whether a source
-/// names a built-in scenario or a file (the CLI, the studies and the Python package all read
-/// through it).
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct ScenarioText {
-    /// `built-in scenario NAME`, or the path (for messages).
-    pub origin: String,
-    /// The TOML text.
-    pub text: String,
-}
-
-impl ScenarioText {
-    /// The built-in scenario named `source`, unless a regular *file* of that name exists;
-    /// otherwise the file at `source`. A folder never hides a built-in: `flpec run
-    /// closed-loop` writes `out/closed-loop/`, and a folder `closed-loop/` in the working
-    /// directory (an `--out closed-loop`, say) must not turn the next `flpec run closed-loop`
-    /// into "cannot read scenario file closed-loop: Is a directory". A path (anything with a
-    /// separator or ending in `.toml`) is never a built-in name, so `./closed-loop` reads the
-    /// file.
-    pub fn read(source: &str) -> Result<ScenarioText, ScenarioError> {
-        match BUILT_IN.iter().find(|(n, _)| *n == source) {
-            Some((name, text)) if !Path::new(source).is_file() => Ok(ScenarioText {
-                origin: format!("built-in scenario {name}"),
-                text: text.to_string(),
-            }),
-            _ => std::fs::read_to_string(source)
-                .map(|text| ScenarioText {
-                    origin: source.to_string(),
-                    text,
-                })
-                .map_err(|e| ScenarioError::Read {
-                    path: source.to_string(),
-                    reason: e.to_string(),
-                }),
-        }
-    }
-}
 
 /// A whole scenario file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -184,26 +150,17 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// Load a scenario by built-in name or path ([`ScenarioText::read`]), apply `--set`
-    /// overrides in order, validate.
-    pub fn load(source: &str, sets: &[String]) -> Result<Scenario, ScenarioError> {
-        let ScenarioText { origin, text } = ScenarioText::read(source)?;
-        Self::from_toml(&origin, &text, sets)
+    /// Load a scenario by built-in name or path ([`ScenarioBase::read`]) and apply `--set
+    /// KEY=VALUE` flags in order, each read by [`Override::parse`] (the edge where a person
+    /// typed them; every other layer builds [`Override`]s and calls [`ScenarioBase::at`]).
+    pub fn load(source: &str, flags: &[String]) -> Result<Scenario, ScenarioError> {
+        ScenarioBase::read(source)?.at(&Override::parse_all(flags)?)
     }
 
-    /// Parse scenario text (`origin` names it in errors), apply overrides, validate.
-    pub fn from_toml(origin: &str, text: &str, sets: &[String]) -> Result<Scenario, ScenarioError> {
-        let mut table: toml::Table =
-            text.parse()
-                .map_err(|e: toml::de::Error| ScenarioError::Malformed {
-                    origin: origin.into(),
-                    message: one_line(&e.to_string()),
-                })?;
-        let mut set_keys = Vec::new();
-        for flag in sets {
-            set_keys.push((apply_set(&mut table, flag)?, flag.clone()));
-        }
-        Self::from_table(origin, table, &set_keys)
+    /// Parse scenario text (`origin` names it in errors) and apply `--set KEY=VALUE` flags,
+    /// as [`load`](Self::load) does.
+    pub fn from_toml(origin: &str, text: &str, flags: &[String]) -> Result<Scenario, ScenarioError> {
+        ScenarioBase::from_toml(origin, text)?.at(&Override::parse_all(flags)?)
     }
 
     /// This scenario with numeric keys changed (dotted key, value), deserialised and validated
@@ -221,57 +178,53 @@ impl Scenario {
             key: key.into(),
             message: format!("{message} (got {})", validate::compact(v)),
         };
-        let Ok(toml::Value::Table(mut table)) = toml::Value::try_from(self) else {
-            return Err(bad("", f64::NAN, "the scenario cannot be serialised"));
-        };
+        let base = ScenarioBase::of(self, origin);
+        let mut overrides = Vec::with_capacity(numbers.len());
         for &(key, v) in numbers {
-            let mut parts = key.split('.').peekable();
-            let mut t = &mut table;
-            let leaf = loop {
-                let Some(p) = parts.next() else {
-                    return Err(bad(key, v, "empty key"));
-                };
-                if parts.peek().is_none() {
-                    break t.get_mut(p);
-                }
-                match t.get_mut(p) {
-                    Some(toml::Value::Table(inner)) => t = inner,
-                    _ => return Err(bad(key, v, "no such numeric key")),
-                }
-            };
-            match leaf {
-                Some(leaf @ toml::Value::Float(_)) => *leaf = toml::Value::Float(v),
-                Some(leaf @ toml::Value::Integer(_)) => {
+            let value = match base.get(key) {
+                Some(toml::Value::Float(_)) => toml::Value::Float(v),
+                Some(toml::Value::Integer(_)) => {
                     if v.fract() != 0.0 || v.abs() > 9.007_199_254_740_992e15 {
                         return Err(bad(key, v, "an integer is expected"));
                     }
-                    *leaf = toml::Value::Integer(v as i64);
+                    toml::Value::Integer(v as i64)
                 }
                 _ => return Err(bad(key, v, "no such numeric key")),
-            }
+            };
+            overrides.push(Override::new(key, value).given_by(origin));
         }
-        let mut scenario = Self::from_table(origin, table, &[])?;
+        let mut scenario = base.at(&overrides)?;
         scenario.sections_given = self.sections_given.clone();
         Ok(scenario)
     }
 
-    /// Deserialise and validate a scenario's table; `set_keys` are the `--set` flags already
-    /// applied (key, flag), which errors name instead of the file where they apply.
+    /// Every value of this scenario (defaults included) as a TOML table: the table of the
+    /// file [`to_toml`](Self::to_toml) writes.
+    pub fn to_table(&self) -> toml::Table {
+        // Serialising plain settings structs to a TOML table cannot fail (no maps with
+        // non-string keys, no values TOML lacks); an empty table would only hide keys.
+        toml::Table::try_from(self).unwrap_or_default()
+    }
+
+    /// This scenario's value at dotted `key` (defaults included; optional settings that are
+    /// unset are absent): [`lookup`] on [`to_table`](Self::to_table).
+    pub fn get(&self, key: &str) -> Option<toml::Value> {
+        lookup(&self.to_table(), key).cloned()
+    }
+
+    /// Deserialise and validate a scenario's table; `overrides` are those already applied to
+    /// it, which errors name instead of the file where they touch the key.
     fn from_table(
         origin: &str,
         table: toml::Table,
-        set_keys: &[(String, String)],
+        overrides: &[Override],
     ) -> Result<Scenario, ScenarioError> {
         let origin_of = |key: &str| {
-            set_keys
+            overrides
                 .iter()
                 .rev()
-                .find(|(k, _)| {
-                    k == key
-                        || key.starts_with(&format!("{k}."))
-                        || k.starts_with(&format!("{key}."))
-                })
-                .map_or(origin.to_string(), |(_, f)| format!("--set {f}"))
+                .find(|o| o.touches(key))
+                .map_or(origin.to_string(), Override::blame)
         };
         let sections_given: Vec<String> = table
             .iter()
@@ -282,10 +235,9 @@ impl Scenario {
             .map_err(|e| {
                 let key = e.path().to_string();
                 let message = one_line(&e.inner().to_string());
-                let full_key = key.clone();
                 ScenarioError::Key {
-                    origin: origin_of(&full_key),
-                    key: full_key,
+                    origin: origin_of(&key),
+                    key,
                     message,
                 }
             })?;
