@@ -35,7 +35,7 @@ class Scenario:
         """Scenario TOML text (``origin`` names it in errors), with ``overrides`` applied."""
     @staticmethod
     def _from_parts(
-        origin: str, text: str, sets: List[str], source: Optional[str] = None
+        origin: str, text: str, sets: List[Union[str, Tuple[str, Any]]], source: Optional[str] = None
     ) -> Scenario: ...
     def with_(self, overrides: Optional[Dict[str, Any]] = None, /, **kwargs: Any) -> Scenario:
         """This scenario with more overrides (a dict of dotted keys, or keywords with ``__``

@@ -1,14 +1,16 @@
-//! `flpec.Scenario`: a validated scenario, with the text and the overrides it was resolved from.
+//! `flpec.Scenario`: a validated scenario, with the base and the typed overrides it was resolved
+//! from.
 //!
-//! Keeping the base text and the `KEY=VALUE` overrides (not only the resolved values) means an
-//! override is applied exactly as the CLI's `--set` is, on the base file, and a scenario pickles
-//! as its text and overrides, so it can be sent to a Dask worker that has no access to the file.
+//! Keeping the base ([`ScenarioBase`]) and the [`Override`]s (not only the resolved values)
+//! means an override is applied exactly as the CLI's `--set` is, on the base file
+//! ([`ScenarioBase::at`]), and a scenario pickles as its text and `(key, value)` overrides, so
+//! it can be sent to a Dask worker that has no access to the file.
 
-use flpec_sim::scenario::{ScenarioText, BUILT_IN};
+use flpec_sim::scenario::{Override, ScenarioBase, BUILT_IN};
 use flpec_sim::{Scenario, ScenarioError};
 use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use crate::errors::scenario_error;
 use crate::values;
@@ -19,9 +21,8 @@ use crate::values;
 pub struct PyScenario {
     /// The name or path it was loaded from (`None` for text).
     source: Option<String>,
-    origin: String,
-    text: String,
-    sets: Vec<String>,
+    base: ScenarioBase,
+    sets: Vec<Override>,
     inner: Scenario,
 }
 
@@ -34,82 +35,25 @@ impl PartialEq for PyScenario {
     }
 }
 
-/// The built-in text, or the file's, with its origin for messages: the library's rule
-/// ([`ScenarioText::read`]: a folder named like a built-in, such as the CLI's output folder,
-/// does not hide it).
-fn read_source(source: &str) -> Result<(String, String), ScenarioError> {
-    ScenarioText::read(source).map(|s| (s.origin, s.text))
-}
-
-/// The text the library itself reads for `source`.
+/// The text the library itself reads for `source` ([`ScenarioBase::read`]: a folder named
+/// like a built-in, such as the CLI's output folder, does not hide it).
 fn library_text(source: &str) -> Option<String> {
-    ScenarioText::read(source).ok().map(|s| s.text)
-}
-
-/// The error with the override that set its key as its origin: the library validates the
-/// merged scenario and names the base file, but the user gave the value in an override (the
-/// last one that set the key, as that is the value that was checked).
-fn blame_override(e: ScenarioError, sets: &[String]) -> ScenarioError {
-    let flag_for = |key: &str| {
-        sets.iter()
-            .rev()
-            .find(|f| f.split_once('=').is_some_and(|(k, _)| k.trim() == key))
-            .cloned()
-    };
-    match e {
-        ScenarioError::Range {
-            origin,
-            key,
-            value,
-            allowed,
-        } if !origin.starts_with("--set ") => match flag_for(&key) {
-            Some(flag) => ScenarioError::Range {
-                origin: format!("--set {flag}"),
-                key,
-                value,
-                allowed,
-            },
-            None => ScenarioError::Range {
-                origin,
-                key,
-                value,
-                allowed,
-            },
-        },
-        ScenarioError::Key {
-            origin,
-            key,
-            message,
-        } if !origin.starts_with("--set ") => match flag_for(&key) {
-            Some(flag) => ScenarioError::Key {
-                origin: format!("--set {flag}"),
-                key,
-                message,
-            },
-            None => ScenarioError::Key {
-                origin,
-                key,
-                message,
-            },
-        },
-        other => other,
-    }
+    ScenarioBase::read(source)
+        .ok()
+        .map(|b| b.text().to_string())
 }
 
 impl PyScenario {
     fn build(
         py: Python<'_>,
         source: Option<String>,
-        origin: String,
-        text: String,
-        sets: Vec<String>,
+        base: ScenarioBase,
+        sets: Vec<Override>,
     ) -> PyResult<PyScenario> {
-        let inner = Scenario::from_toml(&origin, &text, &sets)
-            .map_err(|e| scenario_error(py, &blame_override(e, &sets)))?;
+        let inner = base.at(&sets).map_err(|e| scenario_error(py, &e))?;
         Ok(PyScenario {
             source,
-            origin,
-            text,
+            base,
             sets,
             inner,
         })
@@ -120,8 +64,8 @@ impl PyScenario {
         &self.inner
     }
 
-    /// The overrides applied to the base text, in order (`KEY=VALUE`).
-    pub fn sets(&self) -> &[String] {
+    /// The overrides applied to the base, in order.
+    pub fn sets(&self) -> &[Override] {
         &self.sets
     }
 
@@ -131,13 +75,13 @@ impl PyScenario {
     /// in the temporary folder, named by a hash of the text.
     pub fn loadable_source(&self) -> std::io::Result<String> {
         if let Some(source) = &self.source {
-            if library_text(source).as_deref() == Some(self.text.as_str()) {
+            if library_text(source).as_deref() == Some(self.base.text()) {
                 return Ok(source.clone());
             }
         }
         use std::hash::{Hash, Hasher};
         let mut h = std::collections::hash_map::DefaultHasher::new();
-        self.text.hash(&mut h);
+        self.base.text().hash(&mut h);
         let dir = std::env::temp_dir().join("flpec-py-scenarios");
         std::fs::create_dir_all(&dir)?;
         let stem: String = self
@@ -153,39 +97,39 @@ impl PyScenario {
             })
             .collect();
         let path = dir.join(format!("{stem}-{:016x}.toml", h.finish()));
-        if std::fs::read_to_string(&path).ok().as_deref() != Some(self.text.as_str()) {
+        if std::fs::read_to_string(&path).ok().as_deref() != Some(self.base.text()) {
             // Written aside and renamed, so that a process reading it never sees half of it.
             let partial = path.with_extension(format!("{}.partial", std::process::id()));
-            std::fs::write(&partial, &self.text)?;
+            std::fs::write(&partial, self.base.text())?;
             std::fs::rename(&partial, &path)?;
         }
         Ok(path.to_string_lossy().into_owned())
     }
 
-    /// The pickled form: `(origin, text, overrides, source)`.
-    pub fn parts(&self) -> (String, String, Vec<String>, Option<String>) {
+    /// The pickled form: `(origin, text, overrides, source)`, each override a `(key, value)`
+    /// pair of Python values.
+    pub fn parts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let sets = PyList::empty(py);
+        for o in &self.sets {
+            sets.append((o.key.as_str(), values::to_python(py, &o.value)?))?;
+        }
         (
-            self.origin.clone(),
-            self.text.clone(),
-            self.sets.clone(),
+            self.base.origin(),
+            self.base.text(),
+            sets,
             self.source.clone(),
         )
+            .into_pyobject(py)
     }
 
     /// The same base with `more` overrides after this one's.
-    pub fn with_flags(&self, py: Python<'_>, more: Vec<String>) -> PyResult<PyScenario> {
+    pub fn with_overrides(&self, py: Python<'_>, more: Vec<Override>) -> PyResult<PyScenario> {
         if more.is_empty() {
             return Ok(self.clone());
         }
         let mut sets = self.sets.clone();
         sets.extend(more);
-        PyScenario::build(
-            py,
-            self.source.clone(),
-            self.origin.clone(),
-            self.text.clone(),
-            sets,
-        )
+        PyScenario::build(py, self.source.clone(), self.base.clone(), sets)
     }
 
     /// A scenario from what Python passed: a `Scenario`, a built-in name or a path (`str` or
@@ -196,10 +140,10 @@ impl PyScenario {
         overrides: Option<&Bound<'_, PyDict>>,
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyScenario> {
-        let mut flags = values::override_flags(overrides)?;
-        flags.extend(values::override_flags(kwargs)?);
+        let mut sets = values::overrides_of(overrides)?;
+        sets.extend(values::overrides_of(kwargs)?);
         if let Ok(s) = source.extract::<PyRef<'_, PyScenario>>() {
-            return s.with_flags(py, flags);
+            return s.with_overrides(py, sets);
         }
         let path: String = match source.extract::<String>() {
             Ok(s) => s,
@@ -208,23 +152,13 @@ impl PyScenario {
                 .call_method1("fspath", (source,))?
                 .extract()?,
         };
-        let (origin, text) = read_source(&path).map_err(|e| scenario_error(py, &e))?;
-        PyScenario::build(py, Some(path), origin, text, flags)
+        let base = ScenarioBase::read(&path).map_err(|e| scenario_error(py, &e))?;
+        PyScenario::build(py, Some(path), base, sets)
     }
 
-    /// The value at dotted `key`, if the scenario has it.
+    /// The value at dotted `key`, if the scenario has it ([`Scenario::get`]).
     fn lookup(&self, key: &str) -> Option<toml::Value> {
-        let mut value = toml::Value::Table(self.table());
-        for part in key.split('.') {
-            value = value.as_table_mut()?.remove(part)?;
-        }
-        Some(value)
-    }
-
-    fn table(&self) -> toml::Table {
-        // Serialising plain settings structs to a TOML table cannot fail (no maps with
-        // non-string keys, no values TOML lacks); an empty table would only hide keys.
-        toml::Table::try_from(&self.inner).unwrap_or_default()
+        self.inner.get(key)
     }
 }
 
@@ -252,21 +186,38 @@ impl PyScenario {
         origin: &str,
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyScenario> {
-        let flags = values::override_flags(overrides)?;
-        PyScenario::build(py, None, origin.to_string(), text.to_string(), flags)
+        let sets = values::overrides_of(overrides)?;
+        let base = ScenarioBase::from_toml(origin, text).map_err(|e| scenario_error(py, &e))?;
+        PyScenario::build(py, None, base, sets)
     }
 
-    /// Rebuild from `(origin, text, overrides)` (what pickling stores).
+    /// Rebuild from `(origin, text, overrides)` (what pickling stores). Each override is a
+    /// `(key, value)` pair, or a `"KEY=VALUE"` string read as the CLI reads `--set` (what
+    /// `python -m flpec run --set` passes).
     #[staticmethod]
     #[pyo3(signature = (origin, text, sets, source = None))]
     fn _from_parts(
         py: Python<'_>,
         origin: String,
         text: String,
-        sets: Vec<String>,
+        sets: Vec<Bound<'_, PyAny>>,
         source: Option<String>,
     ) -> PyResult<PyScenario> {
-        PyScenario::build(py, source, origin, text, sets)
+        let base = ScenarioBase::from_toml(&origin, &text).map_err(|e| scenario_error(py, &e))?;
+        let sets = sets
+            .iter()
+            .map(|item| {
+                if item.is_instance_of::<PyString>() {
+                    let flag: String = item.extract()?;
+                    Override::parse(&flag).map_err(|e| scenario_error(py, &e))
+                } else {
+                    let (key, value): (String, Bound<'_, PyAny>) = item.extract()?;
+                    let value = values::to_toml(&key, &value)?;
+                    Ok(Override::new(key, value))
+                }
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        PyScenario::build(py, source, base, sets)
     }
 
     /// A new scenario: this one with more overrides (dotted keys; `__` stands for `.`).
@@ -277,9 +228,9 @@ impl PyScenario {
         overrides: Option<&Bound<'_, PyDict>>,
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyScenario> {
-        let mut flags = values::override_flags(overrides)?;
-        flags.extend(values::override_flags(kwargs)?);
-        self.with_flags(py, flags)
+        let mut sets = values::overrides_of(overrides)?;
+        sets.extend(values::overrides_of(kwargs)?);
+        self.with_overrides(py, sets)
     }
 
     /// The value at dotted `key` (`"piston.mass_kg"`; a section gives a dict), or `default`
@@ -313,7 +264,7 @@ impl PyScenario {
 
     /// Every value, as nested dicts (sections as dicts).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        values::to_python(py, &toml::Value::Table(self.table()))
+        values::to_python(py, &toml::Value::Table(self.inner.to_table()))
     }
 
     /// The fully resolved scenario as TOML (a valid scenario file: `flpec run FILE`).
@@ -352,13 +303,14 @@ impl PyScenario {
     /// Where the base text came from (`built-in scenario NAME`, a path, or `<string>`).
     #[getter]
     fn origin(&self) -> String {
-        self.origin.clone()
+        self.base.origin().to_string()
     }
 
-    /// The overrides applied to the base, in order, as `KEY=VALUE` (the CLI's `--set`).
+    /// The overrides applied to the base, in order, as `KEY=VALUE` (the CLI's `--set`
+    /// spelling, for reading; the values themselves stay typed).
     #[getter]
     fn overrides<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
-        PyTuple::new(py, &self.sets)
+        PyTuple::new(py, self.sets.iter().map(Override::to_string))
     }
 
     /// End time \[s\].
@@ -371,7 +323,7 @@ impl PyScenario {
         let py = slf.py();
         let s = slf.get();
         let restore = py.get_type::<PyScenario>().getattr("_from_parts")?;
-        PyTuple::new(py, [restore, s.parts().into_pyobject(py)?.into_any()])
+        PyTuple::new(py, [restore, s.parts(py)?.into_any()])
     }
 
     fn __repr__(&self) -> String {
@@ -381,7 +333,8 @@ impl PyScenario {
             self.inner.kind.as_str()
         );
         if !self.sets.is_empty() {
-            r.push_str(&format!(" with {}", self.sets.join(", ")));
+            let sets: Vec<String> = self.sets.iter().map(Override::to_string).collect();
+            r.push_str(&format!(" with {}", sets.join(", ")));
         }
         r.push('>');
         r

@@ -1,10 +1,12 @@
-//! Python values as TOML values (for overrides) and TOML values as Python values (for
+//! Python values as TOML values (for typed overrides) and TOML values as Python values (for
 //! `Scenario.get` and `Scenario.to_dict`).
 
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use pyo3::IntoPyObjectExt;
+
+use flpec_sim::scenario::Override;
 
 /// A Python override value as TOML: `bool`, `int`, `float`, `str`, and lists or tuples of them;
 /// a numpy scalar or 0-d array as the Python scalar it holds (`.item()`), and a numpy array of
@@ -52,26 +54,27 @@ pub fn to_toml(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     )))
 }
 
-/// The `KEY=VALUE` override (the CLI's `--set`) for a Python keyword argument. `__` in the key
-/// stands for `.`, so `piston__mass_kg=0.6` is `piston.mass_kg=0.6`.
-pub fn override_flag(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<String> {
+/// The override for a Python keyword argument or dict item: its value typed by [`to_toml`],
+/// never through text. `__` in the key stands for `.`, so `piston__mass_kg=0.6` is
+/// `piston.mass_kg = 0.6`.
+pub fn override_of(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<Override> {
     let key = key.replace("__", ".");
     let value = to_toml(&key, obj)?;
-    Ok(format!("{key}={value}"))
+    Ok(Override::new(key, value))
 }
 
 /// The overrides of a dict, in its order.
-pub fn override_flags(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
-    let mut flags = Vec::new();
+pub fn overrides_of(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<Override>> {
+    let mut out = Vec::new();
     if let Some(d) = overrides {
         for (k, v) in d.iter() {
             let key: String = k
                 .extract()
                 .map_err(|_| PyTypeError::new_err(format!("override keys are strings, not {k}")))?;
-            flags.push(override_flag(&key, &v)?);
+            out.push(override_of(&key, &v)?);
         }
     }
-    Ok(flags)
+    Ok(out)
 }
 
 /// A TOML value as a Python object (tables as dicts).

@@ -4,7 +4,7 @@
 
 use flpec_control::Commands;
 use flpec_sim::run::{NullObserver, RunOptions, Stepper};
-use flpec_sim::Scenario;
+use flpec_sim::scenario::ScenarioBase;
 
 use crate::describe::{self, MODE_FILE, SCENARIO_FILE};
 use crate::model::{Command, Fmi, Model, Role, Source, Ty};
@@ -105,7 +105,8 @@ impl Instance {
                      modelDescription.xml does not belong to these resources"
                 ));
             }
-            let scenario = Scenario::from_toml(&format!("resources/{SCENARIO_FILE}"), &text, &[])
+            let scenario = ScenarioBase::from_toml(&format!("resources/{SCENARIO_FILE}"), &text)
+                .and_then(|base| base.at(&[]))
                 .map_err(|e| e.to_string())?;
             Model::new(&scenario, plant_only).map_err(|e| e.to_string())
         })();

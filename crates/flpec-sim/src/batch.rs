@@ -16,11 +16,13 @@
 //! types to the batch for no measurable gain.
 //!
 //! ```no_run
+//! use flpec_sim::scenario::{Override, ScenarioBase};
 //! use flpec_sim::{batch, Scenario};
 //!
+//! let base = ScenarioBase::read("closed-loop").unwrap();
 //! let scenarios: Vec<Scenario> = [0.5, 1.0]
 //!     .iter()
-//!     .map(|d| Scenario::load("closed-loop", &[format!("simulation.t_end_s={d}")]).unwrap())
+//!     .map(|&d| base.at(&[Override::new("simulation.t_end_s", d)]).unwrap())
 //!     .collect();
 //! let summaries = batch::run_all(&scenarios, None);
 //! assert_eq!(summaries.len(), 2);
@@ -73,9 +75,13 @@ mod tests {
 
     #[test]
     fn results_come_back_in_input_order_and_equal_sequential_runs() {
-        let scenarios: Vec<Scenario> = ["0.02", "0.01", "0.03"]
+        let base = crate::scenario::ScenarioBase::read("closed-loop").unwrap();
+        let scenarios: Vec<Scenario> = [0.02, 0.01, 0.03]
             .iter()
-            .map(|t| Scenario::load("closed-loop", &[format!("simulation.t_end_s={t}")]).unwrap())
+            .map(|&t| {
+                base.at(&[crate::scenario::Override::new("simulation.t_end_s", t)])
+                    .unwrap()
+            })
             .collect();
         let sequential = run_all(&scenarios, Some(1));
         let parallel = run_all(&scenarios, Some(2));

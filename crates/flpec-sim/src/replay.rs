@@ -31,7 +31,7 @@ use flpec_control::{Controller, Sample, SetError, Settings, SupplyPressureSource
 pub use flpec_control::ControllerKind;
 
 use crate::record::{StreamFormat, COMMANDS_HEADER, SAMPLES_HEADER};
-use crate::scenario::{Scenario, ScenarioError};
+use crate::scenario::{Override, ScenarioBase, ScenarioError};
 
 /// A stream that cannot be read.
 #[derive(Debug, thiserror::Error)]
@@ -183,9 +183,10 @@ pub fn replay_settings(
 ) -> Result<Settings, SettingsError> {
     let (by_name, overrides): (Vec<&String>, Vec<&String>) =
         sets.iter().partition(|s| s.starts_with("controller."));
-    let mut overrides: Vec<String> = overrides.into_iter().cloned().collect();
-    overrides.push(format!("controller.type={}", kind.as_str()));
-    let scenario = Scenario::load(scenario.unwrap_or(default_scenario(kind)), &overrides)?;
+    let base = ScenarioBase::read(scenario.unwrap_or(default_scenario(kind)))?;
+    let mut overrides = Override::parse_all(&overrides)?;
+    overrides.push(Override::new("controller.type", kind.as_str()));
+    let scenario = base.at(&overrides)?;
     let mut settings = scenario.controller_settings(kind);
     for set in by_name {
         let (key, value) = set.split_once('=').unwrap_or((set, ""));
@@ -290,9 +291,12 @@ mod tests {
         ] {
             let sets: Vec<String> = sets.into_iter().map(String::from).collect();
             let by_name = replay_settings(kind, None, &sets).unwrap();
-            let mut overrides = sets.clone();
-            overrides.push(format!("controller.type={}", kind.as_str()));
-            let scenario = Scenario::load(default_scenario(kind), &overrides).unwrap();
+            let mut overrides = Override::parse_all(&sets).unwrap();
+            overrides.push(Override::new("controller.type", kind.as_str()));
+            let scenario = ScenarioBase::read(default_scenario(kind))
+                .unwrap()
+                .at(&overrides)
+                .unwrap();
             assert_eq!(by_name, scenario.controller_settings(kind));
             assert_ne!(by_name, replay_settings(kind, None, &[]).unwrap());
         }

@@ -159,7 +159,11 @@ impl Scenario {
 
     /// Parse scenario text (`origin` names it in errors) and apply `--set KEY=VALUE` flags,
     /// as [`load`](Self::load) does.
-    pub fn from_toml(origin: &str, text: &str, flags: &[String]) -> Result<Scenario, ScenarioError> {
+    pub fn from_toml(
+        origin: &str,
+        text: &str,
+        flags: &[String],
+    ) -> Result<Scenario, ScenarioError> {
         ScenarioBase::from_toml(origin, text)?.at(&Override::parse_all(flags)?)
     }
 
