@@ -253,9 +253,8 @@ impl Model {
 /// integer that fits an FMI `Integer`). Integer keys beyond 32 bits are left out.
 pub fn numeric_keys(scenario: &Scenario) -> Vec<(String, f64, bool)> {
     let mut out = Vec::new();
-    if let Ok(v) = toml::Value::try_from(scenario) {
-        flpec_sim::scenario::numeric_leaves("", &v, &mut out);
-    }
+    let table = toml::Value::Table(scenario.to_table());
+    flpec_sim::scenario::numeric_leaves("", &table, &mut out);
     // An integer key is an FMI Integer when it fits 32 bits (exact in an f64); beyond, left out.
     out.retain(|&(_, v, integer)| {
         !integer || (f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&v)

@@ -4,7 +4,7 @@
 //!
 //! A stream is `samples.csv` as [`crate::record::StreamsCsv`] writes it; the output is
 //! `commands.csv`'s format. Because the controller's settings come from a scenario exactly as
-//! the run loop takes them ([`Scenario::controller_settings`], the same fields as
+//! the run loop takes them ([`Scenario::controller_settings`](crate::Scenario::controller_settings), the same fields as
 //! [`crate::run::controller_for`]), replaying a run's own `samples.csv` with that run's
 //! scenario gives its `commands.csv` byte for byte.
 //!

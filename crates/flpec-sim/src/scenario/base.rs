@@ -9,6 +9,50 @@ use super::overrides::{lookup, one_line, Override};
 use super::{Scenario, ScenarioError, BUILT_IN};
 
 /// A scenario file's table, parsed once, with its origin for messages and its text.
+///
+/// # The walk of a parameter: `injector.cd_area_m2` from where a person gives it to the
+/// right-hand side
+///
+/// The value is text only where a person typed it; from the first step on it is a typed
+/// [`toml::Value`] (here a `Float`), then an `f64` field.
+///
+/// 1. **Where it is given** (one of five doors):
+///    - a scenario file, `[injector] cd_area_m2 = 6.5e-7`: [`ScenarioBase::read`] (or
+///      [`ScenarioBase::from_toml`]) parses the file into the table once;
+///    - `flpec run closed-loop --set injector.cd_area_m2=6.5e-7`: `flpec-cli/src/main.rs`
+///      `load` calls [`Scenario::load`], where [`Override::parse`] (`scenario/overrides.rs`)
+///      turns the flag into `Override { key, value: Float(6.5e-7) }`, the only reading of text;
+///    - a study's `[[vary]] key = "injector.cd_area_m2"`: `flpec-study/src/spec.rs`
+///      `VaryEntry::resolve` makes a `Variable`; `flpec-study/src/engine.rs`
+///      `EngineModel::sets_for` builds `Override::new(key, Float(x))` for each drawn point and
+///      `run_scenario` calls [`ScenarioBase::at`];
+///    - a fit's `--param injector.cd_area_m2=3e-7:1.3e-6`: `flpec-fit/src/spec.rs`
+///      `ParamArg::parse` reads the bounds; `flpec-fit/src/problem.rs` `Problem::new` reads
+///      the start value with [`ScenarioBase::get`], and `Problem::sets_for` /
+///      `Problem::scenario_at` put each iterate `x` as `Override::new(key, x)` through
+///      [`ScenarioBase::at`];
+///    - Python, `flpec.run("closed-loop", {"injector.cd_area_m2": 6.5e-7})`:
+///      `python/src/values.rs` `to_toml` / `override_of` types the Python float as
+///      `Float(6.5e-7)`, and `python/src/scenario.rs` `PyScenario::build` calls
+///      [`ScenarioBase::at`].
+/// 2. **Applied**: [`ScenarioBase::at`] clones the table and `Override::apply`
+///    (`scenario/overrides.rs`) puts the value at its dotted key.
+/// 3. **Deserialised and checked**: `Scenario::from_table` (`scenario/mod.rs`) deserialises the
+///    table into [`Scenario`]`.injector`, a `flpec_model::params::Injector` whose
+///    `cd_area_m2: f64` holds the number, and runs the range checks; an error names the
+///    override that set the key (`--set KEY=VALUE`, or the origin given by
+///    [`Override::given_by`]).
+/// 4. **To the plant**: `Scenario::plant` (`scenario/convert.rs`) assembles the
+///    `PlantParams`, which `run::run_with_options` (`run/mod.rs`) hands to
+///    `flpec_model::Plant::new` (`flpec-model/src/plant/mod.rs`), which builds the
+///    `flpec_model::engine::Engine` holding them.
+/// 5. **The right-hand side**: `Engine::derivatives` (`flpec-model/src/engine/system.rs`)
+///    calls `Engine::evaluate` / `evaluate_on` (`flpec-model/src/engine/evaluate.rs`), where
+///    `prm.injector.cd_area_m2` is the effective area of the injector's orifice law
+///    (`law_supply.mass_flow_kg_per_s`, giving `mdot_inj` [kg/s]).
+///
+/// The FMU's start values take the same road from step 2: `Scenario::with_numbers` makes
+/// each an `Override` given by `start value` on [`ScenarioBase::of`] the resolved scenario.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScenarioBase {
     origin: String,

@@ -6,7 +6,8 @@
 //! - `overrides`: an [`Override`] is a dotted key and a typed TOML value, read from text only
 //!   by [`Override::parse`] (the CLI's `--set KEY=VALUE`), applied before deserialising;
 //! - `base`: a [`ScenarioBase`] is the parsed table and its origin; [`ScenarioBase::at`] is
-//!   the one call that resolves overrides into a validated [`Scenario`];
+//!   the one call that resolves overrides into a validated [`Scenario`] (its docs walk a
+//!   parameter from a file, `--set`, study, fit or Python to the right-hand side);
 //! - `validate` checks every value once, naming the key and its allowed range;
 //! - `convert` turns a scenario into what the plant and the controller take.
 
