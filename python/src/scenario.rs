@@ -7,7 +7,7 @@
 //! it can be sent to a Dask worker that has no access to the file.
 
 use flpec_sim::scenario::{Override, ScenarioBase, BUILT_IN};
-use flpec_sim::{Scenario, ScenarioError};
+use flpec_sim::Scenario;
 use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};

@@ -99,7 +99,7 @@ fn a_typed_override_is_the_flag_a_person_types() {
         );
         assert_eq!(
             base.at(&[parsed]).unwrap().to_toml(),
-            base.at(&[typed.clone()]).unwrap().to_toml()
+            base.at(std::slice::from_ref(&typed)).unwrap().to_toml()
         );
         // What messages and Python show reads back to the same value.
         let shown = Override::parse(&typed.to_string()).unwrap();
