@@ -111,7 +111,7 @@ impl Study {
             .collect::<Result<Vec<_>, _>>()?;
         let study = Study {
             scenario,
-            sets: file.set,
+            sets: flpec_sim::scenario::Override::parse_all(&file.set)?,
             variables,
             design,
             seed: file.seed.unwrap_or(1),

@@ -124,7 +124,7 @@ impl Study {
     /// A study from command-line flags: base scenario, `--set`s, `--vary`s, `--design`, seed.
     pub fn from_flags(
         scenario: &str,
-        sets: &[String],
+        sets: &[flpec_sim::scenario::Override],
         varies: &[String],
         design: &str,
         seed: u64,

@@ -85,7 +85,9 @@ impl Study {
         if let Some(s) = &o.scenario {
             study.scenario = s.clone();
         }
-        study.sets.extend(o.sets.iter().cloned());
+        study
+            .sets
+            .extend(flpec_sim::scenario::Override::parse_all(&o.sets)?);
         for flag in &o.varies {
             study.variables.push(Variable::from_flag(flag)?);
         }

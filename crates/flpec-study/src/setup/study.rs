@@ -36,8 +36,9 @@ impl SensorSeed {
 pub struct Study {
     /// The base scenario: a built-in name or a path.
     pub scenario: String,
-    /// `--set` overrides of the base scenario, applied before the varied keys.
-    pub sets: Vec<String>,
+    /// Overrides of the base scenario (the file's `set` and the `--set` flags, read once by
+    /// `Override::parse`), applied before the varied keys.
+    pub sets: Vec<flpec_sim::scenario::Override>,
     /// The varied keys, in column order.
     pub variables: Vec<Variable>,
     /// The design.
