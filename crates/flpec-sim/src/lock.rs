@@ -29,14 +29,8 @@ impl OutDirLock {
     /// another process is [`SimError::OutDir`] naming that process; so is a folder that cannot
     /// be created or is a file.
     pub fn acquire(dir: &Path, what: &str) -> Result<OutDirLock, SimError> {
-        let refuse = |reason: String| SimError::OutDir {
-            path: dir.display().to_string(),
-            reason,
-        };
-        if dir.exists() && !dir.is_dir() {
-            return Err(refuse("exists and is not a folder".into()));
-        }
-        std::fs::create_dir_all(dir).map_err(|e| refuse(e.to_string()))?;
+        let refuse = refusal(dir);
+        make_folder(dir)?;
         let path = dir.join(LOCK_FILE);
         let mut file = std::fs::OpenOptions::new()
             .read(true)
@@ -73,6 +67,24 @@ impl OutDirLock {
             .and_then(|_| file.flush());
         Ok(OutDirLock { _file: file })
     }
+}
+
+/// The [`SimError::OutDir`] of `dir` with a reason.
+pub(crate) fn refusal(dir: &Path) -> impl Fn(String) -> SimError + '_ {
+    move |reason| SimError::OutDir {
+        path: dir.display().to_string(),
+        reason,
+    }
+}
+
+/// `dir` as a folder: created if missing; a file there, or a folder that cannot be made, is
+/// [`SimError::OutDir`].
+pub(crate) fn make_folder(dir: &Path) -> Result<(), SimError> {
+    let refuse = refusal(dir);
+    if dir.exists() && !dir.is_dir() {
+        return Err(refuse("exists and is not a folder".into()));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| refuse(e.to_string()))
 }
 
 /// This process's command line, for the lock file (at most 200 characters).

@@ -53,14 +53,8 @@ pub struct RunFiles {
 /// Make `dir` a usable, empty-of-our-outputs folder: created if missing, refused if it is a
 /// file or cannot be written; the outputs of an earlier run removed.
 pub fn prepare_dir(dir: &Path) -> Result<(), SimError> {
-    let refuse = |reason: String| SimError::OutDir {
-        path: dir.display().to_string(),
-        reason,
-    };
-    if dir.exists() && !dir.is_dir() {
-        return Err(refuse("exists and is not a folder".into()));
-    }
-    std::fs::create_dir_all(dir).map_err(|e| refuse(e.to_string()))?;
+    let refuse = crate::lock::refusal(dir);
+    crate::lock::make_folder(dir)?;
     for name in OUTPUT_FILES {
         let p = dir.join(name);
         if p.exists() {
