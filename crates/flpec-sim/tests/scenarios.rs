@@ -316,21 +316,23 @@ fn misfires_and_a_sensor_dropout_are_recovered() {
 fn closed_loop_cost_stays_in_its_band() {
     // A coarse snapshot of the integrator's cost on the main job (exact counts depend on the
     // platform's libm, so a band): a change in cost shows up here in review. Measured at
-    // 5 537 steps, 37 892 RHS evaluations and 120 events (rodas4, analytic Jacobian, the
-    // default rtol = atol = 3e-6; 7 612 and 51 209 at the former 1e-6; 38 785 before a
-    // rejected attempt stopped evaluating its end point).
+    // 3 991 steps, 853 rejected attempts, 28 401 RHS evaluations and 120 events (rodas4,
+    // analytic Jacobian, the default rtol = atol = 1e-5 of issue 27; 5 529 steps, 891
+    // rejected and 37 825 RHS at the former 3e-6, 7 612 steps at 1e-6). The rejections are
+    // mostly at kinks (a check valve opening, a flow reversing), about as many at any
+    // tolerance, so they are bounded in number, not as a share of the steps.
     let (s, _) = run_builtin("closed-loop", &[]);
     let st = &s.solver;
     assert_eq!(st.method, "rodas4");
-    assert!((4_700..=6_400).contains(&st.steps), "steps {}", st.steps);
+    assert!((3_400..=4_600).contains(&st.steps), "steps {}", st.steps);
     assert!(
-        (33_000..=45_000).contains(&st.rhs_evaluations),
+        (24_000..=33_000).contains(&st.rhs_evaluations),
         "RHS evaluations {}",
         st.rhs_evaluations
     );
     assert!((100..=140).contains(&st.events), "events {}", st.events);
     assert!(
-        st.rejected_steps * 5 < st.steps,
+        st.rejected_steps < 1_000,
         "rejections {} of {}",
         st.rejected_steps,
         st.steps

@@ -42,18 +42,15 @@ impl Kind {
 pub struct SimulationSettings {
     /// End time \[s\]. Default 1.0.
     pub t_end_s: f64,
-    /// Relative tolerance \[-\] of the integrator. Default 3e-6: the loosest setting measured
-    /// to keep the accuracy contract with a margin (`tests/accuracy_contract.rs`: against
-    /// rtol 1e-9, the same spark instants and pumped verdicts, injection durations within
-    /// 5 us, balances closed). The paper's law integrates the sensed peak pressure cycle
-    /// after cycle, so an injection duration carries every earlier cycle's pressure error:
-    /// on the closed loop it is off by 0.8 us at 3e-6 and 4e-6, but by 1.8 us at 1e-6, 3.0 us
-    /// at 1e-5 and 5.9-6.6 us at 5e-6 to 1e-5 with other `atol`s, so looser settings hold
-    /// the contract by luck. 3e-6 takes 5 537 steps for the closed-loop second against
-    /// 7 612 at 1e-6 (0.73x).
+    /// Relative tolerance \[-\] of the integrator. Default 1e-5: chosen from the accuracy
+    /// contract (`tests/accuracy_contract.rs`: open-loop headline numbers within 1e-3 of
+    /// rtol 1e-9, balances closed, and 16-seed ensembles of the closed loops whose figures'
+    /// means lie within 0.25 of the tight ensemble's seed-to-seed standard deviation) with a
+    /// margin: `rodas4` holds it at 1e-5 and 3e-5 and fails at 1e-4 (docs/speed.md has the
+    /// table). 1e-5 takes 0.73x the steps of the previous default 3e-6.
     pub rtol: f64,
     /// Absolute tolerance \[-\], relative to each state's nominal magnitude (the engine states
-    /// it: e.g. 1e-5 kg for a chamber's mass). Default 3e-6 (see `rtol`).
+    /// it: e.g. 1e-5 kg for a chamber's mass). Default 1e-5 (see `rtol`).
     pub atol: f64,
     /// Interval of `trace.csv` rows \[s\]. Default 1e-4.
     pub output_interval_s: f64,
@@ -85,8 +82,8 @@ impl Default for SimulationSettings {
     fn default() -> Self {
         Self {
             t_end_s: 1.0,
-            rtol: 3e-6,
-            atol: 3e-6,
+            rtol: 1e-5,
+            atol: 1e-5,
             output_interval_s: 1e-4,
             method: "rodas4".into(),
             max_step_s: 0.0,

@@ -16,6 +16,10 @@ pub const SEEDS: u64 = 16;
 pub const MEAN_BAR: f64 = 0.25;
 /// The bar on `|sd / sd_tight - 1|` \[-\].
 pub const SD_BAR: f64 = 0.25;
+/// Differences below this fraction of the tight mean are round-off of the statistics
+/// (a figure equal in every run, e.g. 56 sparks in 5 s, has a standard deviation of 1e-15,
+/// not 0) \[-\].
+pub const ROUND_OFF: f64 = 1e-12;
 /// The reference setting.
 pub const TIGHT: [&str; 2] = ["simulation.rtol=1e-9", "simulation.atol=1e-9"];
 
@@ -102,20 +106,21 @@ pub struct Row {
 }
 
 impl Row {
-    /// `|mean - mean_tight| / sd_tight` (0 when both are equal, infinite when the tight
-    /// ensemble has no spread but the means differ).
+    /// `|mean - mean_tight| / sd_tight` (0 when both are equal to [`ROUND_OFF`], infinite
+    /// when the tight ensemble has no spread but the means differ).
     pub fn mean_ratio(&self) -> f64 {
         let d = (self.mean - self.mean_tight).abs();
-        if d == 0.0 {
+        if d <= ROUND_OFF * self.mean_tight.abs() {
             0.0
         } else {
             d / self.sd_tight
         }
     }
 
-    /// `sd / sd_tight - 1` (0 when both are zero).
+    /// `sd / sd_tight - 1` (0 when both are equal to [`ROUND_OFF`] of the mean).
     pub fn sd_ratio(&self) -> f64 {
-        if self.sd == self.sd_tight {
+        let floor = ROUND_OFF * self.mean_tight.abs();
+        if (self.sd - self.sd_tight).abs() <= floor {
             0.0
         } else {
             self.sd / self.sd_tight - 1.0
@@ -171,66 +176,79 @@ fn mean_sd(x: &[f64]) -> (f64, f64) {
 /// `simulation.rtol=1e-5`; none: the defaults) and with [`TIGHT`], all in one batch on
 /// `threads` threads, and compare the figures. Panics, naming the run, if one fails.
 pub fn compare(settings: &[String], threads: Option<usize>) -> Outcome {
+    compare_many(&[settings.to_vec()], threads)
+        .pop()
+        .expect("one outcome")
+}
+
+/// [`compare`] for several settings against one tight ensemble (run once), all in one batch.
+pub fn compare_many(settings: &[Vec<String>], threads: Option<usize>) -> Vec<Outcome> {
     let cases = cases();
+    // Group 0 is the tight ensemble, group g + 1 the settings g.
+    let groups = settings.len() + 1;
     let mut scenarios = Vec::new();
     let mut index = Vec::new();
     for (c, case) in cases.iter().enumerate() {
-        for tight in [false, true] {
+        for g in 0..groups {
             for seed in 1..=SEEDS {
                 let mut sets: Vec<String> = case.sets.iter().map(|s| s.to_string()).collect();
                 sets.push(format!("sensors.seed={seed}"));
-                if tight {
+                if g == 0 {
                     sets.extend(TIGHT.iter().map(|s| s.to_string()));
                 } else {
-                    sets.extend(settings.iter().cloned());
+                    sets.extend(settings[g - 1].iter().cloned());
                 }
                 let scenario = Scenario::load(case.name, &sets)
                     .unwrap_or_else(|e| panic!("{} {sets:?}: {e}", case.name));
                 scenarios.push(scenario);
-                index.push((c, tight, seed));
+                index.push((c, g, seed));
             }
         }
     }
     let results = batch::run_all(&scenarios, threads);
-    // figures[case][tight] = one Vec of figure values per seed.
-    let mut figures: Vec<[Vec<Vec<(&'static str, f64)>>; 2]> =
-        cases.iter().map(|_| [Vec::new(), Vec::new()]).collect();
-    let mut work = (Work::default(), Work::default());
-    for (r, &(c, tight, seed)) in results.iter().zip(&index) {
+    // figures[case][group] = one Vec of figure values per seed.
+    let mut figures: Vec<Vec<Vec<Vec<(&'static str, f64)>>>> =
+        cases.iter().map(|_| vec![Vec::new(); groups]).collect();
+    let mut work = vec![Work::default(); groups];
+    for (r, &(c, g, seed)) in results.iter().zip(&index) {
         let name = cases[c].name;
         let s = match r {
             Ok(s) => s,
-            Err(e) => panic!("{name} seed {seed} (tight: {tight}) did not start: {e}"),
+            Err(e) => panic!("{name} seed {seed} (group {g}) did not start: {e}"),
         };
         assert!(
             s.complete,
-            "{name} seed {seed} (tight: {tight}) failed: {:?}",
+            "{name} seed {seed} (group {g}) failed: {:?}",
             s.failure
         );
-        if tight {
-            work.1.add(s);
-        } else {
-            work.0.add(s);
-        }
-        figures[c][tight as usize].push((cases[c].figures)(s));
+        work[g].add(s);
+        figures[c][g].push((cases[c].figures)(s));
     }
-    let mut rows = Vec::new();
-    for (case, [at, tight]) in cases.iter().zip(&figures) {
-        for (f, &(figure, _)) in at[0].iter().enumerate() {
-            let a: Vec<f64> = at.iter().map(|v| v[f].1).collect();
-            let b: Vec<f64> = tight.iter().map(|v| v[f].1).collect();
-            let ((mean, sd), (mean_tight, sd_tight)) = (mean_sd(&a), mean_sd(&b));
-            rows.push(Row {
-                case: case.name,
-                figure,
-                mean,
-                mean_tight,
-                sd,
-                sd_tight,
-            });
-        }
-    }
-    Outcome { rows, work }
+    (1..groups)
+        .map(|g| {
+            let mut rows = Vec::new();
+            for (case, per_group) in cases.iter().zip(&figures) {
+                let (at, tight) = (&per_group[g], &per_group[0]);
+                for (f, &(figure, _)) in at[0].iter().enumerate() {
+                    let a: Vec<f64> = at.iter().map(|v| v[f].1).collect();
+                    let b: Vec<f64> = tight.iter().map(|v| v[f].1).collect();
+                    let ((mean, sd), (mean_tight, sd_tight)) = (mean_sd(&a), mean_sd(&b));
+                    rows.push(Row {
+                        case: case.name,
+                        figure,
+                        mean,
+                        mean_tight,
+                        sd,
+                        sd_tight,
+                    });
+                }
+            }
+            Outcome {
+                rows,
+                work: (work[g], work[0]),
+            }
+        })
+        .collect()
 }
 
 /// The comparison as a table, one line per figure.
