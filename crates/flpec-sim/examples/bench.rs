@@ -9,6 +9,7 @@
 //! ```sh
 //! cargo run --release -p flpec-sim --example bench            # the table
 //! cargo run --release -p flpec-sim --example bench -- profile  # where the closed loop's steps go
+//! cargo run --release -p flpec-sim --example bench -- headline # the closed loop's figures only
 //! ```
 //! Figures are medians of several runs; this machine is shared, so compare ratios.
 
@@ -75,6 +76,9 @@ fn main() {
         return;
     }
     headline();
+    if std::env::args().any(|a| a == "headline") {
+        return;
+    }
     let runs = 7;
     println!(
         "{:<16} {:<7} {:<8} {:>10} {:>12} {:>8} {:>9} {:>7} {:>12}",
@@ -163,7 +167,8 @@ fn headline() {
     let dir = std::env::temp_dir().join(format!("flpec-bench-cli-{}", std::process::id()));
     match cli {
         Some(cli) => {
-            let mut times = Vec::new();
+            // `/bin/true` in turn with the run: the process start of this machine, beside it.
+            let (mut times, mut start) = (Vec::new(), Vec::new());
             for i in 0..16 {
                 let t0 = Instant::now();
                 let status = std::process::Command::new(&cli)
@@ -172,12 +177,22 @@ fn headline() {
                     .status()
                     .unwrap();
                 assert!(status.success());
+                let t1 = Instant::now();
+                let started = std::process::Command::new("/bin/true").status();
                 if i > 0 {
-                    times.push(t0.elapsed().as_secs_f64()); // the first warms the caches
+                    times.push((t1 - t0).as_secs_f64()); // the first warms the caches
+                    if started.is_ok_and(|s| s.success()) {
+                        start.push(t1.elapsed().as_secs_f64());
+                    }
                 }
             }
+            let true_ms = if start.is_empty() {
+                "not run".to_string()
+            } else {
+                format!("{:.1} ms", median(start) * 1e3)
+            };
             println!(
-                "whole process `flpec run closed-loop --no-plots` (median of 15, folder reused): {:.1} ms",
+                "whole process `flpec run closed-loop --no-plots` (median of 15, folder reused): {:.1} ms; `/bin/true` {true_ms}",
                 median(times) * 1e3
             );
         }
