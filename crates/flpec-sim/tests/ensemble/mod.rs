@@ -23,16 +23,19 @@ pub const ROUND_OFF: f64 = 1e-12;
 /// The reference setting.
 pub const TIGHT: [&str; 2] = ["simulation.rtol=1e-9", "simulation.atol=1e-9"];
 
+/// One run's figures: name (with its unit) and value.
+pub type Figures = Vec<(&'static str, f64)>;
+
 /// One scenario of the ensemble: its built-in name, the overrides that shorten it, and the
 /// figures read from each run's summary.
 pub struct Case {
     pub name: &'static str,
     pub sets: &'static [&'static str],
-    pub figures: fn(&Summary) -> Vec<(&'static str, f64)>,
+    pub figures: fn(&Summary) -> Figures,
 }
 
 /// The figures of a closed loop run by the iterative (paper's) controller.
-fn loop_figures(s: &Summary) -> Vec<(&'static str, f64)> {
+fn loop_figures(s: &Summary) -> Figures {
     vec![
         (
             "converged injection [us]",
@@ -52,7 +55,7 @@ fn loop_figures(s: &Summary) -> Vec<(&'static str, f64)> {
 }
 
 /// The figures of the air supply: the loop's, the time in band and the net air made.
-fn supply_figures(s: &Summary) -> Vec<(&'static str, f64)> {
+fn supply_figures(s: &Summary) -> Figures {
     let supply = s.supply.as_ref().expect("air-supply has a supply block");
     vec![
         (
@@ -206,8 +209,8 @@ pub fn compare_many(settings: &[Vec<String>], threads: Option<usize>) -> Vec<Out
         }
     }
     let results = batch::run_all(&scenarios, threads);
-    // figures[case][group] = one Vec of figure values per seed.
-    let mut figures: Vec<Vec<Vec<Vec<(&'static str, f64)>>>> =
+    // figures[case][group] = one run's figures per seed.
+    let mut figures: Vec<Vec<Vec<Figures>>> =
         cases.iter().map(|_| vec![Vec::new(); groups]).collect();
     let mut work = vec![Work::default(); groups];
     for (r, &(c, g, seed)) in results.iter().zip(&index) {
