@@ -316,17 +316,17 @@ fn misfires_and_a_sensor_dropout_are_recovered() {
 fn closed_loop_cost_stays_in_its_band() {
     // A coarse snapshot of the integrator's cost on the main job (exact counts depend on the
     // platform's libm, so a band): a change in cost shows up here in review. Measured at
-    // 3 991 steps, 853 rejected attempts, 28 401 RHS evaluations and 120 events (rodas4,
-    // analytic Jacobian, the default rtol = atol = 1e-5 of issue 27; 5 529 steps, 891
-    // rejected and 37 825 RHS at the former 3e-6, 7 612 steps at 1e-6). The rejections are
+    // 4 805 steps, 890 rejected attempts, 33 473 RHS evaluations and 120 events (rodas4,
+    // analytic Jacobian, the default rtol = atol = 5e-6 of issue 27; 5 529 steps, 891
+    // rejected and 37 825 RHS at the former 3e-6, 3 991 and 853 at 1e-5, 7 612 steps at 1e-6). The rejections are
     // mostly at kinks (a check valve opening, a flow reversing), about as many at any
     // tolerance, so they are bounded in number, not as a share of the steps.
     let (s, _) = run_builtin("closed-loop", &[]);
     let st = &s.solver;
     assert_eq!(st.method, "rodas4");
-    assert!((3_400..=4_600).contains(&st.steps), "steps {}", st.steps);
+    assert!((4_100..=5_500).contains(&st.steps), "steps {}", st.steps);
     assert!(
-        (24_000..=33_000).contains(&st.rhs_evaluations),
+        (28_500..=38_500).contains(&st.rhs_evaluations),
         "RHS evaluations {}",
         st.rhs_evaluations
     );

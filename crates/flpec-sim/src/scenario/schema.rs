@@ -42,15 +42,17 @@ impl Kind {
 pub struct SimulationSettings {
     /// End time \[s\]. Default 1.0.
     pub t_end_s: f64,
-    /// Relative tolerance \[-\] of the integrator. Default 1e-5: chosen from the accuracy
+    /// Relative tolerance \[-\] of the integrator. Default 5e-6: chosen from the accuracy
     /// contract (`tests/accuracy_contract.rs`: open-loop headline numbers within 1e-3 of
-    /// rtol 1e-9, balances closed, and 16-seed ensembles of the closed loops whose figures'
-    /// means lie within 0.25 of the tight ensemble's seed-to-seed standard deviation) with a
-    /// margin: `rodas4` holds it at 1e-5 and 3e-5 and fails at 1e-4 (docs/speed.md has the
-    /// table). 1e-5 takes 0.73x the steps of the previous default 3e-6.
+    /// rtol 1e-9, mass and first-law residuals below 1e-9 and 1e-5, and 16-seed ensembles of
+    /// the closed loops whose figures' means lie within 0.25 of the tight ensemble's
+    /// seed-to-seed standard deviation) with a margin: `rodas4` holds the ensembles up to 3e-5
+    /// and fails at 5e-5, but from 7e-6 the first-law residual of the closed loop reaches
+    /// 4-11e-6 (at 1e-5 above 1e-5 at some end times), against at most 1.7e-6 at 5e-6
+    /// (docs/speed.md has the table). 5e-6 takes 0.87x the steps of the previous default 3e-6.
     pub rtol: f64,
     /// Absolute tolerance \[-\], relative to each state's nominal magnitude (the engine states
-    /// it: e.g. 1e-5 kg for a chamber's mass). Default 1e-5 (see `rtol`).
+    /// it: e.g. 1e-5 kg for a chamber's mass). Default 5e-6 (see `rtol`).
     pub atol: f64,
     /// Interval of `trace.csv` rows \[s\]. Default 1e-4.
     pub output_interval_s: f64,
@@ -82,8 +84,8 @@ impl Default for SimulationSettings {
     fn default() -> Self {
         Self {
             t_end_s: 1.0,
-            rtol: 1e-5,
-            atol: 1e-5,
+            rtol: 5e-6,
+            atol: 5e-6,
             output_interval_s: 1e-4,
             method: "rodas4".into(),
             max_step_s: 0.0,
