@@ -166,6 +166,10 @@ fn the_exhaust_valve_findings_hold_their_stop_and_close_the_balance() {
     ] {
         let mut sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
         sets.push("simulation.t_end_s=0.5".into());
+        // The tolerance the findings were made at (the default until issue 27): the catch is
+        // exercised only where a step crosses the stop, which depends on the step sizes.
+        sets.push("simulation.rtol=3e-6".into());
+        sets.push("simulation.atol=3e-6".into());
         let s = Scenario::load("closed-loop", &sets).unwrap();
         let mut x = Extremes::default();
         let summary = run(&s, &mut [&mut x]).unwrap();
