@@ -54,9 +54,9 @@ fn assert_close(what: &str, x: f64, y: f64, bar: f64) {
 /// 0.5 ms, below 0.95 of the critical pressure): the figure `tests/scenarios.rs` checks
 /// against the closed form within 0.5 %.
 fn choked_slope(s: &Scenario, m: &Memory) -> f64 {
-    let gamma = s.gas.gamma_c;
+    let gamma = s.plant.gas.gamma_c;
     let pcr = (2.0 / (gamma + 1.0)).powf(gamma / (gamma - 1.0));
-    let ps = s.supply.pressure_pa;
+    let ps = s.plant.supply.pressure_pa;
     let t = m.trace.get("t_s").expect("t_s");
     let pc = m.trace.get("pc_pa").expect("pc_pa");
     let pts: Vec<(f64, f64)> = t
