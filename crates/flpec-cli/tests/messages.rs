@@ -120,3 +120,45 @@ fn an_unusable_out_is_a_usage_error_for_every_command() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A file flpec writes runs without warnings (issue 24): `flpec params` lists every section
+/// with its defaults, and a section that changes nothing is not "ignored"; one that does is.
+#[test]
+fn a_file_flpec_wrote_runs_without_warnings() {
+    let d = fresh_dir("messages", "params", true);
+    for sc in ["closed-loop", "air-supply", "injection"] {
+        let o = flpec(&["params", sc]);
+        assert!(o.status.success());
+        let file = d.join(format!("{sc}.toml"));
+        std::fs::write(&file, &o.stdout).unwrap();
+        let out = d.join(format!("out-{sc}"));
+        let r = flpec(&[
+            "run",
+            &file.to_string_lossy(),
+            "--no-plots",
+            "--quiet",
+            "--out",
+            &out.to_string_lossy(),
+        ]);
+        assert!(r.status.success(), "{sc}: {}", stderr(&r));
+        assert!(!stderr(&r).contains("warning"), "{sc}: {}", stderr(&r));
+    }
+    let r = flpec(&[
+        "run",
+        "closed-loop",
+        "--no-plots",
+        "--quiet",
+        "--set",
+        "simulation.t_end_s=0.05",
+        "--set",
+        "schedule.spark_s=0.02",
+        "--out",
+        &d.join("out-spark").to_string_lossy(),
+    ]);
+    assert!(
+        stderr(&r).contains("[schedule] is ignored"),
+        "{}",
+        stderr(&r)
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

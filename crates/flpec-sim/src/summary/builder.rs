@@ -487,9 +487,17 @@ fn injection_bounds_s(s: &Scenario) -> Option<(f64, f64)> {
 }
 
 /// Sections given that the scenario's kind or controller does not read.
+///
+/// A section is reported only when it holds a value other than its default: a file that flpec
+/// wrote (`flpec params`, `fitted.toml`, `best.toml`) lists every section with its defaults, and
+/// running it must not warn about what changes nothing.
 fn ignored_sections(s: &Scenario) -> Vec<String> {
     use crate::scenario::{ControllerType, Kind};
-    let given = |name: &str| s.sections_given.iter().any(|g| g == name);
+    let table = s.to_table();
+    let defaults = Scenario::default_for(s.kind).to_table();
+    let given = |name: &str| {
+        s.sections_given.iter().any(|g| g == name) && table.get(name) != defaults.get(name)
+    };
     let mut w = Vec::new();
     let mut ignored = |section: &str, why: &str| {
         if given(section) {
