@@ -325,7 +325,13 @@ fn budgets_stop_a_run_with_exit_1_naming_the_limit() {
     no_panic(&r);
     assert_eq!(r.status.code(), Some(1), "{}", stderr(&r));
     assert!(
-        stderr(&r).contains("simulation.max_wall_s"),
+        stderr(&r).contains("simulation.max_wall_s = 0.001 s"),
+        "{}",
+        stderr(&r)
+    );
+    // The wall time is written with the digits that show it above the limit (not "0.0 s").
+    assert!(
+        !stderr(&r).contains(": 0.0 s of wall time"),
         "{}",
         stderr(&r)
     );

@@ -312,8 +312,14 @@ impl Plant {
                 return Err(PlantError::Budget {
                     t_s: self.solver.t(),
                     what: format!(
-                        "{wall:.1} s of wall time, more than simulation.max_wall_s = {} s",
-                        self.budget.max_wall_s
+                        "{} s of wall time, more than simulation.max_wall_s = {} s",
+                        // Enough digits to be seen above a limit of 0.01 s (not "0.0 s").
+                        if wall < 1.0 {
+                            format!("{wall:.3}")
+                        } else {
+                            format!("{wall:.1}")
+                        },
+                        crate::params::compact(self.budget.max_wall_s)
                     ),
                 });
             }
