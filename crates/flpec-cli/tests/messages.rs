@@ -162,3 +162,27 @@ fn a_file_flpec_wrote_runs_without_warnings() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn optimize_refuses_a_key_varied_twice_as_sweep_does() {
+    for cmd in ["optimize", "sweep"] {
+        let mut args = vec![
+            cmd,
+            "closed-loop",
+            "--vary",
+            "piston.mass_kg=0.2:1.5",
+            "--vary",
+            "piston.mass_kg=0.3:1.5",
+        ];
+        if cmd == "optimize" {
+            args.extend(["--maximize", "air_delivered_kg"]);
+        }
+        let o = flpec(&args);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("piston.mass_kg: varied twice"),
+            "{cmd}: {}",
+            stderr(&o)
+        );
+    }
+}

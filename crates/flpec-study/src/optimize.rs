@@ -259,6 +259,7 @@ pub fn check(spec: &OptimizeSpec, metrics: &[String]) -> Result<(), StudyError> 
     if spec.variables.is_empty() {
         return Err(StudyError::bad("no key to optimise: give --vary KEY=LO:HI"));
     }
+    crate::setup::no_key_twice(&spec.variables)?;
     for v in &spec.variables {
         let bounded = matches!(
             v.distribution,

@@ -54,7 +54,7 @@ use std::path::Path;
 pub use distribution::{inverse_normal_cdf, Distribution};
 pub use flag::Overrides;
 pub use study::{SensorSeed, Study};
-pub use variable::{Draw, Variable, DEFAULT_SPARKS};
+pub use variable::{no_key_twice, Draw, Variable, DEFAULT_SPARKS};
 pub use vary::Vary;
 
 use crate::constraint::Constraint;

@@ -68,11 +68,7 @@ impl Study {
                 "no varied key: give --vary KEY=LO:HI (or [[vary]] in the study file)",
             ));
         }
-        for (i, v) in self.variables.iter().enumerate() {
-            if self.variables[..i].iter().any(|w| w.key == v.key) {
-                return Err(StudyError::bad(format!("{}: varied twice", v.key)));
-            }
-        }
+        super::variable::no_key_twice(&self.variables)?;
         if self.dimensions() == 0 {
             return Err(StudyError::bad(
                 "every varied key has a single value: give at least one range",

@@ -35,6 +35,20 @@ pub struct Variable {
     pub draw: Draw,
 }
 
+/// Refuse a key varied twice (a sweep's columns, an optimiser's coordinates): the message
+/// names the key.
+pub fn no_key_twice(variables: &[Variable]) -> Result<(), crate::error::StudyError> {
+    for (i, v) in variables.iter().enumerate() {
+        if variables[..i].iter().any(|w| w.key == v.key) {
+            return Err(crate::error::StudyError::bad(format!(
+                "{}: varied twice",
+                v.key
+            )));
+        }
+    }
+    Ok(())
+}
+
 impl Variable {
     /// Number of design dimensions it takes (0 for a fixed value).
     pub fn dimensions(&self) -> usize {
