@@ -10,7 +10,6 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use flpec_study::model::Status;
 use flpec_study::optimize::OptimizeOptions;
 use flpec_study::setup::SensorSeed;
-use flpec_study::write::output::number;
 use flpec_study::write::{sweep_into, write_outputs, Folder};
 use flpec_study::{
     optimize, Constraint, EngineModel, OptimizeSpec, Overrides, Point, RunOptions, Sense, Study,
@@ -44,9 +43,11 @@ fn bar(total: u64, quiet: bool, unit: &str) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+    // Only a sweep has a message (its failed runs): no empty field for the others.
+    let msg = if unit == "runs" { ", {msg}" } else { "" };
     b.set_style(
         ProgressStyle::with_template(&format!(
-            "{{spinner}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{msg}} ({{elapsed}}, ETA {{eta}})"
+            "{{spinner}} [{{bar:40}}] {{pos}}/{{len}} {unit}{msg} ({{elapsed}}, ETA {{eta}})"
         ))
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
@@ -175,6 +176,13 @@ pub fn sweep_command(a: SweepArgs) -> Result<Exit, Exit> {
         )));
     }
     Ok(Exit::Ok)
+}
+
+/// A number for a person to read in a report line: six significant digits in compact
+/// notation (`0.477148`, `2.74642e-4`); the files keep every digit.
+fn human(x: f64) -> String {
+    let rounded: f64 = format!("{x:.5e}").parse().unwrap_or(x);
+    flpec_sim::text::compact(rounded)
 }
 
 fn rayon_threads() -> usize {
@@ -311,7 +319,7 @@ pub fn optimize_command(a: OptimizeArgs) -> Result<Exit, Exit> {
             .variables
             .iter()
             .zip(&r.best.values)
-            .map(|(v, x)| format!("{} = {}", v.key, number(Some(*x))))
+            .map(|(v, x)| format!("{} = {}", v.key, human(*x)))
             .collect();
         out(&format!(
             "optimize {}: {} {} from {} (base) to {} ({}{}) in {} evaluations; best: {}; {} files in {} (best.toml runs with `flpec run`)\n",
@@ -321,8 +329,8 @@ pub fn optimize_command(a: OptimizeArgs) -> Result<Exit, Exit> {
                 Sense::Minimize => "minimised",
             },
             spec.metric,
-            number(r.base.objective),
-            number(r.best.objective),
+            r.base.objective.map_or("none".into(), human),
+            r.best.objective.map_or("none".into(), human),
             if r.best.feasible() { "feasible" } else { "NO FEASIBLE POINT FOUND" },
             r.improvement()
                 .zip(r.base.objective)

@@ -186,3 +186,38 @@ fn optimize_refuses_a_key_varied_twice_as_sweep_does() {
         );
     }
 }
+
+/// The optimize report line gives numbers for a person: six significant digits at most.
+#[test]
+fn the_optimize_report_prints_numbers_for_a_person() {
+    let d = fresh_dir("messages", "optimize", false);
+    let o = flpec(&[
+        "optimize",
+        "closed-loop",
+        "--vary",
+        "piston.mass_kg=0.2:1.5",
+        "--maximize",
+        "air_delivered_kg",
+        "--budget",
+        "9",
+        "--set",
+        "simulation.t_end_s=0.1",
+        "--out",
+        &d.to_string_lossy(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let line = String::from_utf8_lossy(&o.stdout).into_owned();
+    let numbers: Vec<&str> = line
+        .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == '-'))
+        .filter(|t| t.parse::<f64>().is_ok() && t.contains('.'))
+        .collect();
+    assert!(!numbers.is_empty(), "{line}");
+    for n in numbers {
+        let mantissa = n.split('e').next().unwrap();
+        let digits = mantissa
+            .trim_start_matches(['-', '0', '.'])
+            .replace('.', "");
+        assert!(digits.len() <= 6, "{n} in: {line}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
