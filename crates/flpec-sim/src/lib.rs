@@ -9,6 +9,13 @@
 //! figures as an [`output::Figures`] (`flpec_plot::RunFigures`), handed in by the layer that
 //! depends on both (the CLI's `run` and `serve`, the Python package).
 //!
+//! # One parameter's road
+//!
+//! How a parameter travels from where a person gives it (a scenario file, `--set`, a study's
+//! `[[vary]]`, a fit's `--param`, a Python keyword, an FMU's start value) to the plant's
+//! right-hand side, as typed values only, file and function per step: the walk of
+//! `injector.cd_area_m2` on [`scenario::ScenarioBase`].
+//!
 //! # Which module may import which
 //!
 //! From the bottom up; a module imports only from the rows above it (and `flpec-model`,

@@ -23,8 +23,9 @@ use crate::text::one_line;
 ///    - `flpec run closed-loop --set injector.cd_area_m2=6.5e-7`: `flpec-cli/src/main.rs`
 ///      `load` calls [`Scenario::load`], where [`Override::parse`] (`scenario/overrides.rs`)
 ///      turns the flag into `Override { key, value: Float(6.5e-7) }`, the only reading of text;
-///    - a study's `[[vary]] key = "injector.cd_area_m2"`: `flpec-study/src/spec.rs`
-///      `VaryEntry::resolve` makes a `Variable`; `flpec-study/src/engine.rs`
+///    - a study's `[[vary]] key = "injector.cd_area_m2"` (or `--vary`):
+///      `flpec-study/src/setup/vary.rs` `Vary::variable` makes a `Variable`;
+///      `flpec-study/src/engine.rs`
 ///      `EngineModel::sets_for` builds `Override::new(key, Float(x))` for each drawn point and
 ///      `run_scenario` calls [`ScenarioBase::at`];
 ///    - a fit's `--param injector.cd_area_m2=3e-7:1.3e-6`: `flpec-fit/src/spec.rs`
@@ -39,14 +40,15 @@ use crate::text::one_line;
 /// 2. **Applied**: [`ScenarioBase::at`] clones the table and `Override::apply`
 ///    (`scenario/overrides.rs`) puts the value at its dotted key.
 /// 3. **Deserialised and checked**: `Scenario::from_table` (`scenario/mod.rs`) deserialises the
-///    table into [`Scenario`]`.injector`, a `flpec_model::params::Injector` whose
-///    `cd_area_m2: f64` holds the number, and runs the range checks; an error names the
-///    override that set the key (`--set KEY=VALUE`, or the origin given by
-///    [`Override::given_by`]).
-/// 4. **To the plant**: `Scenario::plant` (`scenario/convert.rs`) assembles the
-///    `PlantParams`, which `run::run_with_options` (`run/mod.rs`) hands to
-///    `flpec_model::Plant::new` (`flpec-model/src/plant/mod.rs`), which builds the
-///    `flpec_model::engine::Engine` holding them.
+///    table (the plant sections through `scenario/layout.rs`) into `Scenario.plant.injector`, a
+///    `flpec_model::params::Injector` whose `cd_area_m2: f64` holds the number, and runs the
+///    range checks, the key's own range from its one owner (the rows of
+///    `flpec-model/src/params/keys.rs`, checked by `PlantParams::validate` in `params/mod.rs`);
+///    an error names the override that set the key (`--set
+///    KEY=VALUE`, or the origin given by [`Override::given_by`]).
+/// 4. **To the plant**: `run::plant_for` (`run/mod.rs`) hands `Scenario.plant`, the
+///    `PlantParams`, to `flpec_model::Plant::new` (`flpec-model/src/plant/mod.rs`), which
+///    builds the `flpec_model::engine::Engine` holding them.
 /// 5. **The right-hand side**: `Engine::derivatives` (`flpec-model/src/engine/system.rs`)
 ///    calls `Engine::evaluate` / `evaluate_on` (`flpec-model/src/engine/evaluate.rs`), where
 ///    `prm.injector.cd_area_m2` is the effective area of the injector's orifice law
