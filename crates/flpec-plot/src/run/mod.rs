@@ -147,11 +147,13 @@ impl Figures for RunFigures {
             cycles: &cycles,
             supply_pressure_pa: scenario.plant.supply.pressure_pa,
             atmosphere_pressure_pa: scenario.plant.ambient.pressure_pa,
+            // The band the on-demand controller holds, as the scenario resolves it (the
+            // summary's supply block reads the same).
             supply: scenario.plant.reservoir.is_finite().then(|| {
-                let d = flpec_control::PulsePauseConfig::default();
+                let band = scenario.pulse_pause_config();
                 SupplyBand {
-                    set_point_pa: scenario.controller.set_point_pa.unwrap_or(d.set_point_pa),
-                    band_pa: scenario.controller.band_pa.unwrap_or(d.band_pa),
+                    set_point_pa: band.set_point_pa,
+                    band_pa: band.band_pa,
                 }
             }),
             complete: summary.complete,
